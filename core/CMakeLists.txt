@@ -1,0 +1,10 @@
+# The portable core: numerics only, no OS, file or Emscripten code. Built by both presets.
+file(GLOB_RECURSE AVHMM_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/avhmm/*.cc)
+add_library(avhmm_core STATIC ${AVHMM_CORE_SOURCES})
+add_library(avhmm::core ALIAS avhmm_core)
+target_include_directories(avhmm_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(avhmm_core PUBLIC avhmm_eigen avhmm_json)
+target_compile_options(avhmm_core PRIVATE -fno-exceptions -Wall -Wextra -Wpedantic)
+if(EMSCRIPTEN)
+  target_compile_options(avhmm_core PUBLIC -msimd128)
+endif()

@@ -1,0 +1,46 @@
+// Headless Chromium for the browser tests: Debian's /usr/bin/chromium driven by
+// playwright-core, with SwiftShader WebGL and optionally a fake microphone fed from a WAV.
+import { chromium } from 'playwright-core';
+import { mkdirSync } from 'node:fs';
+
+import { startServer } from '../../tools/serve.mjs';
+import { artifactsDir } from './paths.mjs';
+
+export const chromiumPath = process.env.AVHMM_CHROMIUM || '/usr/bin/chromium';
+
+/**
+ * Launches Chromium. `fakeAudio`: a WAV path played as the microphone; `grantMicrophone`
+ * false leaves the permission prompt unanswered (denied in headless mode).
+ */
+export async function launchBrowser({ fakeAudio, grantMicrophone = true } = {}) {
+  const args = [
+    '--no-sandbox', '--disable-background-networking', '--disable-component-update', '--no-first-run',
+    '--disable-sync', '--disable-quic', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+    '--autoplay-policy=no-user-gesture-required',
+  ];
+  if (grantMicrophone) args.push('--use-fake-ui-for-media-stream');
+  if (fakeAudio) args.push('--use-fake-device-for-media-stream', `--use-file-for-fake-audio-capture=${fakeAudio}`);
+  return chromium.launch({ executablePath: chromiumPath, headless: true, args });
+}
+
+/** Serves the checkout on a free port for one test file; returns {url, close}. */
+export async function serveForTest() {
+  const { server, url } = await startServer({ port: 0 });
+  return { url, close: () => new Promise((resolve) => server.close(resolve)) };
+}
+
+/** Opens a page that records console errors and uncaught exceptions in `page.errors`. */
+export async function openPage(browser, url, { viewport = { width: 640, height: 480 } } = {}) {
+  const page = await browser.newPage({ viewport });
+  page.errors = [];
+  page.on('console', (msg) => { if (msg.type() === 'error') page.errors.push(msg.text()); });
+  page.on('pageerror', (error) => page.errors.push(String(error)));
+  await page.goto(url);
+  return page;
+}
+
+/** Folder for screenshots and other test artefacts (kept after the run). */
+export function artifactPath(name) {
+  mkdirSync(artifactsDir, { recursive: true });
+  return `${artifactsDir}/${name}`;
+}

@@ -1,0 +1,24 @@
+// The `avhmm` command line: corpora, features, training, inversion, evaluation, export.
+#include <iostream>
+
+#include "avhmm/version.h"
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"avhmm: speech-driven MPEG-4 face animation by AV-HMM inversion"};
+  app.set_version_flag("--version", std::string("avhmm ") + avhmm::kVersion);
+  app.require_subcommand(1);
+
+  avhmm::cli::add_version_command(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const avhmm::cli::CommandFailure& failure) {
+    const std::string name = app.get_subcommands().empty() ? "" : " " + app.get_subcommands().front()->get_name();
+    std::cerr << "avhmm" << name << ": " << failure.message << "\n";
+    return failure.exit_code;
+  }
+  return 0;
+}
