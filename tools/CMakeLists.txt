@@ -8,10 +8,11 @@ if(NOT AVHMM_CLI11_DIR)
 endif()
 find_package(Threads REQUIRED)
 
-# File I/O and CLI plumbing, shared by the CLI and the tests that exercise it.
-file(GLOB AVHMM_TOOLS_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/avhmm/io/*.cc)
+# The tools' library: file I/O (io/), corpora (corpus/) and anything else in a subfolder
+# of tools/avhmm/; shared by the CLI, the tests and the benchmarks.
+file(GLOB_RECURSE AVHMM_TOOLS_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/avhmm/*/*.cc)
 add_library(avhmm_tools_io STATIC ${AVHMM_TOOLS_IO_SOURCES})
-target_include_directories(avhmm_tools_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(avhmm_tools_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${AVHMM_CLI11_DIR})
 target_link_libraries(avhmm_tools_io PUBLIC avhmm::core PkgConfig::SNDFILE PkgConfig::SOXR Threads::Threads)
 target_compile_options(avhmm_tools_io PRIVATE -Wall -Wextra)
 

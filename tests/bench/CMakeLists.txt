@@ -1,0 +1,9 @@
+# Benchmarks (never run by make test): every tests/bench/*_bench.cc is one executable
+# avhmm_<name>_bench; the scripts beside them run it next to the peers in one invocation.
+file(GLOB AVHMM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+foreach(source ${AVHMM_BENCH_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  string(REGEX REPLACE "_bench$" "" name ${name})
+  add_executable(avhmm_${name}_bench ${source})
+  target_link_libraries(avhmm_${name}_bench PRIVATE avhmm::core avhmm_tools_io)
+endforeach()
