@@ -1,0 +1,182 @@
+#include "avhmm/hmm/gaussian.h"
+
+#include <cmath>
+#include <string>
+
+#include <Eigen/Cholesky>
+
+#include "avhmm/common/log_math.h"
+
+namespace avhmm {
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093454836;
+constexpr double kProbabilityTolerance = 1e-6;
+constexpr Eigen::Index kFrameBlock = 2048;  // frames per triangular solve (keeps the block in cache)
+
+std::string component_name(const GmmHmm& model, int k) {
+  const int m = model.num_mixtures() > 0 ? model.num_mixtures() : 1;
+  return "covariance of state " + std::to_string(k / m) + " mixture " + std::to_string(k % m) +
+         " (component " + std::to_string(k) + ")";
+}
+
+std::string shape(Eigen::Index r, Eigen::Index c) {
+  return std::to_string(r) + "x" + std::to_string(c);
+}
+
+Status check_distribution(const std::string& what, const Eigen::Ref<const Eigen::VectorXd>& p) {
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    if (!std::isfinite(p[i]) || p[i] < 0)
+      return Status::Error(what + " entry " + std::to_string(i) + " is " + std::to_string(p[i]) +
+                           ", expected a probability in [0, 1]");
+  const double s = p.sum();
+  if (std::abs(s - 1.0) > kProbabilityTolerance)
+    return Status::Error(what + " sums to " + std::to_string(s) + ", expected 1");
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<GaussianCache> make_gaussian_cache(const GmmHmm& model) {
+  GaussianCache cache;
+  cache.covariance_type = model.covariance_type;
+  cache.means = model.means;
+  const int K = model.num_components(), D = model.dim();
+  if (static_cast<int>(model.covariances.size()) != K)
+    return Status::Error("gaussian cache: " + std::to_string(model.covariances.size()) +
+                         " covariances, expected N*M = " + std::to_string(K));
+  cache.log_determinants.resize(K);
+  if (model.covariance_type == CovarianceType::kDiagonal) {
+    cache.inverse_variances.resize(K, D);
+    for (int k = 0; k < K; ++k) {
+      const Eigen::VectorXd var = model.covariances[k].diagonal();
+      for (int d = 0; d < D; ++d)
+        if (!(var[d] > 0) || !std::isfinite(var[d]))
+          return Status::Error(component_name(model, k) + ": variance " + std::to_string(d) + " is " +
+                               std::to_string(var[d]) + ", expected > 0 (not positive definite)");
+      cache.inverse_variances.row(k) = var.cwiseInverse().transpose();
+      cache.log_determinants[k] = var.array().log().sum();
+    }
+  } else {
+    cache.cholesky.resize(K);
+    for (int k = 0; k < K; ++k) {
+      Eigen::LLT<Eigen::MatrixXd> llt(model.covariances[k]);
+      if (llt.info() != Eigen::Success || !model.covariances[k].allFinite())
+        return Status::Error(component_name(model, k) + " is not positive definite (Cholesky failed)");
+      cache.cholesky[k] = llt.matrixL();
+      cache.log_determinants[k] = 2.0 * cache.cholesky[k].diagonal().array().log().sum();
+    }
+  }
+  return cache;
+}
+
+Eigen::MatrixXd component_log_densities(const GaussianCache& cache,
+                                        const Eigen::Ref<const Eigen::MatrixXd>& X) {
+  assert(X.cols() == cache.dim());
+  const Eigen::Index T = X.rows(), D = X.cols(), K = cache.num_components();
+  Eigen::MatrixXd out(T, K);
+  if (cache.covariance_type == CovarianceType::kDiagonal) {
+    // Σ_d (x-μ)²/σ² = x²·(1/σ²) - 2 x·(μ/σ²) + μ²·(1/σ²), all components at once.
+    const Eigen::MatrixXd& iv = cache.inverse_variances;
+    const Eigen::MatrixXd mu_iv = cache.means.cwiseProduct(iv);
+    const Eigen::VectorXd constant = (cache.means.cwiseProduct(mu_iv).rowwise().sum() +
+                                      cache.log_determinants).array() + D * kLog2Pi;
+    out.noalias() = X.cwiseAbs2() * iv.transpose();
+    out.noalias() -= 2.0 * X * mu_iv.transpose();
+    out.rowwise() += constant.transpose();
+    out *= -0.5;
+    return out;
+  }
+  const Eigen::MatrixXd xt = X.transpose();  // [D, T]: frames as contiguous columns
+  Eigen::MatrixXd y;
+  for (Eigen::Index k = 0; k < K; ++k) {
+    const double constant = D * kLog2Pi + cache.log_determinants[k];
+    for (Eigen::Index t0 = 0; t0 < T; t0 += kFrameBlock) {
+      const Eigen::Index n = std::min(kFrameBlock, T - t0);
+      y = xt.middleCols(t0, n).colwise() - cache.means.row(k).transpose();
+      cache.cholesky[k].triangularView<Eigen::Lower>().solveInPlace(y);  // L⁻¹(o - μ)
+      out.col(k).segment(t0, n) = -0.5 * (y.colwise().squaredNorm().transpose().array() + constant);
+    }
+  }
+  return out;
+}
+
+Eigen::MatrixXd state_log_likelihoods(const GmmHmm& model,
+                                      const Eigen::Ref<const Eigen::MatrixXd>& component_log_densities) {
+  const int N = model.num_states(), M = model.num_mixtures();
+  assert(component_log_densities.cols() == N * M);
+  const Eigen::Index T = component_log_densities.rows();
+  Eigen::MatrixXd out(T, N);
+  Eigen::MatrixXd terms(T, M);
+  for (int j = 0; j < N; ++j) {
+    for (int m = 0; m < M; ++m)
+      terms.col(m) = component_log_densities.col(model.component(j, m)).array() +
+                     std::log(model.weights(j, m));
+    const Eigen::VectorXd mx = terms.rowwise().maxCoeff();
+    for (Eigen::Index t = 0; t < T; ++t) {
+      if (mx[t] == kLogZero) {
+        out(t, j) = kLogZero;
+        continue;
+      }
+      out(t, j) = mx[t] + std::log((terms.row(t).array() - mx[t]).exp().sum());
+    }
+  }
+  return out;
+}
+
+Status validate(const GmmHmm& model) {
+  const Eigen::Index N = model.initial.size();
+  const Eigen::Index M = model.weights.cols();
+  const Eigen::Index D = model.means.cols();
+  if (N < 1) return Status::Error("initial has 0 states, expected N >= 1");
+  if (M < 1) return Status::Error("weights has 0 mixtures, expected M >= 1");
+  if (D < 1) return Status::Error("means has 0 dimensions, expected D >= 1");
+  if (model.transition.rows() != N || model.transition.cols() != N)
+    return Status::Error("transition is " + shape(model.transition.rows(), model.transition.cols()) +
+                         ", expected " + shape(N, N));
+  if (model.weights.rows() != N)
+    return Status::Error("weights is " + shape(model.weights.rows(), M) + ", expected " + shape(N, M));
+  if (model.means.rows() != N * M)
+    return Status::Error("means is " + shape(model.means.rows(), D) + ", expected " + shape(N * M, D) +
+                         " (N*M rows)");
+  if (static_cast<Eigen::Index>(model.covariances.size()) != N * M)
+    return Status::Error("covariances has " + std::to_string(model.covariances.size()) +
+                         " matrices, expected N*M = " + std::to_string(N * M));
+  AVHMM_RETURN_IF_ERROR(check_distribution("initial", model.initial));
+  for (Eigen::Index i = 0; i < N; ++i)
+    AVHMM_RETURN_IF_ERROR(check_distribution("transition row " + std::to_string(i),
+                                             model.transition.row(i).transpose()));
+  for (Eigen::Index j = 0; j < N; ++j)
+    AVHMM_RETURN_IF_ERROR(check_distribution("weights row " + std::to_string(j) + " (state " +
+                                             std::to_string(j) + ")", model.weights.row(j).transpose()));
+  for (Eigen::Index k = 0; k < N * M; ++k)
+    for (Eigen::Index d = 0; d < D; ++d)
+      if (!std::isfinite(model.means(k, d)))
+        return Status::Error("means row " + std::to_string(k) + " column " + std::to_string(d) + " is " +
+                             std::to_string(model.means(k, d)) + ", expected a finite value");
+  for (Eigen::Index k = 0; k < N * M; ++k) {
+    const Eigen::MatrixXd& s = model.covariances[k];
+    const std::string name = component_name(model, static_cast<int>(k));
+    if (s.rows() != D || s.cols() != D)
+      return Status::Error(name + " is " + shape(s.rows(), s.cols()) + ", expected " + shape(D, D));
+    if (!s.allFinite()) return Status::Error(name + " has a non-finite entry");
+    const double scale = s.cwiseAbs().maxCoeff();
+    if (model.covariance_type == CovarianceType::kDiagonal) {
+      Eigen::MatrixXd off = s;
+      off.diagonal().setZero();
+      if (!off.isZero(0.0)) return Status::Error(name + " has non-zero off-diagonal entries, expected diagonal");
+      for (Eigen::Index d = 0; d < D; ++d)
+        if (!(s(d, d) > 0))
+          return Status::Error(name + ": variance " + std::to_string(d) + " is " + std::to_string(s(d, d)) +
+                               ", expected > 0 (positive definite)");
+      continue;
+    }
+    if ((s - s.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
+      return Status::Error(name + " is not symmetric");
+    Eigen::LLT<Eigen::MatrixXd> llt(s);
+    if (llt.info() != Eigen::Success) return Status::Error(name + " is not positive definite");
+  }
+  return Status::Ok();
+}
+
+}  // namespace avhmm

@@ -1,0 +1,139 @@
+// Forward-backward against brute-force path enumeration, log vs scaled, and its failures.
+#include "avhmm/hmm/forward_backward.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace avhmm {
+namespace {
+
+struct Problem {
+  Eigen::MatrixXd log_emission;
+  Eigen::VectorXd initial;
+  Eigen::MatrixXd transition;
+};
+
+Problem random_problem(int T, int N, unsigned seed, double emission_spread = 3.0) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.05, 1.0), e(-emission_spread, 0.0);
+  Problem p;
+  p.initial.resize(N);
+  p.transition.resize(N, N);
+  for (int i = 0; i < N; ++i) p.initial[i] = u(rng);
+  p.initial /= p.initial.sum();
+  for (int i = 0; i < N; ++i) {
+    for (int j = 0; j < N; ++j) p.transition(i, j) = u(rng);
+    p.transition.row(i) /= p.transition.row(i).sum();
+  }
+  p.log_emission.resize(T, N);
+  for (int t = 0; t < T; ++t)
+    for (int j = 0; j < N; ++j) p.log_emission(t, j) = e(rng);
+  return p;
+}
+
+// P(O), γ and Σξ by summing over all N^T state paths: an oracle independent of the recursions.
+void brute_force(const Problem& p, double* likelihood, Eigen::MatrixXd* gamma, Eigen::MatrixXd* xi) {
+  const int T = p.log_emission.rows(), N = p.initial.size();
+  std::vector<int> path(T, 0);
+  double total = 0;
+  *gamma = Eigen::MatrixXd::Zero(T, N);
+  *xi = Eigen::MatrixXd::Zero(N, N);
+  while (true) {
+    double prob = p.initial[path[0]] * std::exp(p.log_emission(0, path[0]));
+    for (int t = 1; t < T; ++t)
+      prob *= p.transition(path[t - 1], path[t]) * std::exp(p.log_emission(t, path[t]));
+    total += prob;
+    for (int t = 0; t < T; ++t) (*gamma)(t, path[t]) += prob;
+    for (int t = 1; t < T; ++t) (*xi)(path[t - 1], path[t]) += prob;
+    int t = 0;
+    while (t < T && ++path[t] == N) path[t++] = 0;
+    if (t == T) break;
+  }
+  *likelihood = total;
+  *gamma /= total;
+  *xi /= total;
+}
+
+TEST(ForwardBackward, BothVersionsMatchPathEnumeration) {
+  const Problem p = random_problem(6, 3, 7);
+  double likelihood;
+  Eigen::MatrixXd gamma, xi;
+  brute_force(p, &likelihood, &gamma, &xi);
+  for (auto* fb : {&forward_backward_log, &forward_backward_scaled}) {
+    auto r = (*fb)(p.log_emission, p.initial, p.transition);
+    ASSERT_TRUE(r.ok()) << r.message();
+    EXPECT_NEAR(r->log_likelihood, std::log(likelihood), 1e-12);
+    EXPECT_LT((r->state_posteriors - gamma).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((r->transition_counts - xi).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(ForwardBackward, LogAndScaledAgreeOnLongSequencesAndPosteriorsSumToOne) {
+  // 2000 frames with emissions down to e^-300 per frame: P(O) itself is far below 1e-308.
+  const Problem p = random_problem(2000, 5, 11, 300.0);
+  auto lg = forward_backward_log(p.log_emission, p.initial, p.transition);
+  auto sc = forward_backward_scaled(p.log_emission, p.initial, p.transition);
+  ASSERT_TRUE(lg.ok()) << lg.message();
+  ASSERT_TRUE(sc.ok()) << sc.message();
+  EXPECT_NEAR(lg->log_likelihood, sc->log_likelihood, 1e-10 * std::abs(lg->log_likelihood));
+  EXPECT_LT((lg->state_posteriors - sc->state_posteriors).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((lg->transition_counts - sc->transition_counts).cwiseAbs().maxCoeff(), 1e-7);
+  for (const auto* r : {&*lg, &*sc}) {
+    EXPECT_LT((r->state_posteriors.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-12);
+    // One transition per frame pair (the scaled ξ are not renormalised per frame).
+    EXPECT_NEAR(r->transition_counts.sum(), 1999.0, 1999.0 * 1e-9);
+  }
+}
+
+TEST(ForwardBackward, ScaledFailsOnUnderflowAndPointsToTheLogVersion) {
+  // The only way into the emitting state has probability 1e-320 (a subnormal): the scale
+  // factor underflows although the sequence has a finite log-probability.
+  const double inf = std::numeric_limits<double>::infinity();
+  Problem p;
+  p.initial = Eigen::Vector2d(1.0, 0.0);
+  p.transition.resize(2, 2);
+  p.transition << 1.0, 1e-320, 0.0, 1.0;
+  p.log_emission.resize(2, 2);
+  p.log_emission << 0.0, -inf, -inf, 0.0;
+  auto sc = forward_backward_scaled(p.log_emission, p.initial, p.transition);
+  ASSERT_FALSE(sc.ok());
+  EXPECT_NE(sc.message().find("underflow"), std::string::npos) << sc.message();
+  EXPECT_NE(sc.message().find("forward_backward_log"), std::string::npos) << sc.message();
+  auto lg = forward_backward_log(p.log_emission, p.initial, p.transition);
+  ASSERT_TRUE(lg.ok()) << lg.message();
+  EXPECT_NEAR(lg->log_likelihood, std::log(1e-320), 1e-9);
+  EXPECT_NEAR(lg->state_posteriors(1, 1), 1.0, 1e-15);
+}
+
+TEST(ForwardBackward, RejectsBadInputsWithMessages) {
+  const Problem p = random_problem(4, 3, 3);
+  Eigen::MatrixXd bad = p.log_emission;
+  bad(2, 1) = std::nan("");
+  auto r = forward_backward_log(bad, p.initial, p.transition);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("log_emission(2, 1) is NaN"), std::string::npos) << r.message();
+  auto shape = forward_backward_scaled(p.log_emission.leftCols(2), p.initial, p.transition);
+  ASSERT_FALSE(shape.ok());
+  EXPECT_NE(shape.message().find("expected N = 3"), std::string::npos) << shape.message();
+  Eigen::MatrixXd impossible = Eigen::MatrixXd::Constant(4, 3, -std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(forward_backward_log(impossible, p.initial, p.transition).ok());
+  EXPECT_FALSE(forward_backward_scaled(impossible, p.initial, p.transition).ok());
+}
+
+TEST(ForwardBackward, SingleFrameGivesNormalisedPriorTimesEmission) {
+  Problem p = random_problem(1, 3, 5);
+  for (auto* fb : {&forward_backward_log, &forward_backward_scaled}) {
+    auto r = (*fb)(p.log_emission, p.initial, p.transition);
+    ASSERT_TRUE(r.ok()) << r.message();
+    const Eigen::VectorXd joint = p.initial.cwiseProduct(p.log_emission.row(0).transpose().array().exp().matrix());
+    EXPECT_NEAR(r->log_likelihood, std::log(joint.sum()), 1e-13);
+    EXPECT_LT((r->state_posteriors.row(0).transpose() - joint / joint.sum()).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_EQ(r->transition_counts.sum(), 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace avhmm
