@@ -1,0 +1,124 @@
+#include "avhmm/inversion/conditional_model.h"
+
+#include <cmath>
+#include <string>
+
+#include <Eigen/Cholesky>
+
+namespace avhmm {
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093454836;
+
+std::string component_name(int c, int num_mixtures) {
+  return "component (state " + std::to_string(c / num_mixtures) + ", mixture " + std::to_string(c % num_mixtures) + ")";
+}
+
+}  // namespace
+
+Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
+  const GmmHmm& hmm = av.hmm;
+  const int da = av.audio_dim;
+  const int k = av.visual_dim();
+  if (da <= 0 || k <= 0) {
+    return Status::Error("inversion: audio_dim " + std::to_string(da) + " leaves " + std::to_string(k) +
+                         " visual dimensions of " + std::to_string(hmm.dim()) + ", expected both > 0");
+  }
+  if (static_cast<int>(hmm.covariances.size()) != hmm.num_components() ||
+      hmm.weights.rows() != hmm.num_states() || hmm.transition.rows() != hmm.num_states() ||
+      hmm.num_components() != hmm.num_states() * hmm.num_mixtures()) {
+    return Status::Error("inversion: inconsistent HMM shapes (states, mixtures, means, covariances)");
+  }
+  ConditionalModel out;
+  out.covariance_type = hmm.covariance_type;
+  out.num_states = hmm.num_states();
+  out.num_mixtures = hmm.num_mixtures();
+  out.audio_dim = da;
+  out.visual_dim = k;
+  out.initial = hmm.initial;
+  out.transition = hmm.transition;
+  out.log_weights = hmm.weights.array().log().matrix();
+  out.state_visual_means = Eigen::MatrixXd::Zero(out.num_states, k);
+  const bool diagonal = hmm.covariance_type == CovarianceType::kDiagonal;
+
+  for (int c = 0; c < hmm.num_components(); ++c) {
+    const Eigen::MatrixXd& sigma = hmm.covariances[c];
+    ConditionalGaussian g;
+    g.audio_mean = hmm.means.row(c).head(da).transpose();
+    g.visual_mean = hmm.means.row(c).tail(k).transpose();
+    Eigen::MatrixXd residual;
+    if (diagonal) {
+      const Eigen::VectorXd variance = sigma.diagonal();
+      if ((variance.array() <= 0).any() || !variance.allFinite()) {
+        return Status::Error("inversion: " + component_name(c, out.num_mixtures) + " has a non-positive variance");
+      }
+      g.audio_cholesky = variance.head(da).cwiseSqrt();
+      g.audio_log_normalizer = -0.5 * (da * kLog2Pi + variance.head(da).array().log().sum());
+      residual = variance.tail(k).asDiagonal();
+    } else {
+      Eigen::LLT<Eigen::MatrixXd> audio_llt(sigma.topLeftCorner(da, da));
+      if (audio_llt.info() != Eigen::Success) {
+        return Status::Error("inversion: the audio block of " + component_name(c, out.num_mixtures) +
+                             " is not positive definite");
+      }
+      g.audio_cholesky = audio_llt.matrixL();
+      g.audio_log_normalizer = -0.5 * (da * kLog2Pi + 2.0 * g.audio_cholesky.diagonal().array().log().sum());
+      // B = Σ^va (Σ^a)^-1, via B^T = (Σ^a)^-1 Σ^av.
+      g.regression = audio_llt.solve(sigma.topRightCorner(da, k)).transpose();
+      residual = sigma.bottomRightCorner(k, k) - g.regression * sigma.topRightCorner(da, k);
+      residual = 0.5 * (residual + residual.transpose());
+    }
+    Eigen::LLT<Eigen::MatrixXd> residual_llt(residual);
+    if (residual_llt.info() != Eigen::Success) {
+      return Status::Error("inversion: " + component_name(c, out.num_mixtures) +
+                           " has a joint covariance that is not positive definite (visual residual Σ^v|a)");
+    }
+    const Eigen::MatrixXd residual_l = residual_llt.matrixL();
+    g.visual_log_normalizer = -0.5 * (k * kLog2Pi + 2.0 * residual_l.diagonal().array().log().sum());
+    g.visual_precision = residual_llt.solve(Eigen::MatrixXd::Identity(k, k));
+    const int state = c / out.num_mixtures;
+    out.state_visual_means.row(state) += hmm.weights(state, c % out.num_mixtures) * g.visual_mean.transpose();
+    out.components.push_back(std::move(g));
+  }
+  return out;
+}
+
+Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio) {
+  const int da = model.audio_dim;
+  const int k = model.visual_dim;
+  if (audio.cols() != da) {
+    return Status::Error("inversion: audio features have " + std::to_string(audio.cols()) +
+                         " dimensions, the model expects " + std::to_string(da));
+  }
+  if (audio.rows() == 0) return Status::Error("inversion: no audio frames");
+  for (Eigen::Index t = 0; t < audio.rows(); ++t) {
+    if (!audio.row(t).allFinite()) {
+      return Status::Error("inversion: audio frame " + std::to_string(t) + " has a non-finite feature");
+    }
+  }
+  const Eigen::Index num_frames = audio.rows();
+  const int num_components = static_cast<int>(model.components.size());
+  AudioTerms terms;
+  terms.weighted_audio_log_density.resize(num_frames, num_components);
+  terms.conditional_means.resize(num_frames, static_cast<Eigen::Index>(num_components) * k);
+  const bool diagonal = model.covariance_type == CovarianceType::kDiagonal;
+  for (int c = 0; c < num_components; ++c) {
+    const ConditionalGaussian& g = model.components[c];
+    const double log_weight = model.log_weights(c / model.num_mixtures, c % model.num_mixtures);
+    // centred: [Da, T], one frame per column.
+    Eigen::MatrixXd centred = (audio.rowwise() - g.audio_mean.transpose()).transpose();
+    if (diagonal) {
+      centred.array().colwise() /= g.audio_cholesky.col(0).array();
+    } else {
+      g.audio_cholesky.triangularView<Eigen::Lower>().solveInPlace(centred);
+    }
+    terms.weighted_audio_log_density.col(c) =
+        (log_weight + g.audio_log_normalizer - 0.5 * centred.colwise().squaredNorm().array()).transpose();
+    auto means = terms.conditional_means.middleCols(static_cast<Eigen::Index>(c) * k, k);
+    means.rowwise() = g.visual_mean.transpose();
+    if (!diagonal) means.noalias() += (audio.rowwise() - g.audio_mean.transpose()) * g.regression.transpose();
+  }
+  return terms;
+}
+
+}  // namespace avhmm

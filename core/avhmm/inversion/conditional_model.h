@@ -1,0 +1,62 @@
+// The AV-HMM rewritten for inversion: every Gaussian (j, m) as an audio marginal times a
+// visual conditional, log N([o_a; o_v]) = log N(o_a; μ^a, Σ^a) + log N(o_v; E[o_v|o_a], Σ^v|a)
+// (exact; ../shared/method.md). The audio term and the conditional means depend on the
+// audio only, so they are computed once per utterance (AudioTerms); each EM iteration of
+// HMM inversion then needs only K-dimensional work per Gaussian and frame.
+//
+//   E[o_v | o_a] = μ^v + B (o_a − μ^a),   B = Σ^va (Σ^a)^-1,   Σ^v|a = Σ^v − B Σ^av
+//   Φ^v (the visual block of Σ^-1) = (Σ^v|a)^-1
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "avhmm/common/result.h"
+#include "avhmm/hmm/gmm_hmm.h"
+
+namespace avhmm {
+
+struct ConditionalGaussian {
+  // Audio marginal: lower Cholesky factor of Σ^a (full) or the standard deviations (diagonal).
+  Eigen::MatrixXd audio_cholesky;      // [Da, Da] (full) or [Da, 1] (diagonal)
+  Eigen::VectorXd audio_mean;          // μ^a [Da]
+  double audio_log_normalizer = 0;     // −½ (Da log 2π + log |Σ^a|)
+  Eigen::VectorXd visual_mean;         // μ^v [K]
+  Eigen::MatrixXd regression;          // B [K, Da]; empty for diagonal models (B = 0)
+  Eigen::MatrixXd visual_precision;    // Φ^v = (Σ^v|a)^-1 [K, K]
+  double visual_log_normalizer = 0;    // −½ (K log 2π + log |Σ^v|a|)
+};
+
+struct ConditionalModel {
+  CovarianceType covariance_type = CovarianceType::kFull;
+  int num_states = 0;
+  int num_mixtures = 0;
+  int audio_dim = 0;
+  int visual_dim = 0;
+  Eigen::VectorXd initial;         // π [N]
+  Eigen::MatrixXd transition;      // A [N, N]
+  Eigen::MatrixXd log_weights;     // log c [N, M]
+  std::vector<ConditionalGaussian> components;  // [N*M], component (j, m) at j*M + m
+  // Mixture-weighted visual mean of each state, Σ_m c_jm μ^v_jm [N, K] (Viterbi baseline).
+  Eigen::MatrixXd state_visual_means;
+};
+
+// Fails when a joint covariance (or its audio block / visual residual) is not positive
+// definite, naming the component, or when the audio/visual split is out of range.
+Result<ConditionalModel> make_conditional_model(const AvHmm& model);
+
+// What the audio of one utterance fixes for inversion.
+struct AudioTerms {
+  // log c_jm + log N(o_at; μ^a_jm, Σ^a_jm) [T, N*M]
+  Eigen::MatrixXd weighted_audio_log_density;
+  // E[o_v | o_at, j, m] for component c in columns [c*K, (c+1)*K) [T, N*M*K]
+  Eigen::MatrixXd conditional_means;
+  int num_frames() const { return static_cast<int>(weighted_audio_log_density.rows()); }
+};
+
+// audio: [T, Da] stacked (and normalised) audio features. Fails on a dimension mismatch or
+// a non-finite value, naming the frame.
+Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio);
+
+}  // namespace avhmm

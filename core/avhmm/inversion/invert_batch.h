@@ -1,0 +1,66 @@
+// HMM inversion (Terissi & Gómez 2008, eqs. 7 and 8): the visual track O'_v that maximises
+// P(O_a, O'_v | λ), by EM. Each iteration runs forward-backward on [o_at; o'_vt] for the
+// posteriors γ_t(j, m), then sets every frame to the precision-weighted mean of the
+// Gaussians' conditional means (eq. 7; eq. 8 is the same with B = 0 for diagonal models):
+//   o'_vt = [Σ_jm γ_t(j,m) Φ^v_jm]^-1 Σ_jm γ_t(j,m) Φ^v_jm E[o_v | o_at, j, m].
+// Each update is the exact maximiser of EM's auxiliary function, so log P(O_a, O'_v | λ)
+// never decreases across iterations.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "avhmm/common/result.h"
+#include "avhmm/inversion/conditional_model.h"
+
+namespace avhmm {
+
+enum class InversionInit {
+  kAudio,   // each frame's MMSE estimate from the audio-only posteriors (fast convergence)
+  kRandom,  // random draws around the model's visual means, seeded (the paper's choice)
+};
+
+struct InversionOptions {
+  int max_iterations = 30;     // EM iterations at most
+  double tolerance = 1e-7;     // stop when no frame's estimate moves more than this (visual units)
+  InversionInit init = InversionInit::kAudio;
+  uint64_t seed = 1;           // for kRandom
+};
+
+struct InversionResult {
+  Eigen::MatrixXd visual;               // O'_v [T, K]
+  // log P(O_a, O'_v | λ) at the initial estimate and after each iteration (non-decreasing).
+  std::vector<double> log_likelihoods;
+  int iterations = 0;
+  bool converged = false;
+};
+
+Result<InversionResult> invert_batch(const ConditionalModel& model, const AudioTerms& terms,
+                                     const InversionOptions& options);
+
+// The per-frame MMSE estimate Σ_jm γ^a_t(j,m) E[o_v | o_at, j, m] with γ^a the posteriors of
+// forward-backward on the audio alone ("audio" initialisation; the MMSE baseline).
+// log_likelihood, when given, receives log P(O_a | λ).
+Result<Eigen::MatrixXd> mmse_from_audio(const ConditionalModel& model, const AudioTerms& terms,
+                                        double* log_likelihood = nullptr);
+
+// The initial estimate invert_batch starts from.
+Result<Eigen::MatrixXd> initial_visual_estimate(const ConditionalModel& model, const AudioTerms& terms,
+                                                const InversionOptions& options);
+
+// EM on frames [begin, end) of `terms`, with `prior` the state distribution at `begin`
+// (π for a whole utterance), starting from `visual` [end-begin, K], which it updates in
+// place. The building block of batch and streaming inversion.
+Result<InversionResult> invert_window(const ConditionalModel& model, const AudioTerms& terms, int begin, int end,
+                                      const Eigen::VectorXd& prior, Eigen::MatrixXd visual,
+                                      const InversionOptions& options);
+
+// Per-frame log b_j(o_t) [T, N] and the component log densities log c_jm N(o_t) [T, N*M] of
+// the joint observations [o_at; o'_vt] on frames [begin, end).
+void joint_log_densities(const ConditionalModel& model, const AudioTerms& terms, int begin, int end,
+                         const Eigen::Ref<const Eigen::MatrixXd>& visual, Eigen::MatrixXd& component_log_density,
+                         Eigen::MatrixXd& state_log_likelihood);
+
+}  // namespace avhmm
