@@ -1,0 +1,57 @@
+// The avhmm model: everything the synthesiser needs to turn audio into visual parameters,
+// as one value, and its file form (models/FORMAT.md): a JSON document plus a binary blob of
+// float64 arrays. Loading works from bytes (native and wasm alike) and validates
+// everything; an invalid input yields an error naming the field, never a crash.
+//
+//   Result<Model> model = load_model(json_text, blob_bytes);
+//   Result<SerializedModel> file = serialize_model(*model);   // file->json, file->blob
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "avhmm/common/result.h"
+#include "avhmm/hmm/gmm_hmm.h"
+
+namespace avhmm {
+
+// How and from what a model was made. Filled in by the tool that trains or adapts it.
+struct Provenance {
+  std::string corpus;                 // what it was trained on (a path or corpus name)
+  std::uint64_t seed = 0;             // the training seed (deterministic for a seed)
+  int iterations = 0;                 // Baum-Welch iterations run
+  double final_log_likelihood = 0;    // total log P(O | λ) over the training corpus, nats
+  std::string tool_version;           // e.g. "avhmm 0.1.0"
+  std::string date;                   // ISO 8601 UTC, e.g. "2026-12-12T23:00:00Z"
+};
+
+struct Model {
+  int context = 5;  // tc: o_at stacks the frames t-tc .. t+tc (dim = (2·tc+1) · cepstra)
+  AvHmm av;         // the joint audio-visual HMM, o_t = [o_at; o_vt]
+  Provenance provenance;
+};
+
+// The file form of a model: JSON text (UTF-8) and the blob its accessors point into.
+struct SerializedModel {
+  std::string json;
+  std::string blob;
+};
+
+// The format version this build writes and the only one it reads.
+inline constexpr int kModelFormatVersion = 1;
+
+// Parses and validates a model file. The error names the field and what was expected,
+// e.g. "hmm.transition row 2 sums to 0.93, expected 1" or
+// "blob is 1200 bytes, hmm.means needs bytes 800..1600".
+Result<Model> load_model(std::string_view json, std::string_view blob);
+
+// Encodes a model. Fails (naming the field) when the model would not load back, so no
+// unreadable file is ever written. load_model(serialize_model(m)) == m bit for bit.
+Result<SerializedModel> serialize_model(const Model& model);
+
+// Checks a model exactly as load_model checks a file (dimensions consistent across
+// sections, probabilities, positive-definite covariances, finiteness).
+Status validate_model(const Model& model);
+
+}  // namespace avhmm

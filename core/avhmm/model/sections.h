@@ -1,0 +1,34 @@
+// One writer, one reader and one validator per section of the model file (models/FORMAT.md):
+// the top-level load_model / serialize_model (model_file.cc) only sequence them. Readers
+// check structure (types, shapes, blob bounds, finiteness); validators check meaning
+// (probabilities, positive definiteness, dimensions agreeing across sections) and run on
+// both load and save, so what is written always loads.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "avhmm/common/result.h"
+#include "avhmm/model/blob.h"
+#include "avhmm/model/model.h"
+
+namespace avhmm::model_sections {
+
+using Json = nlohmann::json;
+using model_blob::BlobReader;
+using model_blob::BlobWriter;
+
+// "hmm": N, M, covariance type, dimensions, π, A, c, μ, Σ.
+Json write_hmm(const AvHmm& av, BlobWriter& blob);
+Result<AvHmm> read_hmm(const Json& section, const BlobReader& blob);
+Status validate_hmm(const AvHmm& av);
+
+// "provenance": corpus, seed, iterations, final log-likelihood, tool version, date.
+Json write_provenance(const Provenance& provenance);
+Result<Provenance> read_provenance(const Json& section);
+
+// "frontend": the context tc (and, as their types land, the MFCC options and normalisation).
+Json write_frontend(const Model& model, BlobWriter& blob);
+Status read_frontend(const Json& section, const BlobReader& blob, Model& model);
+Status validate_frontend(const Model& model);
+
+}  // namespace avhmm::model_sections

@@ -1,0 +1,181 @@
+// The model file: save → load is bit-exact (full and diagonal), and the loader rejects each
+// kind of damage with its own message naming the field.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "avhmm/model/model.h"
+#include "random_model.h"
+
+namespace avhmm {
+namespace {
+
+using Json = nlohmann::json;
+
+bool bit_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+}
+
+void expect_bit_equal(const Model& a, const Model& b) {
+  EXPECT_EQ(a.context, b.context);
+  EXPECT_EQ(a.av.audio_dim, b.av.audio_dim);
+  EXPECT_EQ(a.av.hmm.covariance_type, b.av.hmm.covariance_type);
+  EXPECT_TRUE(bit_equal(a.av.hmm.initial, b.av.hmm.initial));
+  EXPECT_TRUE(bit_equal(a.av.hmm.transition, b.av.hmm.transition));
+  EXPECT_TRUE(bit_equal(a.av.hmm.weights, b.av.hmm.weights));
+  EXPECT_TRUE(bit_equal(a.av.hmm.means, b.av.hmm.means));
+  ASSERT_EQ(a.av.hmm.covariances.size(), b.av.hmm.covariances.size());
+  for (std::size_t k = 0; k < a.av.hmm.covariances.size(); ++k)
+    EXPECT_TRUE(bit_equal(a.av.hmm.covariances[k], b.av.hmm.covariances[k])) << "covariance " << k;
+  EXPECT_EQ(a.provenance.corpus, b.provenance.corpus);
+  EXPECT_EQ(a.provenance.seed, b.provenance.seed);
+  EXPECT_EQ(a.provenance.iterations, b.provenance.iterations);
+  EXPECT_EQ(std::memcmp(&a.provenance.final_log_likelihood, &b.provenance.final_log_likelihood, 8), 0);
+  EXPECT_EQ(a.provenance.tool_version, b.provenance.tool_version);
+  EXPECT_EQ(a.provenance.date, b.provenance.date);
+}
+
+class RoundTrip : public ::testing::TestWithParam<CovarianceType> {};
+
+TEST_P(RoundTrip, SaveLoadIsBitExact) {
+  Model model = test::random_model(GetParam(), 4, 3, 5, 2, 42);
+  // Values whose shortest decimal form is long, and extremes, survive too.
+  model.av.hmm.means(0, 0) = 0.1 + 0.2;
+  model.av.hmm.means(1, 1) = std::numeric_limits<double>::denorm_min();
+  model.av.hmm.means(2, 2) = -std::numeric_limits<double>::max();
+  model.provenance.seed = std::numeric_limits<std::uint64_t>::max();
+  const Result<SerializedModel> file = serialize_model(model);
+  ASSERT_TRUE(file.ok()) << file.message();
+  const Result<Model> loaded = load_model(file->json, file->blob);
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  expect_bit_equal(model, *loaded);
+  // And serialising the loaded model gives the same bytes.
+  const Result<SerializedModel> again = serialize_model(*loaded);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->json, file->json);
+  EXPECT_EQ(again->blob, file->blob);
+}
+
+TEST_P(RoundTrip, BlobSizeIsExactlyTheArrays) {
+  const int n = 3, m = 2, d = 6;
+  const Result<SerializedModel> file = serialize_model(test::random_model(GetParam(), n, m, 4, 2, 1));
+  ASSERT_TRUE(file.ok());
+  const int cov = GetParam() == CovarianceType::kFull ? n * m * d * d : n * m * d;
+  EXPECT_EQ(file->blob.size(), 8u * (n + n * n + n * m + n * m * d + cov));
+}
+
+INSTANTIATE_TEST_SUITE_P(Covariance, RoundTrip, ::testing::Values(CovarianceType::kFull, CovarianceType::kDiagonal),
+                         [](const auto& info) { return info.param == CovarianceType::kFull ? "Full" : "Diagonal"; });
+
+// A valid full model's file, and helpers to damage its JSON or blob.
+class Rejects : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const Result<SerializedModel> file = serialize_model(test::random_model(CovarianceType::kFull, 3, 2, 3, 2, 7));
+    ASSERT_TRUE(file.ok());
+    json_ = file->json;
+    blob_ = file->blob;
+    doc_ = Json::parse(json_);
+  }
+  std::string load_error(const Json& doc, const std::string& blob) {
+    const Result<Model> r = load_model(doc.dump(), blob);
+    EXPECT_FALSE(r.ok()) << "loaded although damaged";
+    return r.ok() ? std::string() : r.message();
+  }
+  std::string load_error(const std::string& blob) { return load_error(doc_, blob); }
+  // Overwrites value `index` (flat, row-major) of the array at doc_["hmm"][name].
+  std::string with_value(const std::string& name, std::int64_t index, double value) {
+    std::string blob = blob_;
+    const std::int64_t offset = doc_["hmm"][name]["offset"].get<std::int64_t>() + 8 * index;
+    std::memcpy(&blob[offset], &value, 8);  // the test host is little-endian (x86, wasm)
+    return blob;
+  }
+  std::string json_, blob_;
+  Json doc_;
+};
+
+TEST_F(Rejects, TruncatedBlob) {
+  const std::string truncated = blob_.substr(0, blob_.size() - 8);
+  EXPECT_EQ(load_error(truncated), "blob is " + std::to_string(truncated.size()) + " bytes, blob.byte_length says " +
+                                       std::to_string(blob_.size()) + " (truncated or wrong blob file?)");
+  // Even when the declared length is adjusted to match, the last array no longer fits.
+  Json doc = doc_;
+  doc["blob"]["byte_length"] = truncated.size();
+  const std::int64_t cov_offset = doc["hmm"]["covariances"]["offset"].get<std::int64_t>();
+  EXPECT_EQ(load_error(doc, truncated), "blob is " + std::to_string(truncated.size()) +
+                                            " bytes, hmm.covariances needs bytes " + std::to_string(cov_offset) + ".." +
+                                            std::to_string(blob_.size()));
+}
+
+TEST_F(Rejects, WrongShape) {
+  Json doc = doc_;
+  doc["hmm"]["means"]["shape"] = {6, 4};
+  EXPECT_EQ(load_error(doc, blob_), "hmm.means has shape [6, 4], expected [6, 5] (N*M, D)");
+  doc = doc_;
+  doc["hmm"]["states"] = 4;  // the arrays are for N = 3
+  EXPECT_EQ(load_error(doc, blob_), "hmm.initial has shape [3], expected [4] (N)");
+}
+
+TEST_F(Rejects, NaN) {
+  EXPECT_EQ(load_error(with_value("means", 5 * 2 + 3, std::nan(""))), "hmm.means[2, 3] is NaN, expected a finite number");
+  EXPECT_EQ(load_error(with_value("covariances", 1, std::numeric_limits<double>::infinity())),
+            "hmm.covariances[0, 0, 1] is infinite, expected a finite number");
+}
+
+TEST_F(Rejects, NonPositiveDefiniteCovariance) {
+  // Component 4 (state 2, mixture 0): make Σ[0,0] negative, keeping it symmetric.
+  EXPECT_EQ(load_error(with_value("covariances", 4 * 25 + 0, -1.0)),
+            "hmm.covariances[4] (state 2, mixture 0) is not positive definite (its Cholesky factorisation fails)");
+}
+
+TEST_F(Rejects, UnknownVersion) {
+  Json doc = doc_;
+  doc["format"]["version"] = 2;
+  EXPECT_EQ(load_error(doc, blob_), "format.version 2 is not supported (this build reads version 1)");
+}
+
+TEST_F(Rejects, RowsNotSummingToOne) {
+  // Row 2 of A: scale entry [2, 0] so the row no longer sums to 1.
+  double old = 0;
+  std::memcpy(&old, &blob_[doc_["hmm"]["transition"]["offset"].get<std::int64_t>() + 8 * 6], 8);
+  const std::string message = load_error(with_value("transition", 6, old - 0.07));
+  EXPECT_EQ(message.rfind("hmm.transition row 2 sums to 0.93", 0), 0u) << message;
+  EXPECT_NE(message.find(", expected 1"), std::string::npos) << message;
+}
+
+TEST_F(Rejects, StructuralDamage) {
+  EXPECT_EQ(load_error(Json::parse("[1, 2]"), blob_), "the model document is array, expected an object");
+  EXPECT_FALSE(load_model("{\"format\":", blob_).ok());
+  Json doc = doc_;
+  doc["hmm"].erase("weights");
+  EXPECT_EQ(load_error(doc, blob_), "hmm.weights is missing");
+  doc = doc_;
+  doc["hmm"]["covariance"] = "spherical";
+  EXPECT_EQ(load_error(doc, blob_), "hmm.covariance is \"spherical\", expected \"full\" or \"diagonal\"");
+  doc = doc_;
+  doc["hmm"]["states"] = 3.0;
+  EXPECT_EQ(load_error(doc, blob_), "hmm.states is number, expected an integer");
+  doc = doc_;
+  doc["hmm"]["means"]["offset"] = std::numeric_limits<std::int64_t>::max();
+  EXPECT_NE(load_error(doc, blob_).find("hmm.means needs bytes 9223372036854775807..beyond 2^63"), std::string::npos);
+  doc = doc_;
+  doc["hmm"]["means"]["byte_length"] = 8;
+  EXPECT_EQ(load_error(doc, blob_), "hmm.means.byte_length is 8, expected 240 (8 bytes per float64 of shape [6, 5])");
+}
+
+TEST(SerializeModel, RefusesAModelThatWouldNotLoad) {
+  Model model = test::random_model(CovarianceType::kDiagonal, 2, 2, 2, 1, 3);
+  model.av.hmm.covariances[1](0, 1) = 0.5;
+  const Result<SerializedModel> r = serialize_model(model);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.message(), "hmm.covariances[1] (state 0, mixture 1) is diagonal but entry [0, 1] is 0.5");
+}
+
+}  // namespace
+}  // namespace avhmm

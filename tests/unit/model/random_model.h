@@ -1,0 +1,55 @@
+// Random valid models for the model-file tests (and the fuzzer's seed corpus): every array
+// filled from a seeded generator, covariances Σ = B Bᵀ + εI so they are positive definite.
+#pragma once
+
+#include <random>
+
+#include <Eigen/Core>
+
+#include "avhmm/model/model.h"
+
+namespace avhmm::test {
+
+inline Eigen::MatrixXd random_stochastic(int rows, int cols, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.05, 1.0);
+  Eigen::MatrixXd p(rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) p(r, c) = u(rng);
+    p.row(r) /= p.row(r).sum();
+  }
+  return p;
+}
+
+inline Model random_model(CovarianceType type, int states, int mixtures, int audio_dim, int visual_dim,
+                          std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int d = audio_dim + visual_dim;
+  Model model;
+  model.context = 2;
+  model.av.audio_dim = audio_dim;
+  GmmHmm& hmm = model.av.hmm;
+  hmm.covariance_type = type;
+  hmm.initial = random_stochastic(1, states, rng).row(0).transpose();
+  hmm.transition = random_stochastic(states, states, rng);
+  hmm.weights = random_stochastic(states, mixtures, rng);
+  hmm.means = Eigen::MatrixXd::NullaryExpr(states * mixtures, d, [&] { return 3.0 * g(rng); });
+  for (int k = 0; k < states * mixtures; ++k) {
+    if (type == CovarianceType::kFull) {
+      const Eigen::MatrixXd b = Eigen::MatrixXd::NullaryExpr(d, d, [&] { return g(rng); });
+      hmm.covariances.push_back(b * b.transpose() + 0.1 * Eigen::MatrixXd::Identity(d, d));
+    } else {
+      Eigen::VectorXd v = Eigen::VectorXd::NullaryExpr(d, [&] { return 0.1 + std::abs(g(rng)); });
+      hmm.covariances.push_back(v.asDiagonal());
+    }
+  }
+  model.provenance.corpus = "synthetic (random_model seed " + std::to_string(seed) + ")";
+  model.provenance.seed = seed;
+  model.provenance.iterations = 7;
+  model.provenance.final_log_likelihood = -12345.678901234567;
+  model.provenance.tool_version = "avhmm test";
+  model.provenance.date = "2026-12-12T23:00:00Z";
+  return model;
+}
+
+}  // namespace avhmm::test
