@@ -1,0 +1,66 @@
+// HMM inversion for live audio: stacked audio frames in, visual frames out after a fixed
+// lag of L frames, with bounded memory and work per frame.
+//
+// Fixed-lag smoothing over a sliding window: when frame t arrives, frame t − L is decided by
+// EM (invert_window) over frames [s, t], s = max(0, t − L − H) (H frames of history), warm
+// started from the previous window's estimates. Frames that leave the window are folded into
+// the state prior at s by the forward recursion on their final estimates, so the window
+// always sees the whole past through that prior.
+//
+// With L ≥ the utterance length nothing is decided before finish(), which then runs batch
+// inversion (invert_batch, same options) over everything: the result equals the batch one.
+#pragma once
+
+#include <deque>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "avhmm/common/result.h"
+#include "avhmm/inversion/conditional_model.h"
+#include "avhmm/inversion/invert_batch.h"
+
+namespace avhmm {
+
+struct StreamingInversionOptions {
+  int lag_frames = 6;        // L: output delay in frames (6 at 30 fps = 200 ms); see README's table
+  int history_frames = 30;   // H: decided frames kept in the window as context
+  InversionOptions em;       // EM options for every window (init applies to batch-equivalent runs)
+};
+
+class StreamingInverter {
+ public:
+  static Result<StreamingInverter> Create(ConditionalModel model, const StreamingInversionOptions& options);
+
+  // One stacked, normalised audio frame o_at [Da].
+  Status accept(const Eigen::Ref<const Eigen::VectorXd>& audio_frame);
+  // End of the utterance: decides every remaining frame.
+  Status finish();
+  // Decided frames not yet taken, oldest first; each [K].
+  int frames_ready() const { return static_cast<int>(ready_.size()); }
+  Eigen::VectorXd take_frame();
+  // Forgets everything, ready for a new utterance (keeps the model and options).
+  void reset();
+
+  int lag_frames() const { return options_.lag_frames; }
+  int frames_accepted() const { return frames_accepted_; }
+  const ConditionalModel& model() const { return model_; }
+
+ private:
+  StreamingInverter(ConditionalModel model, const StreamingInversionOptions& options)
+      : model_(std::move(model)), options_(options) {}
+  Status decide(int through_frame);  // EM over the window, then emit frames up to through_frame
+  void drop_oldest();                // fold the window's first frame into the prior
+
+  ConditionalModel model_;
+  StreamingInversionOptions options_;
+  AudioTerms window_terms_;       // rows = window frames [window_start_, frames_accepted_)
+  Eigen::MatrixXd window_visual_;  // current estimates for the window's frames [W, K]
+  Eigen::VectorXd prior_;          // state distribution at window_start_
+  int window_start_ = 0;
+  int frames_accepted_ = 0;
+  int frames_emitted_ = 0;
+  std::deque<Eigen::VectorXd> ready_;
+};
+
+}  // namespace avhmm
