@@ -1,12 +1,12 @@
 #include "avhmm/inversion/invert_batch.h"
 
 #include <cmath>
-#include <random>
 #include <string>
 
 #include <Eigen/Cholesky>
 
 #include "avhmm/common/log_math.h"
+#include "avhmm/common/random.h"
 #include "avhmm/hmm/forward_backward.h"
 
 namespace avhmm {
@@ -62,15 +62,6 @@ Status precision_weighted_update(const ConditionalModel& model, const AudioTerms
   return Status::Ok();
 }
 
-// Gaussian draws from a fixed, portable recipe (Box-Muller on mt19937_64's defined output),
-// so random initialisation gives the same numbers natively and in wasm.
-double portable_normal(std::mt19937_64& engine) {
-  constexpr double kTwoPi = 6.283185307179586477;
-  const double u1 = (static_cast<double>(engine() >> 11) + 0.5) * 0x1.0p-53;
-  const double u2 = (static_cast<double>(engine() >> 11) + 0.5) * 0x1.0p-53;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
-}
-
 }  // namespace
 
 void joint_log_densities(const ConditionalModel& model, const AudioTerms& terms, int begin, int end,
@@ -116,10 +107,10 @@ Result<Eigen::MatrixXd> initial_visual_estimate(const ConditionalModel& model, c
   for (Eigen::Index i = 0; i < spread.size(); ++i) {
     if (!(spread[i] > 0)) spread[i] = 1.0;
   }
-  std::mt19937_64 engine(options.seed);
+  Random random(options.seed);  // portable: native and wasm draw the same numbers
   Eigen::MatrixXd visual(terms.num_frames(), model.visual_dim);
   for (Eigen::Index t = 0; t < visual.rows(); ++t) {
-    for (Eigen::Index i = 0; i < visual.cols(); ++i) visual(t, i) = mean[i] + spread[i] * portable_normal(engine);
+    for (Eigen::Index i = 0; i < visual.cols(); ++i) visual(t, i) = mean[i] + spread[i] * random.normal();
   }
   return visual;
 }
