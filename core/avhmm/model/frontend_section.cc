@@ -1,34 +1,183 @@
-// The "frontend" section: how audio becomes o_at — the co-articulation context tc (and the
-// MFCC options and feature normalisation once their types are in the core).
+// The "frontend" section: how audio becomes o_at — the MFCC options, the co-articulation
+// context tc and (optionally) the feature normalisation statistics.
+#include "avhmm/frontend/context.h"
 #include "avhmm/model/json_fields.h"
 #include "avhmm/model/sections.h"
 
 namespace avhmm::model_sections {
 
 namespace {
-constexpr char kSection[] = "frontend";
-// The paper uses tc in 2..5; anything up to 50 frames either side is allowed.
-constexpr std::int64_t kMaxContext = 50;
-}  // namespace
 
-Json write_frontend(const Model& model, BlobWriter& /*blob*/) {
+using model_json::read_bool;
+using model_json::read_int;
+using model_json::read_number;
+
+constexpr char kSection[] = "frontend";
+constexpr char kMfcc[] = "frontend.mfcc";
+constexpr char kNormalization[] = "frontend.normalization";
+
+const char* window_name(WindowType type) { return type == WindowType::kHamming ? "hamming" : "hann"; }
+
+Json write_mfcc(const MfccOptions& o) {
   Json s = Json::object();
-  s["context"] = model.context;
+  s["sample_rate_hz"] = o.sample_rate_hz;
+  s["frame_rate_hz"] = o.frame_rate_hz;
+  s["window_length_s"] = o.window_length_s;
+  s["window_type"] = window_name(o.window_type);
+  s["fft_length"] = o.fft_length;
+  s["preemphasis"] = o.preemphasis;
+  s["num_mel_bins"] = o.num_mel_bins;
+  s["low_freq_hz"] = o.low_freq_hz;
+  s["high_freq_hz"] = o.high_freq_hz;
+  s["num_ceps"] = o.num_ceps;
+  s["include_c0"] = o.include_c0;
+  s["lifter"] = o.lifter;
+  s["use_power"] = o.use_power;
+  s["energy_floor"] = o.energy_floor;
+  s["input_scale"] = o.input_scale;
+  s["reference_sample_rate_hz"] = o.reference_sample_rate_hz;
+  s["dither"] = o.dither;
+  s["dither_seed"] = o.dither_seed;
   return s;
 }
 
-Status read_frontend(const Json& section, const BlobReader& /*blob*/, Model& model) {
+// Reads a double field into `out`; on failure returns the error.
+Status number_into(const Json& s, const char* key, double& out) {
+  Result<double> v = read_number(s, kMfcc, key);
+  if (!v.ok()) return v.status();
+  out = *v;
+  return Status::Ok();
+}
+Status int_into(const Json& s, const char* key, int& out) {
+  Result<std::int64_t> v = read_int(s, kMfcc, key, 0, 1 << 24);
+  if (!v.ok()) return v.status();
+  out = static_cast<int>(*v);
+  return Status::Ok();
+}
+Status bool_into(const Json& s, const char* key, bool& out) {
+  Result<bool> v = read_bool(s, kMfcc, key);
+  if (!v.ok()) return v.status();
+  out = *v;
+  return Status::Ok();
+}
+
+Result<MfccOptions> read_mfcc(const Json& s) {
+  AVHMM_RETURN_IF_ERROR(model_json::expect_object(s, kMfcc));
+  MfccOptions o;
+  AVHMM_RETURN_IF_ERROR(number_into(s, "sample_rate_hz", o.sample_rate_hz));
+  AVHMM_RETURN_IF_ERROR(number_into(s, "frame_rate_hz", o.frame_rate_hz));
+  AVHMM_RETURN_IF_ERROR(number_into(s, "window_length_s", o.window_length_s));
+  Result<std::string> window = model_json::read_string(s, kMfcc, "window_type");
+  if (!window.ok()) return window.status();
+  if (*window != "hamming" && *window != "hann")
+    return Status::Error("frontend.mfcc.window_type is \"" + *window + "\", expected \"hamming\" or \"hann\"");
+  o.window_type = *window == "hamming" ? WindowType::kHamming : WindowType::kHann;
+  AVHMM_RETURN_IF_ERROR(int_into(s, "fft_length", o.fft_length));
+  AVHMM_RETURN_IF_ERROR(number_into(s, "preemphasis", o.preemphasis));
+  AVHMM_RETURN_IF_ERROR(int_into(s, "num_mel_bins", o.num_mel_bins));
+  AVHMM_RETURN_IF_ERROR(number_into(s, "low_freq_hz", o.low_freq_hz));
+  AVHMM_RETURN_IF_ERROR(number_into(s, "high_freq_hz", o.high_freq_hz));
+  AVHMM_RETURN_IF_ERROR(int_into(s, "num_ceps", o.num_ceps));
+  AVHMM_RETURN_IF_ERROR(bool_into(s, "include_c0", o.include_c0));
+  AVHMM_RETURN_IF_ERROR(number_into(s, "lifter", o.lifter));
+  AVHMM_RETURN_IF_ERROR(bool_into(s, "use_power", o.use_power));
+  AVHMM_RETURN_IF_ERROR(number_into(s, "energy_floor", o.energy_floor));
+  AVHMM_RETURN_IF_ERROR(number_into(s, "input_scale", o.input_scale));
+  AVHMM_RETURN_IF_ERROR(number_into(s, "reference_sample_rate_hz", o.reference_sample_rate_hz));
+  AVHMM_RETURN_IF_ERROR(number_into(s, "dither", o.dither));
+  Result<std::uint64_t> seed = model_json::read_uint64(s, kMfcc, "dither_seed");
+  if (!seed.ok()) return seed.status();
+  o.dither_seed = *seed;
+  return o;
+}
+
+int cepstra(const MfccOptions& o) { return o.num_ceps + (o.include_c0 ? 1 : 0); }
+
+}  // namespace
+
+int stacked_audio_dim(const Model& model) { return cepstra(model.mfcc) * (2 * model.context + 1); }
+
+Json write_frontend(const Model& model, BlobWriter& blob) {
+  Json s = Json::object();
+  s["mfcc"] = write_mfcc(model.mfcc);
+  s["context"] = model.context;
+  s["cepstra"] = cepstra(model.mfcc);
+  s["audio_dim"] = stacked_audio_dim(model);
+  if (model.normalization) {
+    s["normalization"] = {{"mean", blob.add_vector(model.normalization->mean)},
+                          {"stddev", blob.add_vector(model.normalization->stddev)}};
+  }
+  return s;
+}
+
+Status read_frontend(const Json& section, const BlobReader& blob, Model& model) {
   AVHMM_RETURN_IF_ERROR(model_json::expect_object(section, kSection));
-  Result<std::int64_t> context = model_json::read_int(section, kSection, "context", 0, kMaxContext);
+  Result<const Json*> mfcc_json = model_json::member(section, kSection, "mfcc");
+  if (!mfcc_json.ok()) return mfcc_json.status();
+  Result<MfccOptions> mfcc = read_mfcc(**mfcc_json);
+  if (!mfcc.ok()) return mfcc.status();
+  model.mfcc = *mfcc;
+  Result<std::int64_t> context = read_int(section, kSection, "context", 0, kMaxContextFrames);
   if (!context.ok()) return context.status();
   model.context = static_cast<int>(*context);
+  // cepstra and audio_dim are derived; they must agree with what they are derived from.
+  Result<std::int64_t> c = read_int(section, kSection, "cepstra", 1, 1 << 24);
+  if (!c.ok()) return c.status();
+  if (*c != cepstra(model.mfcc))
+    return Status::Error("frontend.cepstra is " + std::to_string(*c) + ", expected " +
+                         std::to_string(cepstra(model.mfcc)) + " (mfcc.num_ceps + include_c0)");
+  Result<std::int64_t> audio_dim = read_int(section, kSection, "audio_dim", 1, 1 << 30);
+  if (!audio_dim.ok()) return audio_dim.status();
+  if (*audio_dim != stacked_audio_dim(model))
+    return Status::Error("frontend.audio_dim is " + std::to_string(*audio_dim) + ", expected " +
+                         std::to_string(stacked_audio_dim(model)) + " (cepstra × (2·context + 1))");
+
+  const auto norm_it = section.find("normalization");
+  if (norm_it == section.end()) return Status::Ok();
+  const Json& norm = *norm_it;
+  AVHMM_RETURN_IF_ERROR(model_json::expect_object(norm, kNormalization));
+  // Its dimension is whatever was normalised: MFCC frames (C) or stacked frames (C·(2tc+1)).
+  Result<const Json*> mean_json = model_json::member(norm, kNormalization, "mean");
+  if (!mean_json.ok()) return mean_json.status();
+  std::int64_t dim = 0;
+  if ((*mean_json)->is_object()) {
+    const auto shape = (*mean_json)->find("shape");
+    if (shape != (*mean_json)->end() && shape->is_array() && shape->size() == 1 && (*shape)[0].is_number_integer())
+      dim = (*shape)[0].get<std::int64_t>();
+  }
+  if (dim != *c && dim != *audio_dim) dim = *c;  // the reader's error then names the shape
+  FeatureNormalization n;
+  Result<Eigen::VectorXd> mean = blob.read_vector(norm, kNormalization, "mean", dim, "cepstra or audio_dim");
+  if (!mean.ok()) return mean.status();
+  Result<Eigen::VectorXd> stddev = blob.read_vector(norm, kNormalization, "stddev", dim, "the size of mean");
+  if (!stddev.ok()) return stddev.status();
+  n.mean = std::move(*mean);
+  n.stddev = std::move(*stddev);
+  model.normalization = std::move(n);
   return Status::Ok();
 }
 
 Status validate_frontend(const Model& model) {
-  if (model.context < 0 || model.context > kMaxContext)
+  const Status mfcc = validate(model.mfcc);
+  if (!mfcc.ok()) return Status::Error("frontend." + mfcc.message());
+  if (model.context < 0 || model.context > kMaxContextFrames)
     return Status::Error("frontend.context is " + std::to_string(model.context) + ", expected 0 .. " +
-                         std::to_string(kMaxContext));
+                         std::to_string(kMaxContextFrames));
+  if (model.normalization) {
+    const FeatureNormalization& n = *model.normalization;
+    const int c = cepstra(model.mfcc);
+    if (n.mean.size() != n.stddev.size() || (n.dim() != c && n.dim() != stacked_audio_dim(model)))
+      return Status::Error("frontend.normalization has mean [" + std::to_string(n.mean.size()) + "] and stddev [" +
+                           std::to_string(n.stddev.size()) + "], expected both [" + std::to_string(c) + "] or [" +
+                           std::to_string(stacked_audio_dim(model)) + "]");
+    for (int d = 0; d < n.dim(); ++d) {
+      if (!std::isfinite(n.mean[d]))
+        return Status::Error("frontend.normalization.mean[" + std::to_string(d) + "] is not finite");
+      if (!(std::isfinite(n.stddev[d]) && n.stddev[d] > 0))
+        return Status::Error("frontend.normalization.stddev[" + std::to_string(d) + "] is " +
+                             std::to_string(n.stddev[d]) + ", expected finite and > 0");
+    }
+  }
   return Status::Ok();
 }
 

@@ -4,8 +4,7 @@
 #include <cstdio>
 #include <string>
 
-#include <Eigen/Cholesky>
-
+#include "avhmm/hmm/gaussian.h"
 #include "avhmm/model/json_fields.h"
 #include "avhmm/model/sections.h"
 
@@ -16,113 +15,26 @@ using model_json::read_int;
 using model_json::read_string;
 
 constexpr char kSection[] = "hmm";
-// A row of probabilities may be off 1 by this much (rounding in training, float peers).
-constexpr double kSumTolerance = 1e-6;
-// Full covariances must be symmetric to this relative tolerance: |Σ_rc − Σ_cr| ≤ tol·√(Σ_rr Σ_cc).
-constexpr double kSymmetryTolerance = 1e-9;
 // Generous bounds that keep sizes meaningful; the blob's length bounds the arrays anyway.
 constexpr std::int64_t kMaxStates = 10000;
 constexpr std::int64_t kMaxMixtures = 10000;
 constexpr std::int64_t kMaxDim = 100000;
 
-std::string number(double x) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.10g", x);
-  return buffer;
-}
-
 const char* covariance_name(CovarianceType type) {
   return type == CovarianceType::kFull ? "full" : "diagonal";
-}
-
-std::string component_name(const GmmHmm& hmm, int k) {
-  return "hmm.covariances[" + std::to_string(k) + "] (state " + std::to_string(k / hmm.num_mixtures()) +
-         ", mixture " + std::to_string(k % hmm.num_mixtures()) + ")";
-}
-
-// Every entry in [0, 1] and each row summing to 1; `what` names the array and its rows.
-Status check_stochastic_rows(const Eigen::MatrixXd& p, const std::string& name, bool single_row) {
-  for (int r = 0; r < p.rows(); ++r) {
-    for (int c = 0; c < p.cols(); ++c) {
-      const double x = p(r, c);
-      if (!(x >= 0 && x <= 1))
-        return Status::Error(name + (single_row ? "[" + std::to_string(c) + "]"
-                                                : "[" + std::to_string(r) + ", " + std::to_string(c) + "]") +
-                             " is " + number(x) + ", expected a probability in [0, 1]");
-    }
-    const double sum = p.row(r).sum();
-    if (!(std::abs(sum - 1) <= kSumTolerance))
-      return Status::Error(name + (single_row ? "" : " row " + std::to_string(r)) + " sums to " + number(sum) +
-                           ", expected 1");
-  }
-  return Status::Ok();
-}
-
-Status check_covariance(const GmmHmm& hmm, int k) {
-  const Eigen::MatrixXd& s = hmm.covariances[k];
-  const int d = hmm.dim();
-  if (s.rows() != d || s.cols() != d)
-    return Status::Error(component_name(hmm, k) + " is " + std::to_string(s.rows()) + "×" + std::to_string(s.cols()) +
-                         ", expected " + std::to_string(d) + "×" + std::to_string(d));
-  for (int r = 0; r < d; ++r)
-    for (int c = 0; c < d; ++c)
-      if (!std::isfinite(s(r, c)))
-        return Status::Error(component_name(hmm, k) + "[" + std::to_string(r) + ", " + std::to_string(c) +
-                             "] is not finite");
-  if (hmm.covariance_type == CovarianceType::kDiagonal) {
-    for (int r = 0; r < d; ++r) {
-      if (!(s(r, r) > 0))
-        return Status::Error(component_name(hmm, k) + " variance " + std::to_string(r) + " is " + number(s(r, r)) +
-                             ", expected > 0 (not positive definite)");
-      for (int c = 0; c < d; ++c)
-        if (c != r && s(r, c) != 0)
-          return Status::Error(component_name(hmm, k) + " is diagonal but entry [" + std::to_string(r) + ", " +
-                               std::to_string(c) + "] is " + number(s(r, c)));
-    }
-    return Status::Ok();
-  }
-  for (int r = 0; r < d; ++r)
-    for (int c = r + 1; c < d; ++c)
-      if (!(std::abs(s(r, c) - s(c, r)) <= kSymmetryTolerance * std::sqrt(std::abs(s(r, r) * s(c, c)))))
-        return Status::Error(component_name(hmm, k) + " is not symmetric: [" + std::to_string(r) + ", " +
-                             std::to_string(c) + "] = " + number(s(r, c)) + " but [" + std::to_string(c) + ", " +
-                             std::to_string(r) + "] = " + number(s(c, r)));
-  const Eigen::LLT<Eigen::MatrixXd> llt(s);
-  if (llt.info() != Eigen::Success)
-    return Status::Error(component_name(hmm, k) + " is not positive definite (its Cholesky factorisation fails)");
-  return Status::Ok();
 }
 
 }  // namespace
 
 Status validate_hmm(const AvHmm& av) {
-  const GmmHmm& hmm = av.hmm;
-  const int n = hmm.num_states();
-  const int m = hmm.num_mixtures();
-  const int d = hmm.dim();
-  if (n < 1) return Status::Error("hmm.states is " + std::to_string(n) + ", expected at least 1");
-  if (m < 1) return Status::Error("hmm.mixtures is " + std::to_string(m) + ", expected at least 1");
-  if (d < 1) return Status::Error("hmm.dim is " + std::to_string(d) + ", expected at least 1");
-  if (hmm.transition.rows() != n || hmm.transition.cols() != n)
-    return Status::Error("hmm.transition is " + std::to_string(hmm.transition.rows()) + "×" +
-                         std::to_string(hmm.transition.cols()) + ", expected N×N with N = " + std::to_string(n));
-  if (hmm.weights.rows() != n)
-    return Status::Error("hmm.weights has " + std::to_string(hmm.weights.rows()) + " rows, expected N = " +
-                         std::to_string(n));
-  if (hmm.means.rows() != n * m)
-    return Status::Error("hmm.means has " + std::to_string(hmm.means.rows()) + " rows, expected N*M = " +
-                         std::to_string(n * m));
-  if (static_cast<int>(hmm.covariances.size()) != n * m)
-    return Status::Error("hmm.covariances has " + std::to_string(hmm.covariances.size()) +
-                         " matrices, expected N*M = " + std::to_string(n * m));
+  // The HMM's own checks (shapes, stochastic rows, symmetric PD covariances) are the hmm
+  // area's; only the audio/visual split is the model file's.
+  const Status hmm = validate(av.hmm);
+  if (!hmm.ok()) return Status::Error("hmm." + hmm.message());
+  const int d = av.hmm.dim();
   if (av.audio_dim < 1 || av.audio_dim >= d)
     return Status::Error("hmm.audio_dim is " + std::to_string(av.audio_dim) + ", expected 1 .. D-1 = " +
                          std::to_string(d - 1) + " (the rest of D = " + std::to_string(d) + " is visual)");
-  if (!hmm.means.allFinite()) return Status::Error("hmm.means has a non-finite entry");
-  AVHMM_RETURN_IF_ERROR(check_stochastic_rows(hmm.initial.transpose(), "hmm.initial", true));
-  AVHMM_RETURN_IF_ERROR(check_stochastic_rows(hmm.transition, "hmm.transition", false));
-  AVHMM_RETURN_IF_ERROR(check_stochastic_rows(hmm.weights, "hmm.weights", false));
-  for (int k = 0; k < n * m; ++k) AVHMM_RETURN_IF_ERROR(check_covariance(hmm, k));
   return Status::Ok();
 }
 

@@ -11,8 +11,13 @@
 #include <string>
 #include <string_view>
 
+#include <optional>
+
 #include "avhmm/common/result.h"
+#include "avhmm/frontend/mfcc_options.h"
+#include "avhmm/frontend/normalization.h"
 #include "avhmm/hmm/gmm_hmm.h"
+#include "avhmm/visual/visual_basis.h"
 
 namespace avhmm {
 
@@ -26,9 +31,14 @@ struct Provenance {
   std::string date;                   // ISO 8601 UTC, e.g. "2026-12-12T23:00:00Z"
 };
 
+// Dimensions agree across the parts: av.audio_dim = (num_ceps + include_c0)·(2·context + 1),
+// av.visual_dim() = basis K, normalisation (when present) of MFCC frames or stacked frames.
 struct Model {
-  int context = 5;  // tc: o_at stacks the frames t-tc .. t+tc (dim = (2·tc+1) · cepstra)
-  AvHmm av;         // the joint audio-visual HMM, o_t = [o_at; o_vt]
+  MfccOptions mfcc;  // audio → a_t
+  int context = 5;   // tc: o_at stacks the frames t-tc .. t+tc
+  std::optional<FeatureNormalization> normalization;  // applied to features before the HMM
+  VisualBasis basis;  // o_vt ↔ marks: f = f_0 + U o_vt
+  AvHmm av;           // the joint audio-visual HMM, o_t = [o_at; o_vt]
   Provenance provenance;
 };
 

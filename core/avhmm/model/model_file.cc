@@ -44,6 +44,11 @@ Status read_header(const Json& doc, std::size_t blob_size) {
 Status validate_model(const Model& model) {
   AVHMM_RETURN_IF_ERROR(model_sections::validate_frontend(model));
   AVHMM_RETURN_IF_ERROR(model_sections::validate_hmm(model.av));
+  if (model.av.audio_dim != model_sections::stacked_audio_dim(model))
+    return Status::Error("hmm.audio_dim is " + std::to_string(model.av.audio_dim) + " but the front end makes " +
+                         std::to_string(model_sections::stacked_audio_dim(model)) +
+                         " (frontend.audio_dim = cepstra × (2·context + 1))");
+  AVHMM_RETURN_IF_ERROR(model_sections::validate_visual(model));
   return Status::Ok();
 }
 
@@ -53,6 +58,7 @@ Result<SerializedModel> serialize_model(const Model& model) {
   Json doc = Json::object();
   doc["format"] = {{"name", kFormatName}, {"version", kModelFormatVersion}};
   doc["frontend"] = model_sections::write_frontend(model, blob);
+  doc["visual"] = model_sections::write_visual(model.basis, blob);
   doc["hmm"] = model_sections::write_hmm(model.av, blob);
   doc["provenance"] = model_sections::write_provenance(model.provenance);
   doc["blob"] = {{"byte_length", blob.size()}, {"dtype", kDtype}};
@@ -74,6 +80,12 @@ Result<Model> load_model(std::string_view json, std::string_view blob_bytes) {
   Result<const Json*> frontend = model_json::member(doc, "", "frontend");
   if (!frontend.ok()) return frontend.status();
   AVHMM_RETURN_IF_ERROR(model_sections::read_frontend(**frontend, blob, model));
+
+  Result<const Json*> visual_json = model_json::member(doc, "", "visual");
+  if (!visual_json.ok()) return visual_json.status();
+  Result<VisualBasis> basis = model_sections::read_visual(**visual_json, blob);
+  if (!basis.ok()) return basis.status();
+  model.basis = std::move(*basis);
 
   Result<const Json*> hmm_json = model_json::member(doc, "", "hmm");
   if (!hmm_json.ok()) return hmm_json.status();

@@ -26,9 +26,16 @@ Status validate_hmm(const AvHmm& av);
 Json write_provenance(const Provenance& provenance);
 Result<Provenance> read_provenance(const Json& section);
 
-// "frontend": the context tc (and, as their types land, the MFCC options and normalisation).
+// "frontend": MFCC options, context tc, optional normalisation statistics.
 Json write_frontend(const Model& model, BlobWriter& blob);
 Status read_frontend(const Json& section, const BlobReader& blob, Model& model);
 Status validate_frontend(const Model& model);
+// The dimension of o_at the front end produces: cepstra × (2·tc + 1).
+int stacked_audio_dim(const Model& model);
+
+// "visual": mark names, f_0, U, head reference. Validation also checks K = hmm.visual_dim.
+Json write_visual(const VisualBasis& basis, BlobWriter& blob);
+Result<VisualBasis> read_visual(const Json& section, const BlobReader& blob);
+Status validate_visual(const Model& model);
 
 }  // namespace avhmm::model_sections

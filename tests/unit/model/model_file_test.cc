@@ -24,6 +24,25 @@ bool bit_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 
 void expect_bit_equal(const Model& a, const Model& b) {
   EXPECT_EQ(a.context, b.context);
+  const MfccOptions &ma = a.mfcc, &mb = b.mfcc;
+  EXPECT_EQ(std::memcmp(&ma.sample_rate_hz, &mb.sample_rate_hz, 8), 0);
+  EXPECT_EQ(ma.num_ceps, mb.num_ceps);
+  EXPECT_EQ(ma.window_type, mb.window_type);
+  EXPECT_EQ(ma.dither_seed, mb.dither_seed);
+  EXPECT_EQ(std::memcmp(&ma.dither, &mb.dither, 8), 0);
+  EXPECT_EQ(std::memcmp(&ma.preemphasis, &mb.preemphasis, 8), 0);
+  ASSERT_EQ(a.normalization.has_value(), b.normalization.has_value());
+  if (a.normalization) {
+    EXPECT_TRUE(bit_equal(a.normalization->mean, b.normalization->mean));
+    EXPECT_TRUE(bit_equal(a.normalization->stddev, b.normalization->stddev));
+  }
+  EXPECT_EQ(a.basis.marks.names, b.basis.marks.names);
+  EXPECT_EQ(a.basis.marks.dim, b.basis.marks.dim);
+  EXPECT_TRUE(bit_equal(a.basis.neutral, b.basis.neutral));
+  EXPECT_TRUE(bit_equal(a.basis.components, b.basis.components));
+  EXPECT_EQ(a.basis.head.motion, b.basis.head.motion);
+  EXPECT_EQ(a.basis.head.marks, b.basis.head.marks);
+  EXPECT_TRUE(bit_equal(a.basis.head.positions, b.basis.head.positions));
   EXPECT_EQ(a.av.audio_dim, b.av.audio_dim);
   EXPECT_EQ(a.av.hmm.covariance_type, b.av.hmm.covariance_type);
   EXPECT_TRUE(bit_equal(a.av.hmm.initial, b.av.hmm.initial));
@@ -44,7 +63,7 @@ void expect_bit_equal(const Model& a, const Model& b) {
 class RoundTrip : public ::testing::TestWithParam<CovarianceType> {};
 
 TEST_P(RoundTrip, SaveLoadIsBitExact) {
-  Model model = test::random_model(GetParam(), 4, 3, 5, 2, 42);
+  Model model = test::random_model(GetParam(), 4, 3, 2, 1, 2, 42);
   // Values whose shortest decimal form is long, and extremes, survive too.
   model.av.hmm.means(0, 0) = 0.1 + 0.2;
   model.av.hmm.means(1, 1) = std::numeric_limits<double>::denorm_min();
@@ -62,12 +81,26 @@ TEST_P(RoundTrip, SaveLoadIsBitExact) {
   EXPECT_EQ(again->blob, file->blob);
 }
 
+TEST_P(RoundTrip, WithoutNormalization) {
+  Model model = test::random_model(GetParam(), 2, 2, 3, 1, 2, 5);
+  model.normalization.reset();
+  const Result<SerializedModel> file = serialize_model(model);
+  ASSERT_TRUE(file.ok()) << file.message();
+  const Result<Model> loaded = load_model(file->json, file->blob);
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  EXPECT_FALSE(loaded->normalization.has_value());
+  expect_bit_equal(model, *loaded);
+}
+
 TEST_P(RoundTrip, BlobSizeIsExactlyTheArrays) {
-  const int n = 3, m = 2, d = 6;
-  const Result<SerializedModel> file = serialize_model(test::random_model(GetParam(), n, m, 4, 2, 1));
+  const int n = 3, m = 2, c = 4, k = 2, d = c + k, face = 2 * (k + 1);
+  const Result<SerializedModel> file = serialize_model(test::random_model(GetParam(), n, m, c, 0, k, 1));
   ASSERT_TRUE(file.ok());
   const int cov = GetParam() == CovarianceType::kFull ? n * m * d * d : n * m * d;
-  EXPECT_EQ(file->blob.size(), 8u * (n + n * n + n * m + n * m * d + cov));
+  const int hmm = n + n * n + n * m + n * m * d + cov;
+  const int frontend = 2 * c;                   // normalisation mean, stddev
+  const int visual = face + face * k + 2 * 2;   // f_0, U, two head reference points
+  EXPECT_EQ(file->blob.size(), 8u * (hmm + frontend + visual));
 }
 
 INSTANTIATE_TEST_SUITE_P(Covariance, RoundTrip, ::testing::Values(CovarianceType::kFull, CovarianceType::kDiagonal),
@@ -77,7 +110,7 @@ INSTANTIATE_TEST_SUITE_P(Covariance, RoundTrip, ::testing::Values(CovarianceType
 class Rejects : public ::testing::Test {
  protected:
   void SetUp() override {
-    const Result<SerializedModel> file = serialize_model(test::random_model(CovarianceType::kFull, 3, 2, 3, 2, 7));
+    const Result<SerializedModel> file = serialize_model(test::random_model(CovarianceType::kFull, 3, 2, 3, 0, 2, 7));
     ASSERT_TRUE(file.ok());
     json_ = file->json;
     blob_ = file->blob;
@@ -131,7 +164,7 @@ TEST_F(Rejects, NaN) {
 TEST_F(Rejects, NonPositiveDefiniteCovariance) {
   // Component 4 (state 2, mixture 0): make Σ[0,0] negative, keeping it symmetric.
   EXPECT_EQ(load_error(with_value("covariances", 4 * 25 + 0, -1.0)),
-            "hmm.covariances[4] (state 2, mixture 0) is not positive definite (its Cholesky factorisation fails)");
+            "hmm.covariance of state 2 mixture 0 (component 4) is not positive definite");
 }
 
 TEST_F(Rejects, UnknownVersion) {
@@ -169,12 +202,26 @@ TEST_F(Rejects, StructuralDamage) {
   EXPECT_EQ(load_error(doc, blob_), "hmm.means.byte_length is 8, expected 240 (8 bytes per float64 of shape [6, 5])");
 }
 
+TEST_F(Rejects, InconsistentSections) {
+  Json doc = doc_;
+  doc["frontend"]["mfcc"]["num_ceps"] = 4;
+  EXPECT_EQ(load_error(doc, blob_), "frontend.cepstra is 3, expected 4 (mfcc.num_ceps + include_c0)");
+  doc["frontend"]["cepstra"] = 4;
+  doc["frontend"]["audio_dim"] = 4;
+  EXPECT_EQ(load_error(doc, blob_), "frontend.normalization.mean has shape [3], expected [4] (cepstra or audio_dim)");
+  Model model = test::random_model(CovarianceType::kFull, 2, 1, 3, 0, 2, 9);
+  model.basis.components.conservativeResize(Eigen::NoChange, 1);
+  const Result<SerializedModel> r = serialize_model(model);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.message(), "visual.num_components is 1 but hmm.visual_dim is 2 (the HMM's visual block must be the basis coefficients)");
+}
+
 TEST(SerializeModel, RefusesAModelThatWouldNotLoad) {
-  Model model = test::random_model(CovarianceType::kDiagonal, 2, 2, 2, 1, 3);
+  Model model = test::random_model(CovarianceType::kDiagonal, 2, 2, 2, 0, 1, 3);
   model.av.hmm.covariances[1](0, 1) = 0.5;
   const Result<SerializedModel> r = serialize_model(model);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.message(), "hmm.covariances[1] (state 0, mixture 1) is diagonal but entry [0, 1] is 0.5");
+  EXPECT_EQ(r.message(), "hmm.covariance of state 0 mixture 1 (component 1) has non-zero off-diagonal entries, expected diagonal");
 }
 
 }  // namespace

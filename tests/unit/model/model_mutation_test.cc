@@ -58,7 +58,7 @@ Json random_value(std::mt19937_64& rng) {
 class Mutations : public ::testing::TestWithParam<CovarianceType> {};
 
 TEST_P(Mutations, NeverCrash) {
-  const Result<SerializedModel> file = serialize_model(test::random_model(GetParam(), 3, 2, 3, 2, 11));
+  const Result<SerializedModel> file = serialize_model(test::random_model(GetParam(), 3, 2, 3, 0, 2, 11));
   ASSERT_TRUE(file.ok());
   std::mt19937_64 rng(2026);
   Outcome outcome;

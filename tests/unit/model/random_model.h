@@ -20,13 +20,34 @@ inline Eigen::MatrixXd random_stochastic(int rows, int cols, std::mt19937_64& rn
   return p;
 }
 
-inline Model random_model(CovarianceType type, int states, int mixtures, int audio_dim, int visual_dim,
+// o_at has num_ceps·(2·context + 1) dimensions, o_vt `visual_dim` (the basis K).
+inline Model random_model(CovarianceType type, int states, int mixtures, int num_ceps, int context, int visual_dim,
                           std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
+  const int audio_dim = num_ceps * (2 * context + 1);
   const int d = audio_dim + visual_dim;
   Model model;
-  model.context = 2;
+  model.mfcc.num_ceps = num_ceps;
+  model.mfcc.dither = 0.5;
+  model.mfcc.dither_seed = seed;
+  model.context = context;
+  FeatureNormalization norm;
+  norm.mean = Eigen::VectorXd::NullaryExpr(num_ceps, [&] { return g(rng); });
+  norm.stddev = Eigen::VectorXd::NullaryExpr(num_ceps, [&] { return 0.5 + std::abs(g(rng)); });
+  model.normalization = norm;
+
+  // visual_dim + 1 marks in 2-D, head reference on the first two.
+  VisualBasis& basis = model.basis;
+  for (int p = 0; p <= visual_dim; ++p) basis.marks.names.push_back("mark_" + std::to_string(p));
+  basis.marks.dim = 2;
+  const int face = basis.marks.face_size();
+  basis.neutral = Eigen::VectorXd::NullaryExpr(face, [&] { return 100 * g(rng); });
+  basis.components = Eigen::MatrixXd::NullaryExpr(face, visual_dim, [&] { return g(rng); });
+  basis.head.motion = HeadMotion::kSimilarity;
+  basis.head.marks = {0, 1};
+  basis.head.positions = Eigen::MatrixXd::NullaryExpr(2, 2, [&] { return 50 * g(rng); });
+
   model.av.audio_dim = audio_dim;
   GmmHmm& hmm = model.av.hmm;
   hmm.covariance_type = type;
