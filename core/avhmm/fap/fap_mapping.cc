@@ -19,8 +19,9 @@ bool is_known_feature_point(const std::string& fp) {
   return false;
 }
 
-// The FAPs whose feature point is mapped and whose axis and unit are available.
-std::vector<int> defined_faps(const FapMapping& mapping) {
+}  // namespace
+
+std::vector<int> faps_defined_by(const FapMapping& mapping) {
   std::vector<int> ids;
   for (const FapInfo& fap : supported_faps()) {
     if (mapping.find_point(fap.feature_point) < 0 || !mapping.axes.has(fap.axis)) continue;
@@ -29,8 +30,6 @@ std::vector<int> defined_faps(const FapMapping& mapping) {
   }
   return ids;
 }
-
-}  // namespace
 
 int FapMapping::find_point(const std::string& feature_point) const {
   for (size_t i = 0; i < points.size(); ++i) {
@@ -93,7 +92,7 @@ Result<FapMapping> make_fap_mapping(const std::vector<std::string>& mark_names, 
   Result<Fapu> fapu = measure_fapu(names, mapping.neutral, fapu_options);
   if (!fapu.ok()) return fapu.status();
   mapping.fapu = *fapu;
-  mapping.faps = defined_faps(mapping);
+  mapping.faps = faps_defined_by(mapping);
   if (mapping.faps.empty()) return Status::Error("fap mapping: the mapped feature points define no supported FAP");
   return mapping;
 }

@@ -73,6 +73,10 @@ Result<FapMapping> make_fap_mapping(const std::vector<std::string>& mark_names, 
 // ("lcorner_L", "ulip_outer", …): every mark whose name is known; others are skipped.
 std::vector<std::pair<std::string, std::string>> known_feature_points(const std::vector<std::string>& mark_names);
 
+// The supported FAPs whose feature point is mapped and whose axis and FAPU are available:
+// what make_fap_mapping stores in `faps`.
+std::vector<int> faps_defined_by(const FapMapping& mapping);
+
 // Checks a mapping read from a model file: shapes, mark indices in range, finite FAPUs
 // where its FAPs need them, FAP list consistent with the points and axes.
 Status validate_fap_mapping(const FapMapping& mapping);
