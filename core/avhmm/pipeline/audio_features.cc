@@ -1,0 +1,74 @@
+#include "avhmm/pipeline/audio_features.h"
+
+#include <string>
+
+namespace avhmm {
+
+Result<Eigen::MatrixXd> mfcc_at_rate(const float* samples, size_t n, double sample_rate_hz, MfccOptions options) {
+  options.sample_rate_hz = sample_rate_hz;
+  return compute_mfcc(samples, n, options);
+}
+
+Result<Eigen::MatrixXd> audio_observations(Eigen::MatrixXd mfcc, const FeatureNormalization* normalization,
+                                           int context) {
+  if (normalization) {
+    if (normalization->dim() != mfcc.cols()) {
+      return Status::Error("audio features: normalisation has " + std::to_string(normalization->dim()) +
+                           " dimensions, the MFCC frames " + std::to_string(mfcc.cols()));
+    }
+    AVHMM_RETURN_IF_ERROR(apply_normalization(*normalization, mfcc));
+  }
+  return stack_context(mfcc, context);
+}
+
+Result<AudioObservationStream> AudioObservationStream::Create(MfccOptions options, double sample_rate_hz,
+                                                              std::optional<FeatureNormalization> normalization,
+                                                              int context) {
+  options.sample_rate_hz = sample_rate_hz;
+  auto mfcc = MfccStream::Create(options);
+  if (!mfcc.ok()) return mfcc.status();
+  if (normalization) {
+    AVHMM_RETURN_IF_ERROR(validate(*normalization));
+    if (normalization->dim() != mfcc->num_coefficients()) {
+      return Status::Error("audio features: normalisation has " + std::to_string(normalization->dim()) +
+                           " dimensions, the MFCC frames " + std::to_string(mfcc->num_coefficients()));
+    }
+  }
+  auto stacker = ContextStream::Create(mfcc->num_coefficients(), context);
+  if (!stacker.ok()) return stacker.status();
+  return AudioObservationStream(std::move(mfcc).value(), std::move(stacker).value(), std::move(normalization));
+}
+
+Status AudioObservationStream::drain_mfcc() {
+  while (mfcc_.pop_frame(frame_)) {
+    if (normalization_) AVHMM_RETURN_IF_ERROR(normalize_frame(*normalization_, frame_));
+    AVHMM_RETURN_IF_ERROR(context_.push(frame_));
+  }
+  return Status::Ok();
+}
+
+Status AudioObservationStream::push(const float* samples, size_t n) {
+  AVHMM_RETURN_IF_ERROR(mfcc_.accept(samples, n));
+  return drain_mfcc();
+}
+
+Status AudioObservationStream::finish() {
+  AVHMM_RETURN_IF_ERROR(mfcc_.finish());
+  AVHMM_RETURN_IF_ERROR(drain_mfcc());
+  return context_.finish();
+}
+
+void AudioObservationStream::reset() {
+  mfcc_.reset();
+  context_.reset();
+}
+
+bool AudioObservationStream::pop(Eigen::Ref<Eigen::VectorXd> out) { return context_.pop(out); }
+
+double AudioObservationStream::lookahead_frames() const {
+  // Frame t can be computed once sample s_t + W − 1 has arrived, about W/2 after its centre.
+  const MfccFraming& framing = mfcc_.framing();
+  return context_.context_frames() + 0.5 * framing.window_length / framing.hop_samples;
+}
+
+}  // namespace avhmm
