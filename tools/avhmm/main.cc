@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   avhmm::cli::add_version_command(app);
+  avhmm::cli::add_fap_command(app);
 
   try {
     app.parse(argc, argv);
