@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "avhmm/common/result.h"
+#include "avhmm/fap/fap_mapping.h"
 #include "avhmm/frontend/mfcc_options.h"
 #include "avhmm/frontend/normalization.h"
 #include "avhmm/hmm/gmm_hmm.h"
@@ -38,6 +39,7 @@ struct Model {
   int context = 5;   // tc: o_at stacks the frames t-tc .. t+tc
   std::optional<FeatureNormalization> normalization;  // applied to features before the HMM
   VisualBasis basis;  // o_vt ↔ marks: f = f_0 + U o_vt
+  std::optional<FapMapping> fap;  // marks ↔ MPEG-4 feature points, when the corpus has them
   AvHmm av;           // the joint audio-visual HMM, o_t = [o_at; o_vt]
   Provenance provenance;
 };

@@ -49,6 +49,7 @@ Status validate_model(const Model& model) {
                          std::to_string(model_sections::stacked_audio_dim(model)) +
                          " (frontend.audio_dim = cepstra × (2·context + 1))");
   AVHMM_RETURN_IF_ERROR(model_sections::validate_visual(model));
+  AVHMM_RETURN_IF_ERROR(model_sections::validate_fap(model));
   return Status::Ok();
 }
 
@@ -59,6 +60,7 @@ Result<SerializedModel> serialize_model(const Model& model) {
   doc["format"] = {{"name", kFormatName}, {"version", kModelFormatVersion}};
   doc["frontend"] = model_sections::write_frontend(model, blob);
   doc["visual"] = model_sections::write_visual(model.basis, blob);
+  if (model.fap) doc["fap_mapping"] = model_sections::write_fap(*model.fap);
   doc["hmm"] = model_sections::write_hmm(model.av, blob);
   doc["provenance"] = model_sections::write_provenance(model.provenance);
   doc["blob"] = {{"byte_length", blob.size()}, {"dtype", kDtype}};
@@ -86,6 +88,13 @@ Result<Model> load_model(std::string_view json, std::string_view blob_bytes) {
   Result<VisualBasis> basis = model_sections::read_visual(**visual_json, blob);
   if (!basis.ok()) return basis.status();
   model.basis = std::move(*basis);
+
+  const auto fap_json = doc.find("fap_mapping");
+  if (fap_json != doc.end()) {
+    Result<FapMapping> fap = model_sections::read_fap(*fap_json);
+    if (!fap.ok()) return fap.status();
+    model.fap = std::move(*fap);
+  }
 
   Result<const Json*> hmm_json = model_json::member(doc, "", "hmm");
   if (!hmm_json.ok()) return hmm_json.status();

@@ -22,6 +22,11 @@ Json write_hmm(const AvHmm& av, BlobWriter& blob);
 Result<AvHmm> read_hmm(const Json& section, const BlobReader& blob);
 Status validate_hmm(const AvHmm& av);
 
+// "fap_mapping" (optional): the FAP mapping of the basis's marks.
+Json write_fap(const FapMapping& mapping);
+Result<FapMapping> read_fap(const Json& section);
+Status validate_fap(const Model& model);
+
 // "provenance": corpus, seed, iterations, final log-likelihood, tool version, date.
 Json write_provenance(const Provenance& provenance);
 Result<Provenance> read_provenance(const Json& section);

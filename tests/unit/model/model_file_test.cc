@@ -81,6 +81,23 @@ TEST_P(RoundTrip, SaveLoadIsBitExact) {
   EXPECT_EQ(again->blob, file->blob);
 }
 
+TEST_P(RoundTrip, WithFapMapping) {
+  Model model = test::random_model(GetParam(), 2, 2, 3, 1, 2, 6);
+  test::add_fap_mapping(model, 6);
+  const Result<SerializedModel> file = serialize_model(model);
+  ASSERT_TRUE(file.ok()) << file.message();
+  const Result<Model> loaded = load_model(file->json, file->blob);
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  expect_bit_equal(model, *loaded);
+  ASSERT_TRUE(loaded->fap.has_value());
+  EXPECT_EQ(loaded->fap->faps, model.fap->faps);
+  EXPECT_EQ(std::memcmp(&loaded->fap->fapu.mw0, &model.fap->fapu.mw0, 8), 0);
+  const Result<SerializedModel> again = serialize_model(*loaded);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->json, file->json);
+  EXPECT_EQ(again->blob, file->blob);
+}
+
 TEST_P(RoundTrip, WithoutNormalization) {
   Model model = test::random_model(GetParam(), 2, 2, 3, 1, 2, 5);
   model.normalization.reset();
@@ -214,6 +231,15 @@ TEST_F(Rejects, InconsistentSections) {
   const Result<SerializedModel> r = serialize_model(model);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.message(), "visual.num_components is 1 but hmm.visual_dim is 2 (the HMM's visual block must be the basis coefficients)");
+}
+
+TEST(SerializeModel, RefusesAFapMappingOfOtherMarks) {
+  Model model = test::random_model(CovarianceType::kFull, 2, 1, 3, 0, 2, 9);
+  test::add_fap_mapping(model, 9);
+  model.basis.marks.names[6] = "tongue_tip";
+  const Result<SerializedModel> r = serialize_model(model);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.message(), "fap_mapping.mark_names[6] is \"upper_lip_inner_mid\" but visual.mark_names[6] is \"tongue_tip\"");
 }
 
 TEST(SerializeModel, RefusesAModelThatWouldNotLoad) {

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "avhmm/fap/fap_mapping.h"
 #include "avhmm/model/model.h"
 
 namespace avhmm::test {
@@ -71,6 +72,26 @@ inline Model random_model(CovarianceType type, int states, int mixtures, int num
   model.provenance.tool_version = "avhmm test";
   model.provenance.date = "2026-12-12T23:00:00Z";
   return model;
+}
+
+// Renames the basis's marks to ones with MPEG-4 feature points (7 marks in 2-D, already in
+// MPEG-4 axes) and adds their FAP mapping; U keeps its K columns.
+inline void add_fap_mapping(Model& model, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const std::vector<std::string> names = {"lip_corner_right", "lip_corner_left", "upper_lip_outer_mid",
+                                          "lower_lip_outer_mid", "chin", "nose_base", "upper_lip_inner_mid"};
+  VisualBasis& basis = model.basis;
+  const int k = basis.num_components();
+  basis.marks.names = names;
+  basis.marks.dim = 2;
+  basis.neutral.resize(14);
+  basis.neutral << -25, 26, 0, 0, 0, 0, 0, -24, -24, -18, -30, -60, 0, -21;
+  basis.components = Eigen::MatrixXd::NullaryExpr(14, k, [&] { return g(rng); });
+  Result<FapMapping> mapping =
+      make_fap_mapping(names, 2, AxisMap::mpeg4(2), known_feature_points(names), basis.neutral);
+  assert(mapping.ok());
+  model.fap = *mapping;
 }
 
 }  // namespace avhmm::test
