@@ -1,0 +1,221 @@
+#include "avhmm/hmm/baum_welch.h"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "avhmm/common/log_math.h"
+#include "avhmm/hmm/forward_backward.h"
+#include "avhmm/hmm/gaussian.h"
+#include "avhmm/hmm/reestimate.h"
+
+namespace avhmm {
+namespace {
+
+constexpr Eigen::Index kAccumulationBlock = 4096;  // frames per rank-k update (cache-sized)
+
+void run_parallel(const ParallelFor& parallel_for, int count, const std::function<void(int)>& body) {
+  if (parallel_for) {
+    parallel_for(count, body);
+  } else {
+    for (int i = 0; i < count; ++i) body(i);
+  }
+}
+
+Result<ForwardBackward> run_forward_backward(ForwardBackwardKind kind, const Eigen::MatrixXd& log_b,
+                                             const GmmHmm& model) {
+  return kind == ForwardBackwardKind::kLog ? forward_backward_log(log_b, model.initial, model.transition)
+                                           : forward_backward_scaled(log_b, model.initial, model.transition);
+}
+
+// What the E-step of one sequence leaves behind besides its rows of the posteriors.
+struct SequenceResult {
+  Status status = Status::Ok();
+  double log_likelihood = 0;
+  Eigen::VectorXd first_posterior;   // γ_0 [N]
+  Eigen::MatrixXd transition_counts; // Σ_t ξ_t [N, N]
+};
+
+// The training data stacked once: centred frames [T, D] and where each sequence starts.
+struct StackedData {
+  Eigen::MatrixXd centered;
+  Eigen::VectorXd center, global_variance;
+  std::vector<Eigen::Index> offsets;  // size S + 1
+};
+
+StackedData stack(const std::vector<Eigen::MatrixXd>& sequences) {
+  StackedData data;
+  data.offsets.push_back(0);
+  for (const auto& s : sequences) data.offsets.push_back(data.offsets.back() + s.rows());
+  const Eigen::Index D = sequences.front().cols();
+  data.centered.resize(data.offsets.back(), D);
+  for (size_t s = 0; s < sequences.size(); ++s)
+    data.centered.middleRows(data.offsets[s], sequences[s].rows()) = sequences[s];
+  data.center = data.centered.colwise().mean().transpose();
+  data.centered.rowwise() -= data.center.transpose();
+  data.global_variance = data.centered.colwise().squaredNorm().transpose() / double(data.centered.rows());
+  return data;
+}
+
+// E-step over all sequences (eq. 27 and γ_t(j,m), Rabiner eq. 54) and the sufficient
+// statistics of the M-step. Returns Σ_s log P(O_s | λ).
+Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const StackedData& data,
+                           const GmmHmm& model, const BaumWelchOptions& options,
+                           SufficientStatistics* stats) {
+  auto cache = make_gaussian_cache(model);
+  if (!cache.ok()) return cache.status();
+  const int S = static_cast<int>(sequences.size());
+  const int N = model.num_states(), M = model.num_mixtures(), K = model.num_components();
+  const Eigen::Index D = model.dim(), T = data.centered.rows();
+  const Eigen::MatrixXd log_weights = model.weights.unaryExpr([](double w) { return std::log(w); });
+  Eigen::MatrixXd posteriors(T, K);  // γ_t(j,m), all frames
+  std::vector<SequenceResult> results(S);
+
+  run_parallel(options.parallel_for, S, [&](int s) {
+    SequenceResult& r = results[s];
+    const Eigen::MatrixXd log_densities = component_log_densities(*cache, sequences[s]);
+    const Eigen::MatrixXd log_b = state_log_likelihoods(model, log_densities);
+    auto fb = run_forward_backward(options.forward_backward, log_b, model);
+    if (!fb.ok()) {
+      r.status = Status::Error("sequence " + std::to_string(s) + ": " + fb.message());
+      return;
+    }
+    r.log_likelihood = fb->log_likelihood;
+    r.first_posterior = fb->state_posteriors.row(0).transpose();
+    r.transition_counts = fb->transition_counts;
+    auto rows = posteriors.middleRows(data.offsets[s], sequences[s].rows());
+    for (int j = 0; j < N; ++j)
+      for (int m = 0; m < M; ++m) {
+        const int k = model.component(j, m);
+        // γ_t(j) c_jm N_jm(o_t) / b_j(o_t); zero where the state or mixture is impossible.
+        rows.col(k) = (log_densities.col(k).array() + log_weights(j, m) - log_b.col(j).array()).exp() *
+                      fb->state_posteriors.col(j).array();
+        for (Eigen::Index t = 0; t < rows.rows(); ++t)
+          if (!std::isfinite(rows(t, k))) rows(t, k) = 0;  // -Inf - -Inf
+      }
+  });
+
+  double log_likelihood = 0;
+  stats->initial = Eigen::VectorXd::Zero(N);
+  stats->transitions = Eigen::MatrixXd::Zero(N, N);
+  for (int s = 0; s < S; ++s) {  // fixed order: the sums do not depend on the scheduling
+    if (!results[s].status.ok()) return results[s].status;
+    log_likelihood += results[s].log_likelihood;
+    stats->initial += results[s].first_posterior;
+    stats->transitions += results[s].transition_counts;
+  }
+  stats->num_sequences = S;
+  stats->center = data.center;
+  stats->occupancy = posteriors.colwise().sum().transpose();
+  stats->first.resize(K, D);
+  if (model.covariance_type == CovarianceType::kFull) {
+    // Σ_t γ_t(k) x_t x_tᵀ = Wᵀ W with W = diag(√γ(k)) X: a symmetric rank-T update per
+    // component, blocked over frames (matrix-matrix products, not T rank-1 updates).
+    stats->second.assign(K, Eigen::MatrixXd());
+    run_parallel(options.parallel_for, K, [&](int k) {
+      Eigen::MatrixXd& second = stats->second[k];
+      second = Eigen::MatrixXd::Zero(D, D);
+      stats->first.row(k).noalias() = posteriors.col(k).transpose() * data.centered;
+      Eigen::MatrixXd weighted;
+      for (Eigen::Index t0 = 0; t0 < T; t0 += kAccumulationBlock) {
+        const Eigen::Index n = std::min(kAccumulationBlock, T - t0);
+        weighted = data.centered.middleRows(t0, n).array().colwise() *
+                   posteriors.col(k).segment(t0, n).array().sqrt();
+        second.selfadjointView<Eigen::Lower>().rankUpdate(weighted.transpose());
+      }
+    });
+  } else {
+    stats->second_diagonal.resize(K, D);
+    const Eigen::MatrixXd squared = data.centered.cwiseAbs2();
+    constexpr int kBlock = 8;  // components per task
+    const int blocks = (K + kBlock - 1) / kBlock;
+    run_parallel(options.parallel_for, blocks, [&](int b) {
+      const int k0 = b * kBlock, n = std::min(kBlock, K - k0);
+      stats->first.middleRows(k0, n).noalias() = posteriors.middleCols(k0, n).transpose() * data.centered;
+      stats->second_diagonal.middleRows(k0, n).noalias() = posteriors.middleCols(k0, n).transpose() * squared;
+    });
+  }
+  return log_likelihood;
+}
+
+Status check_data(const std::vector<Eigen::MatrixXd>& sequences, const GmmHmm& model) {
+  if (sequences.empty()) return Status::Error("baum_welch: no sequences, expected at least one");
+  for (size_t s = 0; s < sequences.size(); ++s) {
+    if (sequences[s].rows() == 0)
+      return Status::Error("baum_welch: sequence " + std::to_string(s) + " has no frames");
+    if (sequences[s].cols() != model.dim())
+      return Status::Error("baum_welch: sequence " + std::to_string(s) + " has " +
+                           std::to_string(sequences[s].cols()) + " dimensions, expected the model's " +
+                           std::to_string(model.dim()));
+    if (!sequences[s].allFinite())
+      return Status::Error("baum_welch: sequence " + std::to_string(s) + " has a NaN or infinite value");
+  }
+  return Status::Ok();
+}
+
+void add_counts(const IterationReport& it, TrainingReport* report) {
+  report->floored_variances += it.floored_variances;
+  report->repaired_covariances += it.repaired_covariances;
+  report->floored_weights += it.floored_weights;
+  report->reseeded_mixtures += it.reseeded_mixtures;
+  report->pruned_mixtures += it.pruned_mixtures;
+  report->dead_states += it.dead_states;
+}
+
+}  // namespace
+
+Result<TrainingReport> baum_welch(const std::vector<Eigen::MatrixXd>& sequences,
+                                  const BaumWelchOptions& options, GmmHmm* model) {
+  assert(model != nullptr);
+  if (Status s = validate(*model); !s.ok()) return Status::Error("baum_welch: initial model: " + s.message());
+  AVHMM_RETURN_IF_ERROR(check_data(sequences, *model));
+  if (options.max_iterations < 0) return Status::Error("baum_welch: max_iterations is negative");
+  const StackedData data = stack(sequences);
+  TrainingReport report;
+  report.num_sequences = static_cast<int>(sequences.size());
+  report.total_frames = static_cast<long>(data.centered.rows());
+  using Clock = std::chrono::steady_clock;
+  SufficientStatistics stats;
+  double previous = 0;
+  for (int it = 0; it <= options.max_iterations; ++it) {
+    const auto start = Clock::now();
+    auto ll = expectation(sequences, data, *model, options, &stats);
+    if (!ll.ok())
+      return Status::Error("baum_welch: iteration " + std::to_string(it) + ": " + ll.message());
+    const bool converged = it > 0 && options.tolerance > 0 &&
+                           (*ll - previous) / std::abs(previous) < options.tolerance;
+    if (converged || it == options.max_iterations) {  // this E-step evaluated the final model
+      report.final_log_likelihood = *ll;
+      report.converged = converged;
+      break;
+    }
+    IterationReport step;
+    step.iteration = it;
+    step.log_likelihood = *ll;
+    reestimate(stats, data.global_variance, options, model, &step);
+    step.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    add_counts(step, &report);
+    report.iterations.push_back(step);
+    if (options.progress) options.progress(step);
+    previous = *ll;
+  }
+  return report;
+}
+
+Result<double> sequence_log_likelihood(const GmmHmm& model, const Eigen::Ref<const Eigen::MatrixXd>& X,
+                                       ForwardBackwardKind kind) {
+  AVHMM_RETURN_IF_ERROR(validate(model));
+  if (X.cols() != model.dim())
+    return Status::Error("log-likelihood: features have " + std::to_string(X.cols()) +
+                         " dimensions, expected the model's " + std::to_string(model.dim()));
+  if (X.rows() == 0) return Status::Error("log-likelihood: no frames");
+  if (!X.allFinite()) return Status::Error("log-likelihood: features have a NaN or infinite value");
+  auto cache = make_gaussian_cache(model);
+  if (!cache.ok()) return cache.status();
+  const Eigen::MatrixXd log_b = state_log_likelihoods(model, component_log_densities(*cache, X));
+  auto fb = run_forward_backward(kind, log_b, model);
+  if (!fb.ok()) return fb.status();
+  return fb->log_likelihood;
+}
+
+}  // namespace avhmm
