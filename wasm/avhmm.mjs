@@ -35,5 +35,17 @@ export async function loadAvhmm(options = {}) {
     version: raw.version(),
     /** log Σ exp(x_i) of an array of numbers. */
     logSumExp: (values) => unwrap(raw.logSumExp(Array.from(values))),
+    // MPEG-4 FAPs (core/avhmm/fap). Mappings travel as their JSON text (fap_mapping_json.h).
+    /** The supported jaw/lip FAPs: [{id, name, unit, bidirectional, axis, sign, featurePoint, jawRelative, min, max}]. */
+    fapTable: () => raw.fapTable(),
+    /** Parses .fap text → {name, frameRateHz, frames: [{number, faps: {id: value}}]}; throws naming the line. */
+    parseFap: (text, source = 'fap') => unwrap(raw.parseFap(String(text), String(source))),
+    /** The FAP mapping recognised from mark names, as JSON text; `neutral` is the face vector [P·dim]. */
+    autoFapMapping: (names, dim, axes, neutral) => unwrap(raw.autoFapMapping(Array.from(names), dim, axes, Array.from(neutral))),
+    /** FAP values {id: value} (FAPU) of one face vector [P·dim]; `mapping` is JSON text (a mapping or a model document). */
+    computeFaps: (mapping, face) => unwrap(raw.computeFaps(mapping, Array.from(face))),
+    /** .fap text of `frames` faces given row-major in `faces` [T·P·dim]. */
+    fapTextFromMarks: (mapping, faces, frames, frameRateHz, name = 'avhmm') =>
+      unwrap(raw.fapTextFromMarks(mapping, Array.from(faces), frames, frameRateHz, name)),
   };
 }
