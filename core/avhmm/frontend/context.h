@@ -25,7 +25,8 @@ Result<Eigen::MatrixXd> stack_context(const Eigen::Ref<const Eigen::MatrixXd>& a
 
 // Streaming stacking: push() frames as they arrive; stacked frame t is ready once frame
 // t + tc has been pushed (or at finish()). Gives exactly the rows of stack_context on the
-// same frames. Keeps the last 2tc + 1 frames in a ring; no allocation per frame.
+// same frames. Keeps the frames pending outputs read (2tc + 1 when the caller pops after
+// every push); no allocation per frame in that steady state.
 class ContextStream {
  public:
   static Result<ContextStream> Create(int num_coefficients, int tc);
@@ -51,10 +52,13 @@ class ContextStream {
 
  private:
   ContextStream(int dim, int tc);
-  const double* input_frame(int64_t t) const;  // clamped to [0, pushed_ − 1]; in the ring
+  const double* input_frame(int64_t t) const;  // t clamped to [0, pushed_ − 1]
 
   int dim_ = 0, tc_ = 0;
-  std::vector<double> ring_;  // (2tc + 1) frames of dim_
+  // Input frames [store_first_, store_first_ + store_count_), dim_ values each.
+  std::vector<double> store_;
+  int64_t store_first_ = 0;
+  size_t store_count_ = 0;
   int64_t pushed_ = 0, next_out_ = 0;
   bool finished_ = false;
 };

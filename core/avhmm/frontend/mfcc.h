@@ -15,8 +15,10 @@
 //   (the shared peers at 11025 Hz: W = 736, hop = 367.5) compute exactly our frame i + 1.
 //
 // Per frame (HTK arithmetic): scale & dither → pre-emphasis → window → zero-padded real FFT
-// (Eigen's FFT module) → |X| or |X|² (× rate rescale) → triangular mel filterbank → floor →
-// ln → orthonormal DCT-II → lifter. Output row: [c0?, c1..c_num_ceps].
+// (Eigen's FFT module) → |X| × per-bin rate gain (1 at the reference rate, see
+// MfccOptions) → |X| or |X|² → triangular mel filterbank → floor → ln → orthonormal
+// DCT-II → lifter.
+// Output row: [c0?, c1..c_num_ceps].
 #pragma once
 
 #include <complex>
@@ -47,7 +49,7 @@ struct MfccFraming {
 Result<MfccFraming> make_framing(const MfccOptions& options);
 
 // Turns input samples into the conditioned samples a frame is cut from: scale, dither and
-// pre-emphasis. Stateful (previous sample, sample index) so that a signal fed in pieces
+// pre-emphasis (coefficient adapted to the rate, see MfccOptions). Stateful (previous sample, sample index) so that a signal fed in pieces
 // gives the same values as fed whole; both wrappers use it.
 class SampleConditioner {
  public:
@@ -83,7 +85,7 @@ class MfccComputer {
   MfccOptions options_;
   MfccFraming framing_;
   Eigen::VectorXd window_;              // [W]
-  double magnitude_scale_ = 1.0;
+  Eigen::VectorXd bin_gain_;            // [fft_length/2 + 1]: reference-rate pre-emphasis correction × rate scale
   // Filter j covers FFT bins filter_begin_[j] .. filter_begin_[j] + weights_[j].size() - 1.
   std::vector<int> filter_begin_;
   std::vector<Eigen::VectorXd> filter_weights_;

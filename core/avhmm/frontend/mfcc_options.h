@@ -1,11 +1,14 @@
 // Options of the audio front end: mel-frequency cepstral coefficients at the video frame
 // rate (the paper's a_t, ../shared/method.md), with documented defaults and validation.
 //
-// The defaults reproduce the paper's features (first 11 non-DC cepstra of 11025 Hz audio,
-// 30 frames/s) and HTK's MFCC arithmetic (magnitude spectrum, HTK filterbank, floor 1.0 on
-// int16-scale samples, orthonormal DCT-II). The band edges are fixed in Hz (0..5512.5) and
-// magnitudes are rescaled to the reference rate, so 44.1 kHz or 48 kHz microphone input
-// gives (nearly) the same features as 11025 Hz audio without resampling.
+// The defaults give the paper's features (first 11 non-DC cepstra, 30 frames/s) with HTK's
+// MFCC arithmetic (magnitude spectrum, HTK filterbank, floor 1.0 on int16-scale samples,
+// orthonormal DCT-II), made independent of the input rate: the band edges are fixed in Hz
+// (0..5512.5), and pre-emphasis and the spectral scale are those of 11025 Hz audio
+// (reference_sample_rate_hz), so 44.1 kHz or 48 kHz microphone input gives the same
+// features as the paper's 11025 Hz audio without resampling. reference_sample_rate_hz = 0
+// selects plain HTK at every rate (pre-emphasis 0.97 at the input rate, no rescaling). At
+// 11025 Hz both equal HTK and the numpy reference peer exactly.
 #pragma once
 
 #include <cstdint>
@@ -33,7 +36,8 @@ struct MfccOptions {
   // FFT size; 0 means the smallest power of two >= W (1024 for W = 735 at 11025 Hz, 4096 at
   // 44.1 kHz: both give the same 10.77 Hz bin spacing). The frame is zero-padded to it.
   int fft_length = 0;
-  // y[n] = x[n] - preemphasis · x[n-1], applied over the whole signal (x[-1] = 0); 0 = off.
+  // The first-order pre-emphasis y[n] = x[n] − a·x[n−1] of a signal at
+  // reference_sample_rate_hz (see there for how it is applied); 0 = off.
   double preemphasis = 0.97;
   // Triangular filters equally spaced on HTK's mel scale 1127 ln(1 + f/700) between the
   // band edges; FFT bins 1..fft_length/2-1 only (no DC, no Nyquist), as HTK's InitFBank.
@@ -54,10 +58,15 @@ struct MfccOptions {
   // floats (Web Audio, libsndfile) into the int16 scale HTK and the peers use, which is the
   // scale energy_floor and dither refer to.
   double input_scale = 32768.0;
-  // Spectral magnitudes are multiplied by reference_sample_rate_hz / sample_rate_hz: the DFT
-  // of a band-limited frame grows with the number of samples in it, so this keeps
-  // filterbank energies (hence c0 and the floor) the same at any rate. 1 at 11025 Hz, i.e.
-  // HTK's values. 0 = no rescaling.
+  // Rate-independent mode (> 0), f_ref = this rate: the time-domain pre-emphasis uses
+  // a_fs = a^(f_ref / fs) (the same zero in Hz; it removes the low-frequency dynamic range
+  // before windowing as HTK's does), and a per-bin gain turns the spectrum into exactly that
+  // of the reference-rate filter |1 − a·exp(−2πi f / f_ref)|, times f_ref / fs (the DFT of a
+  // band-limited frame grows with the number of samples in it). So filterbank energies, c0
+  // and the floor mean the same at any rate; at fs = f_ref the gain is 1 and the result is
+  // exactly HTK's.
+  // HTK mode (0): y[n] = x[n] − a·x[n−1] at the input rate whatever it is, no gain.
+  // Both modes: over the whole signal, x[−1] = 0 (as HTK and ../shared/peers/mfcc_numpy.py).
   double reference_sample_rate_hz = 11025.0;
   // Gaussian dither of this standard deviation (input_scale units) added to every sample;
   // 0 = off. Deterministic: the noise of sample n depends only on dither_seed and n, so

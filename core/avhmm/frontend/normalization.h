@@ -33,8 +33,8 @@ Status validate(const FeatureNormalization& norm);
 
 // In place: x[t, d] = (x[t, d] − mean[d]) / stddev[d] for every row of x [T, D].
 Status apply_normalization(const FeatureNormalization& norm, Eigen::Ref<Eigen::MatrixXd> x);
-// One frame [D], in place.
-Status apply_normalization(const FeatureNormalization& norm, Eigen::Ref<Eigen::VectorXd> frame);
+// One frame [D], in place (a separate name: Ref<MatrixXd> would also bind a vector).
+Status normalize_frame(const FeatureNormalization& norm, Eigen::Ref<Eigen::VectorXd> frame);
 
 // Live-input mode: the mean is an exponential moving average that starts at norm.mean,
 //   m_t = m_{t−1} + α (x_t − m_{t−1}),  α = 1 / time_constant_frames,

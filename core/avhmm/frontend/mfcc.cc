@@ -1,0 +1,229 @@
+#include "avhmm/frontend/mfcc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace avhmm {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string num(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.10g", v);
+  return buffer;
+}
+
+double hz_to_mel(double hz) { return 1127.0 * std::log1p(hz / 700.0); }
+double mel_to_hz(double mel) { return 700.0 * std::expm1(mel / 1127.0); }
+
+// splitmix64: a counter-based generator, so dither of sample n needs no sequential state.
+uint64_t splitmix64(uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+// Standard normal deviate for sample `index` (Box-Muller on two 53-bit uniforms).
+double dither_noise(uint64_t seed, uint64_t index) {
+  const uint64_t a = splitmix64(seed ^ splitmix64(2 * index));
+  const uint64_t b = splitmix64(seed ^ splitmix64(2 * index + 1));
+  const double u1 = (static_cast<double>(a >> 11) + 1.0) * 0x1.0p-53;  // (0, 1]
+  const double u2 = static_cast<double>(b >> 11) * 0x1.0p-53;          // [0, 1)
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+}
+
+// The time-domain coefficient at the input rate: a^(f_ref/fs) puts the filter's zero at
+// the same frequency in Hz as a at f_ref.
+double rate_preemphasis(const MfccOptions& o) {
+  if (o.reference_sample_rate_hz <= 0 || o.preemphasis <= 0) return o.preemphasis;
+  return std::pow(o.preemphasis, o.reference_sample_rate_hz / o.sample_rate_hz);
+}
+
+// |1 − a·exp(−iω)|
+double preemphasis_response(double a, double omega) {
+  const double re = 1.0 - a * std::cos(omega), im = a * std::sin(omega);
+  return std::sqrt(re * re + im * im);
+}
+
+}  // namespace
+
+int64_t MfccFraming::first_sample(int64_t t) const {
+  return static_cast<int64_t>(std::ceil(static_cast<double>(t) * hop_samples - 0.5 * window_length));
+}
+
+int64_t MfccFraming::num_frames(int64_t num_samples) const {
+  if (num_samples <= 0) return 0;
+  // Start from the closed form and settle rounding by the same centre test t·hop < n.
+  int64_t t = static_cast<int64_t>(std::ceil(static_cast<double>(num_samples) / hop_samples));
+  while (t > 0 && static_cast<double>(t - 1) * hop_samples >= static_cast<double>(num_samples)) --t;
+  while (static_cast<double>(t) * hop_samples < static_cast<double>(num_samples)) ++t;
+  return t;
+}
+
+Result<MfccFraming> make_framing(const MfccOptions& options) {
+  AVHMM_RETURN_IF_ERROR(validate(options));
+  MfccFraming framing;
+  framing.hop_samples = options.sample_rate_hz / options.frame_rate_hz;
+  const double window_s = options.window_length_s > 0 ? options.window_length_s : 2.0 / options.frame_rate_hz;
+  framing.window_length = static_cast<int>(std::lround(window_s * options.sample_rate_hz));
+  framing.fft_length = options.fft_length;
+  if (framing.fft_length == 0) {
+    framing.fft_length = 1;
+    while (framing.fft_length < framing.window_length) framing.fft_length *= 2;
+  }
+  return framing;
+}
+
+SampleConditioner::SampleConditioner(const MfccOptions& options)
+    : scale_(options.input_scale),
+      preemphasis_(rate_preemphasis(options)),
+      dither_(options.dither),
+      seed_(options.dither_seed) {}
+
+void SampleConditioner::process(const float* samples, size_t n, double* out) {
+  for (size_t i = 0; i < n; ++i, ++index_) {
+    double x = scale_ * static_cast<double>(samples[i]);
+    if (dither_ > 0) x += dither_ * dither_noise(seed_, index_);
+    out[i] = x - preemphasis_ * previous_;
+    previous_ = x;
+  }
+}
+
+void SampleConditioner::reset() {
+  previous_ = 0.0;
+  index_ = 0;
+}
+
+Result<MfccComputer> MfccComputer::Create(const MfccOptions& options) {
+  Result<MfccFraming> framing = make_framing(options);
+  if (!framing.ok()) return framing.status();
+  MfccComputer c;
+  c.options_ = options;
+  c.framing_ = *framing;
+  const int W = c.framing_.window_length, nfft = c.framing_.fft_length, num_bins = nfft / 2 + 1;
+  const double fs = options.sample_rate_hz;
+
+  c.window_.resize(W);
+  const double a = options.window_type == WindowType::kHamming ? 0.54 : 0.5;
+  for (int n = 0; n < W; ++n) c.window_[n] = a - (1.0 - a) * std::cos(2.0 * kPi * n / (W - 1));
+  c.bin_gain_.setOnes(num_bins);
+  if (options.reference_sample_rate_hz > 0) {
+    const double ref = options.reference_sample_rate_hz, a = options.preemphasis, a_fs = rate_preemphasis(options);
+    for (int k = 0; k < num_bins; ++k) {
+      const double hz = k * fs / nfft;
+      const double applied = preemphasis_response(a_fs, 2.0 * kPi * hz / fs);
+      const double wanted = preemphasis_response(a, 2.0 * kPi * hz / ref);
+      c.bin_gain_[k] = (ref / fs) * (applied > 0 ? wanted / applied : 1.0);
+    }
+    if (fs == ref) c.bin_gain_.setOnes();  // exactly HTK, not 1 ± an ulp
+  }
+
+  // HTK InitFBank: centres equally spaced in mel, bins 1..nfft/2-1 inside the band.
+  const int nf = options.num_mel_bins;
+  const double mel_lo = hz_to_mel(options.low_freq_hz), mel_hi = hz_to_mel(options.high_freq_hz);
+  std::vector<double> centre(nf + 2);
+  for (int j = 0; j < nf + 2; ++j) centre[j] = mel_lo + (mel_hi - mel_lo) * j / (nf + 1.0);
+  c.filter_begin_.assign(nf, 0);
+  c.filter_weights_.assign(nf, Eigen::VectorXd());
+  for (int j = 0; j < nf; ++j) {
+    std::vector<double> w;
+    int begin = -1;
+    for (int k = 1; k <= nfft / 2 - 1; ++k) {
+      const double m = hz_to_mel(k * fs / nfft);
+      if (m < mel_lo || m > mel_hi) continue;
+      const double up = (m - centre[j]) / (centre[j + 1] - centre[j]);
+      const double down = (centre[j + 2] - m) / (centre[j + 2] - centre[j + 1]);
+      const double weight = std::max(0.0, std::min(up, down));
+      if (weight > 0) {
+        if (begin < 0) begin = k;
+        w.resize(k - begin + 1, 0.0);  // weights are contiguous; keep the slot order
+        w[k - begin] = weight;
+      }
+    }
+    if (begin < 0) {
+      return Status::Error("mfcc: mel filter " + std::to_string(j + 1) + " of " + std::to_string(nf) + " (" +
+                           num(mel_to_hz(centre[j])) + ".." + num(mel_to_hz(centre[j + 2])) +
+                           " Hz) covers no FFT bin at fft_length " + std::to_string(nfft) + " (bins " +
+                           num(fs / nfft) + " Hz apart); use fewer mel bins or a larger fft_length");
+    }
+    c.filter_begin_[j] = begin;
+    c.filter_weights_[j] = Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
+  }
+
+  // Orthonormal DCT-II rows [c0?, c1..c_num_ceps], lifter folded in.
+  const int C = options.num_ceps + (options.include_c0 ? 1 : 0);
+  c.dct_.resize(C, nf);
+  for (int r = 0; r < C; ++r) {
+    const int k = options.include_c0 ? r : r + 1;
+    const double lift = options.lifter > 0 ? 1.0 + 0.5 * options.lifter * std::sin(kPi * k / options.lifter) : 1.0;
+    const double norm = std::sqrt(2.0 / nf) * (k == 0 ? 1.0 / std::sqrt(2.0) : 1.0);
+    for (int n = 0; n < nf; ++n) c.dct_(r, n) = lift * norm * std::cos(kPi * k * (n + 0.5) / nf);
+  }
+
+  c.fft_.SetFlag(Eigen::FFT<double>::HalfSpectrum);
+  c.fft_in_.assign(nfft, 0.0);
+  c.spectrum_.assign(num_bins, std::complex<double>());
+  c.magnitude_.setZero(num_bins);
+  c.log_energy_.setZero(nf);
+  c.fft_.fwd(c.spectrum_.data(), c.fft_in_.data(), nfft);  // builds the plan now, not per frame
+  return c;
+}
+
+void MfccComputer::compute(const double* frame, double* out) {
+  const int W = framing_.window_length, nfft = framing_.fft_length;
+  for (int n = 0; n < W; ++n) fft_in_[n] = frame[n] * window_[n];  // the tail stays zero
+  fft_.fwd(spectrum_.data(), fft_in_.data(), nfft);
+  const int last_bin = nfft / 2 - 1;
+  for (int k = 1; k <= last_bin; ++k) {
+    const double re = spectrum_[k].real(), im = spectrum_[k].imag();
+    const double mag = std::sqrt(re * re + im * im) * bin_gain_[k];
+    magnitude_[k] = options_.use_power ? mag * mag : mag;
+  }
+  for (size_t j = 0; j < filter_weights_.size(); ++j) {
+    const Eigen::VectorXd& w = filter_weights_[j];
+    const double e = w.dot(magnitude_.segment(filter_begin_[j], w.size()));
+    log_energy_[static_cast<Eigen::Index>(j)] = std::log(std::max(e, options_.energy_floor));
+  }
+  Eigen::Map<Eigen::VectorXd>(out, dct_.rows()).noalias() = dct_ * log_energy_;
+}
+
+Result<Eigen::MatrixXd> compute_mfcc(const float* samples, size_t n, const MfccOptions& options) {
+  Result<MfccComputer> computer = MfccComputer::Create(options);
+  if (!computer.ok()) return computer.status();
+  if (n == 0 || samples == nullptr) return Status::Error("mfcc: empty signal (0 samples), expected at least one sample");
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(samples[i]))
+      return Status::Error("mfcc: sample " + std::to_string(i) + " is " + (std::isnan(samples[i]) ? "NaN" : "Inf") +
+                           ", expected finite samples");
+  }
+  // The whole conditioned signal (8 bytes per sample): frames are cut straight out of it.
+  std::vector<double> y(n);
+  SampleConditioner(options).process(samples, n, y.data());
+
+  const MfccFraming& framing = computer->framing();
+  const int W = framing.window_length, C = computer->num_coefficients();
+  const int64_t T = framing.num_frames(static_cast<int64_t>(n));
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> out(T, C);
+  std::vector<double> padded(W);
+  for (int64_t t = 0; t < T; ++t) {
+    const int64_t s = framing.first_sample(t);
+    const double* frame = nullptr;
+    if (s >= 0 && s + W <= static_cast<int64_t>(n)) {
+      frame = y.data() + s;
+    } else {  // zero padding outside [0, n)
+      for (int i = 0; i < W; ++i) {
+        const int64_t idx = s + i;
+        padded[i] = (idx >= 0 && idx < static_cast<int64_t>(n)) ? y[idx] : 0.0;
+      }
+      frame = padded.data();
+    }
+    computer->compute(frame, out.row(t).data());
+  }
+  return Eigen::MatrixXd(out);
+}
+
+}  // namespace avhmm
