@@ -1,6 +1,7 @@
 #include "avhmm/inversion/conditional_model.h"
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -119,6 +120,19 @@ Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eige
     if (!diagonal) means.noalias() += (audio.rowwise() - g.audio_mean.transpose()) * g.regression.transpose();
   }
   return terms;
+}
+
+Eigen::MatrixXd state_log_sum(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& component) {
+  Eigen::MatrixXd out(component.rows(), model.num_states);
+  for (Eigen::Index t = 0; t < component.rows(); ++t) {
+    for (int j = 0; j < model.num_states; ++j) {
+      const auto block = component.row(t).segment(static_cast<Eigen::Index>(j) * model.num_mixtures, model.num_mixtures);
+      const double peak = block.maxCoeff();
+      out(t, j) = peak == -std::numeric_limits<double>::infinity() ? peak
+                                                                    : peak + std::log((block.array() - peak).exp().sum());
+    }
+  }
+  return out;
 }
 
 }  // namespace avhmm

@@ -59,4 +59,8 @@ struct AudioTerms {
 // a non-finite value, naming the frame.
 Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio);
 
+// log Σ_m exp(x_{t,jm}) over each state's M columns: component log densities (weights
+// included) [T, N*M] → state log-likelihoods log b_j(o_t) [T, N].
+Eigen::MatrixXd state_log_sum(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& component);
+
 }  // namespace avhmm

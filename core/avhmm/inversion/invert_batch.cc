@@ -12,19 +12,6 @@
 namespace avhmm {
 namespace {
 
-// log Σ_m exp(x_m) over each state's block of M columns: [T, N*M] → [T, N].
-Eigen::MatrixXd state_log_sum(const Eigen::MatrixXd& component, int num_states, int num_mixtures) {
-  Eigen::MatrixXd out(component.rows(), num_states);
-  for (Eigen::Index t = 0; t < component.rows(); ++t) {
-    for (int j = 0; j < num_states; ++j) {
-      const auto block = component.row(t).segment(static_cast<Eigen::Index>(j) * num_mixtures, num_mixtures);
-      const double peak = block.maxCoeff();
-      out(t, j) = peak == kLogZero ? kLogZero : peak + std::log((block.array() - peak).exp().sum());
-    }
-  }
-  return out;
-}
-
 // Posterior of each component at each frame: γ_t(j) · c_jm N_jm(o_t) / b_j(o_t) [T, N*M].
 Eigen::MatrixXd component_posteriors(const Eigen::MatrixXd& state_posteriors, const Eigen::MatrixXd& component,
                                      const Eigen::MatrixXd& state_log_likelihood, int num_mixtures) {
@@ -78,12 +65,12 @@ void joint_log_densities(const ConditionalModel& model, const AudioTerms& terms,
       component_log_density(t, c) += g.visual_log_normalizer - 0.5 * residual.dot(g.visual_precision * residual);
     }
   }
-  state_log_likelihood = state_log_sum(component_log_density, model.num_states, model.num_mixtures);
+  state_log_likelihood = state_log_sum(model, component_log_density);
 }
 
 Result<Eigen::MatrixXd> mmse_from_audio(const ConditionalModel& model, const AudioTerms& terms, double* log_likelihood) {
   const Eigen::MatrixXd& component = terms.weighted_audio_log_density;
-  const Eigen::MatrixXd state_ll = state_log_sum(component, model.num_states, model.num_mixtures);
+  const Eigen::MatrixXd state_ll = state_log_sum(model, component);
   auto fb = forward_backward_log(state_ll, model.initial, model.transition);
   if (!fb.ok()) return fb.status();
   if (log_likelihood) *log_likelihood = fb->log_likelihood;
