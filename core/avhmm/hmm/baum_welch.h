@@ -75,8 +75,9 @@ struct BaumWelchOptions {
   // constant dimension still gets a positive-definite Gaussian).
   double variance_floor = 1e-3;
   double min_variance = 1e-6;
-  // Added to the diagonal of every full covariance before flooring (absolute, in data
-  // units; the same as hmm_numpy.py --reg). Makes Σ from < D distinct frames invertible.
+  // Added to the diagonal of every full covariance after flooring (absolute, in data
+  // units; the same as hmm_numpy.py --reg). Makes Σ from < D distinct frames invertible;
+  // a Σ still not positive definite gets its diagonal raised (repaired_covariances).
   double ridge = 1e-3;
   // Mixture weights ≥ weight_floor, then renormalised (pruned mixtures stay at 0).
   double weight_floor = 1e-5;

@@ -98,12 +98,14 @@ void reestimate(const SufficientStatistics& stats, const Eigen::VectorXd& global
           sigma.noalias() -= d.transpose() * e + e.transpose() * d - e.transpose() * e;
         }
         sigma = 0.5 * (sigma + sigma.transpose()).eval();
-        sigma.diagonal().array() += options.ridge;
+        // Floor the estimate first (so that the report says which variances collapsed),
+        // then regularise.
         for (int x = 0; x < D; ++x)
-          if (sigma(x, x) < floor[x]) {
+          if (!(sigma(x, x) >= floor[x])) {
             sigma(x, x) = floor[x];
             ++counts->floored_variances;
           }
+        sigma.diagonal().array() += options.ridge;
         if (make_positive_definite(floor.minCoeff(), &sigma)) ++counts->repaired_covariances;
         model->covariances[k] = sigma;
       } else {
