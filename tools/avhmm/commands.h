@@ -28,5 +28,6 @@ T check(Result<T> result) {
 
 void add_version_command(CLI::App& app);
 void add_fap_command(CLI::App& app);
+void add_mfcc_command(CLI::App& app);
 
 }  // namespace avhmm::cli

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
 
   avhmm::cli::add_version_command(app);
   avhmm::cli::add_fap_command(app);
+  avhmm::cli::add_mfcc_command(app);
 
   try {
     app.parse(argc, argv);

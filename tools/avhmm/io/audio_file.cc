@@ -4,6 +4,7 @@
 #include <soxr.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "avhmm/io/atomic_file.h"
@@ -22,6 +23,21 @@ Result<Audio> read_audio(const std::string& path) {
   if (info.frames <= 0) {
     sf_close(file);
     return Status::Error("audio " + path + " has no samples (zero-length or truncated header)");
+  }
+  // libsndfile silently reads what a cut-off file still holds; its log says so for a data
+  // chunk larger than the file ("data : N (should be M)"). Streamed WAVs that declare 0 or
+  // the 32-bit maximum are not truncated, only unsized.
+  {
+    char log[4096] = {0};
+    sf_command(file, SFC_GET_LOG_INFO, log, sizeof(log) - 1);
+    const char* data = std::strstr(log, "\ndata : ");
+    long long declared = 0, actual = 0;
+    if (data && std::sscanf(data, "\ndata : %lld (should be %lld)", &declared, &actual) == 2 && declared > 0 &&
+        declared < 0x7FFFF000LL && actual < declared) {
+      sf_close(file);
+      return Status::Error("audio " + path + " is truncated: its data chunk declares " + std::to_string(declared) +
+                           " bytes, the file holds " + std::to_string(actual));
+    }
   }
   std::vector<float> interleaved(static_cast<size_t>(info.frames) * info.channels);
   const sf_count_t got = sf_readf_float(file, interleaved.data(), info.frames);
