@@ -28,6 +28,9 @@ T check(Result<T> result) {
 
 void add_version_command(CLI::App& app);
 void add_fap_command(CLI::App& app);
+void add_corpus_command(CLI::App& app);
+void add_basis_command(CLI::App& app);
+void add_project_command(CLI::App& app);
 void add_mfcc_command(CLI::App& app);
 
 }  // namespace avhmm::cli

@@ -11,6 +11,9 @@ int main(int argc, char** argv) {
 
   avhmm::cli::add_version_command(app);
   avhmm::cli::add_fap_command(app);
+  avhmm::cli::add_corpus_command(app);
+  avhmm::cli::add_basis_command(app);
+  avhmm::cli::add_project_command(app);
   avhmm::cli::add_mfcc_command(app);
 
   try {
