@@ -16,6 +16,51 @@ export function unwrap(result) {
   return result.value;
 }
 
+/**
+ * A streaming audio front end (core/avhmm/frontend): push() Float32 sample blocks of any
+ * size, take frames() as they become ready, finish() at the end of the signal. Frames are
+ * bit-identical to the offline computeMfcc() whatever the block sizes. dispose() frees it.
+ */
+class FrontEnd {
+  constructor(handle) {
+    this._handle = handle;
+    /** {sampleRateHz, frameRateHz, hopSamples, windowLength, fftLength, numCoefficients, context, dim} */
+    this.info = handle.info();
+    this.dim = this.info.dim;
+  }
+
+  /** Accepts samples (full scale ±1); throws on NaN/Inf (nothing of that block is used). */
+  push(samples) {
+    const block = samples instanceof Float32Array ? samples : Float32Array.from(samples);
+    // Written straight into the module's heap buffer: no heap allocation per call.
+    this._handle.inputView(block.length).set(block);
+    unwrap(this._handle.accept(block.length));
+    return this;
+  }
+
+  /** End of the signal: the zero-padded tail frames (and context tail) become ready. */
+  finish() {
+    unwrap(this._handle.finish());
+    return this;
+  }
+
+  /** Takes every ready frame: {firstFrame, count, dim, data: Float64Array [count·dim], row-major}. */
+  frames() {
+    return this._handle.takeFrames();
+  }
+
+  /** Starts a new signal (frame 0 again) with the same options. */
+  reset() {
+    this._handle.reset();
+    return this;
+  }
+
+  dispose() {
+    if (this._handle) this._handle.delete();
+    this._handle = null;
+  }
+}
+
 async function nodeWasmBinary() {
   // Emscripten 3.1.6 cannot fetch a file path under Node >= 18; hand it the bytes instead.
   const { readFile } = await import('node:fs/promises');
@@ -33,6 +78,21 @@ export async function loadAvhmm(options = {}) {
   return {
     raw,
     version: raw.version(),
+    // Audio front end (core/avhmm/frontend). Options: the MfccOptions fields in camelCase
+    // (sampleRateHz, frameRateHz, numCeps, includeC0, highFreqHz, …) plus `context` (±tc).
+    /** A streaming front end: {push, finish, frames, reset, dispose, info, dim}; throws on bad options. */
+    createFrontEnd: (options = {}) => {
+      const handle = new raw.FrontEnd(options);
+      const error = handle.error();
+      if (error) {
+        handle.delete();
+        throw new Error(error);
+      }
+      return new FrontEnd(handle);
+    },
+    /** Offline MFCC of a whole signal → {count, dim, data: Float64Array [count·dim], row-major}. */
+    computeMfcc: (samples, options = {}) =>
+      unwrap(raw.computeMfcc(samples instanceof Float32Array ? samples : Float32Array.from(samples), options)),
     /** log Σ exp(x_i) of an array of numbers. */
     logSumExp: (values) => unwrap(raw.logSumExp(Array.from(values))),
     // MPEG-4 FAPs (core/avhmm/fap). Mappings travel as their JSON text (fap_mapping_json.h).

@@ -1,0 +1,243 @@
+// Bindings of the audio front end (core/avhmm/frontend): a streaming front end (MFCC, then
+// optional ±tc context stacking) for microphone blocks, and the offline MFCC of a signal.
+// Options cross as a plain JS object with the MfccOptions fields in camelCase plus
+// `context`. Samples enter through a heap buffer the JS side writes into (inputView), so a
+// push allocates nothing in the wasm heap once the buffer has reached the block size.
+#include <emscripten/bind.h>
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "avhmm/frontend/context.h"
+#include "avhmm/frontend/mfcc.h"
+#include "result_to_js.h"
+
+namespace avhmm::wasm {
+namespace {
+
+using emscripten::val;
+
+struct ParsedOptions {
+  MfccOptions mfcc;
+  int context = 0;
+};
+
+Result<ParsedOptions> parse_options(const val& js) {
+  ParsedOptions out;
+  if (js.isUndefined() || js.isNull()) return out;
+  if (js.typeOf().as<std::string>() != "object") return Status::Error("front end: options must be an object");
+  MfccOptions& o = out.mfcc;
+  const std::vector<std::string> keys =
+      emscripten::vecFromJSArray<std::string>(val::global("Object").call<val>("keys", js));
+  for (const std::string& key : keys) {
+    const val v = js[key];
+    auto number = [&](double& field) -> Status {
+      if (v.typeOf().as<std::string>() != "number")
+        return Status::Error("front end: option " + key + " must be a number");
+      field = v.as<double>();
+      return Status::Ok();
+    };
+    auto integer = [&](int& field) -> Status {
+      double d = 0;
+      AVHMM_RETURN_IF_ERROR(number(d));
+      if (d != std::floor(d) || std::abs(d) > 1e9) return Status::Error("front end: option " + key + " must be an integer");
+      field = static_cast<int>(d);
+      return Status::Ok();
+    };
+    auto boolean = [&](bool& field) -> Status {
+      if (v.typeOf().as<std::string>() != "boolean")
+        return Status::Error("front end: option " + key + " must be true or false");
+      field = v.as<bool>();
+      return Status::Ok();
+    };
+    Status s = Status::Ok();
+    if (key == "sampleRateHz") s = number(o.sample_rate_hz);
+    else if (key == "frameRateHz") s = number(o.frame_rate_hz);
+    else if (key == "windowLengthS") s = number(o.window_length_s);
+    else if (key == "fftLength") s = integer(o.fft_length);
+    else if (key == "preemphasis") s = number(o.preemphasis);
+    else if (key == "numMelBins") s = integer(o.num_mel_bins);
+    else if (key == "lowFreqHz") s = number(o.low_freq_hz);
+    else if (key == "highFreqHz") s = number(o.high_freq_hz);
+    else if (key == "numCeps") s = integer(o.num_ceps);
+    else if (key == "includeC0") s = boolean(o.include_c0);
+    else if (key == "lifter") s = number(o.lifter);
+    else if (key == "usePower") s = boolean(o.use_power);
+    else if (key == "energyFloor") s = number(o.energy_floor);
+    else if (key == "inputScale") s = number(o.input_scale);
+    else if (key == "referenceSampleRateHz") s = number(o.reference_sample_rate_hz);
+    else if (key == "dither") s = number(o.dither);
+    else if (key == "context") s = integer(out.context);
+    else if (key == "ditherSeed") {
+      double d = 0;
+      s = number(d);
+      if (s.ok() && (d < 0 || d != std::floor(d) || d > 9007199254740992.0))
+        s = Status::Error("front end: option ditherSeed must be a non-negative integer");
+      o.dither_seed = static_cast<uint64_t>(d);
+    } else if (key == "windowType") {
+      const std::string name = v.typeOf().as<std::string>() == "string" ? v.as<std::string>() : "";
+      if (name == "hamming") o.window_type = WindowType::kHamming;
+      else if (name == "hann") o.window_type = WindowType::kHann;
+      else s = Status::Error("front end: option windowType must be 'hamming' or 'hann'");
+    } else {
+      s = Status::Error("front end: unknown option '" + key + "'");
+    }
+    if (!s.ok()) return s;
+  }
+  AVHMM_RETURN_IF_ERROR(validate(o));
+  return out;
+}
+
+// Streaming MFCC (+ context). Construction cannot fail in embind, so a bad configuration
+// is reported by error() and the wrapper throws it.
+class FrontEnd {
+ public:
+  explicit FrontEnd(const val& options) {
+    Result<ParsedOptions> parsed = parse_options(options);
+    if (!parsed.ok()) {
+      error_ = parsed.message();
+      return;
+    }
+    Result<MfccStream> mfcc = MfccStream::Create(parsed->mfcc);
+    if (!mfcc.ok()) {
+      error_ = mfcc.message();
+      return;
+    }
+    options_ = parsed->mfcc;
+    mfcc_.emplace(std::move(mfcc).value());
+    if (parsed->context > 0) {
+      Result<ContextStream> context = ContextStream::Create(mfcc_->num_coefficients(), parsed->context);
+      if (!context.ok()) {
+        error_ = context.message();
+        return;
+      }
+      context_.emplace(std::move(context).value());
+    }
+    frame_.resize(mfcc_->num_coefficients());
+    stacked_.resize(dim());
+    input_.resize(4096);
+  }
+
+  std::string error() const { return error_; }
+  int dim() const { return context_ ? context_->output_dim() : mfcc_->num_coefficients(); }
+
+  // A view of the heap input buffer, at least n floats (grows only for a larger block).
+  val input_view(int n) {
+    if (n > static_cast<int>(input_.size())) input_.resize(static_cast<size_t>(n));
+    return val(emscripten::typed_memory_view(static_cast<size_t>(n), input_.data()));
+  }
+
+  // Accepts the first n floats of the input buffer.
+  val accept(int n) {
+    if (n < 0 || n > static_cast<int>(input_.size())) return error_to_js(Status::Error("front end: bad block size"));
+    Status s = mfcc_->accept(input_.data(), static_cast<size_t>(n));
+    if (s.ok()) s = move_to_context();
+    return status_to_js(s);
+  }
+
+  val finish() {
+    Status s = mfcc_->finish();
+    if (s.ok()) s = move_to_context();
+    if (s.ok() && context_) s = context_->finish();
+    return status_to_js(s);
+  }
+
+  void reset() {
+    mfcc_->reset();
+    if (context_) context_->reset();
+  }
+
+  // Takes every ready frame: {firstFrame, count, dim, data: Float64Array [count·dim]}.
+  val take_frames() {
+    const int D = dim();
+    output_.clear();
+    double first = 0;
+    if (context_) {
+      first = static_cast<double>(context_->next_output_frame());
+      Eigen::Map<Eigen::VectorXd> out(stacked_.data(), D);
+      while (context_->pop(out)) output_.insert(output_.end(), stacked_.begin(), stacked_.end());
+    } else {
+      first = static_cast<double>(mfcc_->first_ready_frame());
+      const size_t n = mfcc_->frames_ready();
+      for (size_t i = 0; i < n; ++i) {
+        const auto f = mfcc_->frame(i);
+        output_.insert(output_.end(), f.data(), f.data() + D);
+      }
+      mfcc_->pop_frames(n);
+    }
+    val out = val::object();
+    out.set("firstFrame", first);
+    out.set("count", static_cast<double>(output_.size() / D));
+    out.set("dim", D);
+    out.set("data", val::global("Float64Array")
+                        .new_(val(emscripten::typed_memory_view(output_.size(), output_.data()))));
+    return out;
+  }
+
+  val info() const {
+    const MfccFraming& f = mfcc_->framing();
+    val out = val::object();
+    out.set("sampleRateHz", options_.sample_rate_hz);
+    out.set("frameRateHz", options_.frame_rate_hz);
+    out.set("hopSamples", f.hop_samples);
+    out.set("windowLength", f.window_length);
+    out.set("fftLength", f.fft_length);
+    out.set("numCoefficients", mfcc_->num_coefficients());
+    out.set("context", context_ ? context_->context_frames() : 0);
+    out.set("dim", dim());
+    out.set("samplesAccepted", static_cast<double>(mfcc_->samples_accepted()));
+    return out;
+  }
+
+ private:
+  Status move_to_context() {
+    if (!context_) return Status::Ok();
+    while (mfcc_->pop_frame(frame_)) AVHMM_RETURN_IF_ERROR(context_->push(frame_));
+    return Status::Ok();
+  }
+
+  std::string error_;
+  MfccOptions options_;
+  std::optional<MfccStream> mfcc_;
+  std::optional<ContextStream> context_;
+  std::vector<float> input_;
+  std::vector<double> output_;
+  Eigen::VectorXd frame_, stacked_;
+};
+
+// Offline MFCC of a whole Float32Array: {count, dim, data: Float64Array [count·dim]}.
+val compute_mfcc_js(const val& samples, const val& options) {
+  Result<ParsedOptions> parsed = parse_options(options);
+  if (!parsed.ok()) return error_to_js(parsed.status());
+  if (parsed->context != 0) return error_to_js(Status::Error("computeMfcc: no context here; stack with a front end"));
+  const std::vector<float> x = emscripten::convertJSArrayToNumberVector<float>(samples);
+  Result<Eigen::MatrixXd> c = compute_mfcc(x.data(), x.size(), parsed->mfcc);
+  if (!c.ok()) return error_to_js(c.status());
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = *c;
+  val out = val::object();
+  out.set("count", static_cast<double>(rows.rows()));
+  out.set("dim", static_cast<int>(rows.cols()));
+  out.set("data", val::global("Float64Array")
+                      .new_(val(emscripten::typed_memory_view(static_cast<size_t>(rows.size()), rows.data()))));
+  return value_to_js(out);
+}
+
+}  // namespace
+}  // namespace avhmm::wasm
+
+EMSCRIPTEN_BINDINGS(avhmm_frontend) {
+  using avhmm::wasm::FrontEnd;
+  emscripten::class_<FrontEnd>("FrontEnd")
+      .constructor<const emscripten::val&>()
+      .function("error", &FrontEnd::error)
+      .function("dim", &FrontEnd::dim)
+      .function("inputView", &FrontEnd::input_view)
+      .function("accept", &FrontEnd::accept)
+      .function("finish", &FrontEnd::finish)
+      .function("reset", &FrontEnd::reset)
+      .function("takeFrames", &FrontEnd::take_frames)
+      .function("info", &FrontEnd::info);
+  emscripten::function("computeMfcc", &avhmm::wasm::compute_mfcc_js);
+}
