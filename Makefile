@@ -4,7 +4,7 @@ PORT ?= 8080
 # Debian's emscripten needs acorn & co. from Debian's node modules when it links.
 EMSDK_ENV := NODE_PATH=/usr/share/nodejs
 
-.PHONY: demo test setup build native wasm clean
+.PHONY: demo test setup build native wasm face clean
 
 demo: build
 	node tools/serve.mjs --port $(PORT)
@@ -15,7 +15,7 @@ test: build
 setup:
 	@tools/setup.sh
 
-build: native wasm
+build: native wasm face
 
 native: setup
 	@test -f build/native/build.ninja || cmake --preset native
@@ -24,6 +24,12 @@ native: setup
 wasm: setup
 	@test -f build/wasm/build.ninja || $(EMSDK_ENV) emcmake cmake --preset wasm
 	$(EMSDK_ENV) cmake --build build/wasm
+
+# The three.js face's mesh, extracted from the @mediapipe/face_mesh npm package.
+FACE_MESH := build/face/canonical_face_mesh.json
+face: setup $(FACE_MESH)
+$(FACE_MESH): tools/face/extract_face_mesh.mjs package-lock.json
+	node tools/face/extract_face_mesh.mjs --out $@
 
 clean:
 	rm -rf build test-artifacts

@@ -1,6 +1,6 @@
 #!/usr/bin/env node
 // Serves the demo page with no dependencies: web/ at /, the built wasm package at /wasm/,
-// the shipped models at /models/ and three.js at /vendor/three/. Cross-origin isolation
+// the shipped models at /models/, three.js at /vendor/three/ and the face mesh at /face-data/. Cross-origin isolation
 // headers are set so the page may use SharedArrayBuffer (audio ring buffers).
 //
 //   node tools/serve.mjs [--port 8080] [--host 127.0.0.1] [--wasm-dir build/wasm/wasm]
@@ -27,6 +27,7 @@ export function defaultMounts({ wasmDir = path.join(root, 'build/wasm/wasm') } =
     ['/wasm/', wasmDir],
     ['/models/', path.join(root, 'models')],
     ['/vendor/three/', path.join(root, 'node_modules/three')],
+    ['/face-data/', path.join(root, 'build/face')],  // the face mesh, extracted by tools/face/extract_face_mesh.mjs
     ['/', path.join(root, 'web')],
   ];
 }

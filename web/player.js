@@ -1,0 +1,149 @@
+// The FAP player: the MPEG-4 face (web/face/) driven by a .fap stream or by one slider per
+// supported FAP, to check the face by eye independently of audio. .fap text is parsed by
+// the core (wasm), so a bad file gets the core's message on the page while the face keeps
+// showing its last good frame.
+//
+// URL parameters: ?fap=URL loads (and plays) a stream; ?faps=3:600,53:80 sets values.
+// For tests: window.avhmmPlayer = {face, setFaps(map), loadFapText(text, name), state}.
+import { loadAvhmm } from '/wasm/avhmm.mjs';
+
+import { MpegFace } from './face/MpegFace.js';
+
+const message = document.getElementById('message');
+const slidersBox = document.getElementById('sliders');
+const playButton = document.getElementById('play');
+const frameInfo = document.getElementById('frame-info');
+
+function show(state, text) {
+  message.dataset.state = state;
+  message.textContent = text;
+}
+
+const player = { face: null, stream: null, playing: false, sliders: new Map(), state: 'loading' };
+window.avhmmPlayer = player;
+
+function currentSliderFaps() {
+  const faps = {};
+  for (const [id, input] of player.sliders) if (Number(input.value) !== 0) faps[id] = Number(input.value);
+  return faps;
+}
+
+function setSliders(faps) {
+  for (const [id, input] of player.sliders) {
+    input.value = String(faps[id] ?? 0);
+    input.nextElementSibling.value = input.value;
+  }
+}
+
+player.setFaps = (faps) => {
+  setSliders(faps);
+  player.face.setFaps(faps);
+};
+
+function buildSliders(table) {
+  for (const fap of table) {
+    const row = document.createElement('label');
+    row.className = 'fap-slider';
+    const name = document.createElement('span');
+    name.textContent = `${fap.id} ${fap.name} (${fap.unit})`;
+    name.title = `feature point ${fap.featurePoint}; ${fap.bidirectional ? 'bidirectional' : 'unidirectional'}`;
+    const input = document.createElement('input');
+    Object.assign(input, { type: 'range', min: fap.min, max: fap.max, step: 1, value: 0 });
+    input.dataset.fap = fap.id;
+    const output = document.createElement('output');
+    output.value = '0';
+    input.addEventListener('input', () => {
+      output.value = input.value;
+      stop();
+      player.face.setFaps(currentSliderFaps());
+    });
+    row.append(name, input, output);
+    slidersBox.append(row);
+    player.sliders.set(fap.id, input);
+  }
+}
+
+function stop() {
+  player.playing = false;
+  playButton.textContent = 'Play';
+}
+
+function showFrame(index) {
+  const frames = player.stream.frames;
+  const frame = frames[Math.min(index, frames.length - 1)];
+  const faps = {};
+  for (const [id, v] of Object.entries(frame.faps)) if (typeof v === 'number') faps[id] = v;
+  player.setFaps(faps);
+  frameInfo.textContent = `frame ${frame.number} (${index + 1}/${frames.length})`;
+}
+
+function play() {
+  if (!player.stream?.frames.length) return;
+  player.playing = true;
+  playButton.textContent = 'Pause';
+  const start = performance.now();
+  const { frameRateHz, frames } = player.stream;
+  const tick = (now) => {
+    if (!player.playing) return;
+    const index = Math.floor(((now - start) / 1000) * frameRateHz);
+    if (index >= frames.length) { showFrame(frames.length - 1); stop(); return; }
+    showFrame(index);
+    requestAnimationFrame(tick);
+  };
+  requestAnimationFrame(tick);
+}
+
+/** Parses .fap text with the core; on error shows the message and keeps the current face. */
+player.loadFapText = (text, name = 'stream.fap') => {
+  try {
+    const stream = player.avhmm.parseFap(text, name);
+    stop();
+    player.stream = stream;
+    playButton.disabled = stream.frames.length === 0;
+    show('ready', `${name}: ${stream.frames.length} frames at ${stream.frameRateHz} fps ("${stream.name}")`);
+    if (stream.frames.length) showFrame(0);
+    return true;
+  } catch (error) {
+    show('error', `Cannot play ${name}: ${error.message}`);
+    return false;
+  }
+};
+
+playButton.addEventListener('click', () => (player.playing ? stop() : play()));
+document.getElementById('reset').addEventListener('click', () => { stop(); player.setFaps({}); });
+document.getElementById('fap-file').addEventListener('change', async (event) => {
+  const file = event.target.files[0];
+  if (file) player.loadFapText(await file.text(), file.name);
+});
+document.addEventListener('dragover', (event) => event.preventDefault());
+document.addEventListener('drop', async (event) => {
+  event.preventDefault();
+  const file = event.dataTransfer.files[0];
+  if (file) player.loadFapText(await file.text(), file.name);
+});
+
+try {
+  player.avhmm = await loadAvhmm();
+  const table = player.avhmm.fapTable();
+  player.face = new MpegFace(document.getElementById('face'), { fapTable: table });
+  await player.face.ready;
+  buildSliders(table);
+  const fu = player.face.fapu;
+  show('ready', `Face ready: MW0 ${fu.mw0.toFixed(2)} cm, MNS0 ${fu.mns0.toFixed(2)} cm; move a slider or open a .fap file.`);
+  const params = new URLSearchParams(location.search);
+  if (params.get('faps')) {
+    player.setFaps(Object.fromEntries(params.get('faps').split(',').map((kv) => kv.split(':').map(Number))));
+  }
+  if (params.get('fap')) {
+    const url = params.get('fap');
+    const response = await fetch(url);
+    if (!response.ok) show('error', `Cannot load ${url}: HTTP ${response.status}`);
+    else if (player.loadFapText(await response.text(), url.split('/').pop())) play();
+  }
+  player.state = 'ready';
+  document.body.dataset.player = 'ready';
+} catch (error) {
+  show('error', `The face could not start: ${error.message}`);
+  player.state = 'error';
+  document.body.dataset.player = 'error';
+}
