@@ -79,8 +79,8 @@ export class MpegFace {
     this.scene = scene;
     const { width, height } = renderer.getSize(new THREE.Vector2());
     this.camera = new THREE.PerspectiveCamera(27, width / height, 1, 300);
-    this.camera.position.set(0, -0.3, 48);
-    this.camera.lookAt(0, -0.3, 0);
+    this.camera.position.set(0, -1.2, 50);
+    this.camera.lookAt(0, -1.2, 0);
 
     scene.add(new THREE.HemisphereLight(0xfff1e6, 0x403028, 0.6));
     const key = new THREE.DirectionalLight(0xfff4ea, 2.4);
