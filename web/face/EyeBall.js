@@ -12,9 +12,9 @@ export class EyeBall {
     this.group = new THREE.Group();
     this.group.position.set(opening.centre[0], opening.centre[1], opening.centre[2] - 0.55 * radius);
     this.materials = [
-      new THREE.MeshPhysicalMaterial({ color: 0xf2ede6, roughness: 0.25, clearcoat: 1, clearcoatRoughness: 0.05 }),
-      new THREE.MeshPhysicalMaterial({ color: irisColor, roughness: 0.4, clearcoat: 1, clearcoatRoughness: 0.05 }),
-      new THREE.MeshPhysicalMaterial({ color: 0x050505, roughness: 0.2, clearcoat: 1, clearcoatRoughness: 0.02 }),
+      new THREE.MeshPhongMaterial({ color: 0xf2ede6, shininess: 80, specular: 0x555555 }),
+      new THREE.MeshPhongMaterial({ color: irisColor, shininess: 80, specular: 0x555555 }),
+      new THREE.MeshPhongMaterial({ color: 0x050505, shininess: 100, specular: 0x666666 }),
     ];
     const cap = (r, angle) => new THREE.SphereGeometry(r, 32, 8, 0, Math.PI * 2, 0, angle).rotateX(Math.PI / 2);
     this.geometries = [new THREE.SphereGeometry(radius, 32, 24), cap(radius * 1.004, 0.42), cap(radius * 1.008, 0.19)];

@@ -8,8 +8,8 @@ export class HeadShell {
     this.group = new THREE.Group();
     this.disposables = [];
     const keep = (d) => { this.disposables.push(d); return d; };
-    const skin = keep(new THREE.MeshStandardMaterial({ color: skinColor, roughness: 0.6 }));
-    const hair = keep(new THREE.MeshStandardMaterial({ color: 0x2a1a10, roughness: 0.85 }));
+    const skin = keep(new THREE.MeshLambertMaterial({ color: skinColor }));
+    const hair = keep(new THREE.MeshLambertMaterial({ color: 0x2a1a10 }));
     const height = forehead[1] - chin[1];
     // A cranium behind the upper face only: its lower pole stays far behind the mouth, so
     // the mouth cavity (MouthInterior) is what shows through the open lips.

@@ -15,7 +15,7 @@ export class MouthInterior {
     this.jaw = new THREE.Group();  // rotated about the pivot
     this.pivot = pivot;
     this.disposables = [];
-    const material = (options) => { const m = new THREE.MeshStandardMaterial(options); this.disposables.push(m); return m; };
+    const material = (options) => { const m = new THREE.MeshLambertMaterial(options); this.disposables.push(m); return m; };
     const keep = (g) => { this.disposables.push(g); return g; };
     const [, lipY, lipZ] = upperLip;
     const archRadius = 0.5 * mw0;
@@ -23,13 +23,13 @@ export class MouthInterior {
 
     // Cavity: the inside wall of an ellipsoid (BackSide), very dark red.
     const cavity = new THREE.Mesh(keep(new THREE.SphereGeometry(1, 32, 24)),
-      material({ color: 0x1a0505, roughness: 0.9, side: THREE.BackSide }));
+      material({ color: 0x1a0505, side: THREE.BackSide }));
     cavity.scale.set(0.62 * mw0, 0.5 * mw0, 0.5 * mw0);
     cavity.position.set(0, lipY - 0.2 * mw0, lipZ - 0.55 * mw0);
     this.group.add(cavity);
 
-    const teethMaterial = material({ color: 0xf6f2e8, roughness: 0.3, emissive: 0x202020 });
-    const gumMaterial = material({ color: 0xa04a4a, roughness: 0.6 });
+    const teethMaterial = material({ color: 0xf6f2e8, emissive: 0x202020 });
+    const gumMaterial = material({ color: 0xa04a4a });
     const arch = (height, radius, y, mat, angle = 0.95) => {
       const g = keep(new THREE.CylinderGeometry(radius, radius * 0.96, height, 32, 1, true, -angle, 2 * angle));
       const m = new THREE.Mesh(g, mat);
@@ -44,7 +44,7 @@ export class MouthInterior {
     // Lower teeth, gums and tongue ride on the jaw.
     this.jaw.add(arch(toothHeight * 0.85, archRadius * 0.94, lipY - 0.1 * mw0, teethMaterial));
     this.jaw.add(arch(0.12 * mw0, archRadius * 0.96, lipY - 0.1 * mw0 - 0.13 * mw0, gumMaterial));
-    const tongue = new THREE.Mesh(keep(new THREE.SphereGeometry(1, 24, 16)), material({ color: 0x9a3c3c, roughness: 0.55 }));
+    const tongue = new THREE.Mesh(keep(new THREE.SphereGeometry(1, 24, 16)), material({ color: 0x9a3c3c }));
     tongue.scale.set(0.36 * mw0, 0.1 * mw0, 0.42 * mw0);
     tongue.position.set(0, lipY - 0.22 * mw0, archCentreZ + 0.1 * mw0);
     this.jaw.add(tongue);

@@ -40,7 +40,7 @@ async function fetchJson(url, what) {
 export class MpegFace {
   /**
    * @param {HTMLCanvasElement} canvas
-   * @param {{fapTable: Array, meshUrl?: string, annotationUrl?: string, pixelRatio?: number}} options
+   * @param {{fapTable: Array, meshUrl?: string, annotationUrl?: string, pixelRatio?: number, antialias?: boolean}} options
    */
   constructor(canvas, options) {
     if (!options?.fapTable) throw new Error('MpegFace needs options.fapTable (avhmm.fapTable())');
@@ -66,7 +66,7 @@ export class MpegFace {
 
   buildScene() {
     const model = this.model;
-    const renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias: true });
+    const renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias: this.options.antialias ?? true });
     renderer.setPixelRatio(this.options.pixelRatio ?? 1);
     renderer.setSize(this.canvas.clientWidth || this.canvas.width, this.canvas.clientHeight || this.canvas.height, false);
     renderer.outputColorSpace = THREE.SRGBColorSpace;
@@ -87,9 +87,7 @@ export class MpegFace {
     key.position.set(14, 16, 34);
     const fill = new THREE.DirectionalLight(0xa8b8ff, 0.7);
     fill.position.set(-22, 2, 20);
-    const rim = new THREE.DirectionalLight(0xffffff, 0.8);
-    rim.position.set(0, 12, -30);
-    scene.add(key, fill, rim);
+    scene.add(key, fill);
 
     const geometry = new THREE.BufferGeometry();
     this.positions = new Float32Array(model.positions);
@@ -100,11 +98,11 @@ export class MpegFace {
     geometry.setIndex(new THREE.BufferAttribute(model.indices, 1));
     geometry.computeVertexNormals();
     this.geometry = geometry;
-    this.skin = new THREE.MeshPhysicalMaterial({
-      vertexColors: true, roughness: 0.55, metalness: 0, sheen: 0.5, sheenRoughness: 0.5,
-      sheenColor: new THREE.Color(0xff8a70), clearcoat: 0.06, clearcoatRoughness: 0.6,
-    });
+    // Phong, not physically based: SwiftShader (software WebGL) spends most of a frame
+    // shading, and Phong with one soft highlight reads as skin at a fraction of the cost.
+    this.skin = new THREE.MeshPhongMaterial({ vertexColors: true, shininess: 14, specular: 0x2a2420 });
     this.faceMesh = new THREE.Mesh(geometry, this.skin);
+    this.faceMesh.renderOrder = -1;  // first, so the depth test spares shading what it hides
     scene.add(this.faceMesh);
 
     const fp = (name) => model.position(model.featurePoints[name]);
