@@ -32,5 +32,8 @@ void add_corpus_command(CLI::App& app);
 void add_basis_command(CLI::App& app);
 void add_project_command(CLI::App& app);
 void add_mfcc_command(CLI::App& app);
+void add_train_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
+void add_invert_command(CLI::App& app);
 
 }  // namespace avhmm::cli

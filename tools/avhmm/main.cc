@@ -15,6 +15,9 @@ int main(int argc, char** argv) {
   avhmm::cli::add_basis_command(app);
   avhmm::cli::add_project_command(app);
   avhmm::cli::add_mfcc_command(app);
+  avhmm::cli::add_train_command(app);
+  avhmm::cli::add_eval_command(app);
+  avhmm::cli::add_invert_command(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,78 @@
+// `avhmm eval MODEL TEST_CORPUS`: AMSE and ACC of a model's estimates on held-out data.
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "avhmm/io/model_file.h"
+#include "avhmm/pipeline/evaluate.h"
+#include "cli_options.h"
+#include "commands.h"
+
+namespace avhmm::cli {
+
+void add_eval_command(CLI::App& app) {
+  CLI::App* command = app.add_subcommand("eval", "Score a model on a test corpus: AMSE (eq. 11) and ACC (eq. 12)");
+  struct Flags {
+    std::string model, corpus, method = "hmmi", init = "audio";
+    pipeline::EvaluationOptions options;
+    SelectionFlags selection;
+    bool json = false;
+  };
+  auto flags = std::make_shared<Flags>();
+  command->add_option("model", flags->model, "Model file NAME.json")->required();
+  command->add_option("corpus", flags->corpus, "Test corpus folder")->required();
+  command->add_option("--method", flags->method, "hmmi, viterbi or mmse")
+      ->check(CLI::IsMember({"hmmi", "viterbi", "mmse"}))
+      ->capture_default_str();
+  command->add_option("--init", flags->init, "HMMI start: audio (MMSE) or random (the paper)")
+      ->check(CLI::IsMember({"audio", "random"}))
+      ->capture_default_str();
+  command->add_option("--iterations", flags->options.em.max_iterations, "EM iterations at most")->capture_default_str();
+  command->add_flag("--streaming", flags->options.streaming, "Fixed-lag streaming inversion, as live input gets");
+  command->add_option("--lag", flags->options.stream.lag_frames, "Streaming lag L in frames")->capture_default_str();
+  command->add_option("--history", flags->options.stream.history_frames, "Streaming history H in frames")
+      ->capture_default_str();
+  command->add_flag("--json", flags->json, "Print the scores as JSON");
+  flags->selection.add(command, "all");
+
+  command->callback([flags] {
+    const pipeline::UtteranceSelection selection = flags->selection.resolve();
+    flags->options.method = check(parse_inversion_method(flags->method));
+    flags->options.em.init = flags->init == "random" ? InversionInit::kRandom : InversionInit::kAudio;
+    const Model model = check(io::read_model_file(flags->model));
+    const auto test = check(pipeline::load_corpus(flags->corpus, selection, model.mfcc, &model.basis.head));
+    const auto result = check(pipeline::evaluate(model, test, flags->options));
+    if (flags->json) {
+      nlohmann::json out = {{"amse", result.pooled.amse}, {"acc", result.pooled.acc}, {"frames", result.frames},
+                            {"method", flags->method}, {"streaming", flags->options.streaming}};
+      if (flags->options.streaming) out["lag_frames"] = flags->options.stream.lag_frames;
+      out["utterances"] = nlohmann::json::array();
+      for (const auto& u : result.utterances) {
+        nlohmann::json entry = {{"id", u.id}, {"frames", u.frames}};
+        entry["amse"] = u.scored ? nlohmann::json(u.scores.amse) : nlohmann::json(nullptr);
+        entry["acc"] = u.scored ? nlohmann::json(u.scores.acc) : nlohmann::json(nullptr);
+        out["utterances"].push_back(entry);
+      }
+      std::cout << out.dump(1) << "\n";
+      return;
+    }
+    double sum_acc = 0, sum_amse = 0;
+    int scored = 0;
+    for (const auto& u : result.utterances) {
+      if (!u.scored) continue;
+      sum_acc += u.scores.acc;
+      sum_amse += u.scores.amse;
+      ++scored;
+    }
+    std::printf("%s on %s: %zu utterances, %d frames\n", flags->method.c_str(), flags->corpus.c_str(),
+                result.utterances.size(), result.frames);
+    std::printf("pooled          AMSE %.4f  ACC %.4f\n", result.pooled.amse, result.pooled.acc);
+    if (scored > 0) {
+      std::printf("per-utterance   AMSE %.4f  ACC %.4f  (mean over %d utterances, each by its own sigma)\n",
+                  sum_amse / scored, sum_acc / scored, scored);
+    }
+  });
+}
+
+}  // namespace avhmm::cli

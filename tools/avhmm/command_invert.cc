@@ -1,0 +1,113 @@
+// `avhmm invert MODEL IN.wav -o OUT.csv`: the visual track of a recording, estimated from
+// its audio alone (HMM inversion or a baseline), optionally as marks and as a .fap stream.
+#include <cstdio>
+
+#include "avhmm/corpus/corpus.h"
+#include "avhmm/engine/lip_sync_engine.h"
+#include "avhmm/fap/fap_compute.h"
+#include "avhmm/io/atomic_file.h"
+#include "avhmm/io/audio_file.h"
+#include "avhmm/io/csv_table.h"
+#include "avhmm/io/model_file.h"
+#include "avhmm/pipeline/audio_features.h"
+#include "avhmm/pipeline/evaluate.h"
+#include "commands.h"
+
+namespace avhmm::cli {
+namespace {
+
+// The streaming path is the live engine itself, fed the file in 128-sample blocks (a Web
+// Audio render quantum), so its output is what the page computes.
+Eigen::MatrixXd invert_streaming(const Model& model, const io::Audio& audio, const StreamingInversionOptions& stream,
+                                 double* latency_s) {
+  LipSyncEngineOptions options;
+  options.inversion = stream;
+  options.compute_faps = false;
+  auto engine = check(LipSyncEngine::Create(model, audio.sample_rate_hz, options));
+  *latency_s = engine.latency_seconds();
+  std::vector<Eigen::VectorXd> frames;
+  auto collect = [&] {
+    while (engine.frames_ready() > 0) frames.push_back(engine.take_frame().visual);
+  };
+  for (size_t i = 0; i < audio.samples.size(); i += 128) {
+    check(engine.push(audio.samples.data() + i, std::min<size_t>(128, audio.samples.size() - i)));
+    collect();
+  }
+  check(engine.finish());
+  collect();
+  Eigen::MatrixXd out(frames.size(), engine.visual_dim());
+  for (size_t t = 0; t < frames.size(); ++t) out.row(t) = frames[t].transpose();
+  return out;
+}
+
+}  // namespace
+
+void add_invert_command(CLI::App& app) {
+  CLI::App* command = app.add_subcommand("invert", "Estimate the visual track of a recording from its audio");
+  struct Flags {
+    std::string model, input, output, marks, fap, method = "hmmi", init = "audio";
+    pipeline::EvaluationOptions options;
+  };
+  auto flags = std::make_shared<Flags>();
+  command->add_option("model", flags->model, "Model file NAME.json")->required();
+  command->add_option("input", flags->input, "Audio file (WAV, FLAC, OGG; any rate; channels averaged)")->required();
+  command->add_option("-o,--output", flags->output, "Visual parameters CSV: t_s,v1..vK")->required();
+  command->add_option("--marks", flags->marks, "Also write the marks f_0 + U o (corpus marks CSV layout)");
+  command->add_option("--fap", flags->fap, "Also write an MPEG-4 .fap stream (needs the model's FAP mapping)");
+  command->add_option("--method", flags->method, "hmmi, viterbi or mmse")
+      ->check(CLI::IsMember({"hmmi", "viterbi", "mmse"}))
+      ->capture_default_str();
+  command->add_option("--init", flags->init, "HMMI start: audio (MMSE) or random (the paper)")
+      ->check(CLI::IsMember({"audio", "random"}))
+      ->capture_default_str();
+  command->add_option("--seed", flags->options.em.seed, "Seed of --init random")->capture_default_str();
+  command->add_option("--iterations", flags->options.em.max_iterations, "EM iterations at most")->capture_default_str();
+  command->add_flag("--streaming", flags->options.streaming, "Fixed-lag streaming inversion (the live engine)");
+  command->add_option("--lag", flags->options.stream.lag_frames, "Streaming lag L in frames")->capture_default_str();
+  command->add_option("--history", flags->options.stream.history_frames, "Streaming history H in frames")
+      ->capture_default_str();
+
+  command->callback([flags] {
+    pipeline::EvaluationOptions options = flags->options;
+    options.method = check(parse_inversion_method(flags->method));
+    options.em.init = flags->init == "random" ? InversionInit::kRandom : InversionInit::kAudio;
+    options.stream.em = options.em;
+    const Model model = check(io::read_model_file(flags->model));
+    if (!flags->fap.empty() && !model.fap) {
+      throw CommandFailure{flags->model + " has no FAP mapping (its corpus had no lip feature points), so --fap cannot be written"};
+    }
+    const io::Audio audio = check(io::read_audio(flags->input));
+    Eigen::MatrixXd visual;
+    if (options.streaming) {
+      if (options.method != InversionMethod::kHmmi) throw CommandFailure{"--streaming works with --method hmmi only"};
+      double latency_s = 0;
+      visual = invert_streaming(model, audio, options.stream, &latency_s);
+      std::fprintf(stderr, "streaming: lag %d frames, algorithmic latency %.0f ms\n", options.stream.lag_frames,
+                   1000 * latency_s);
+    } else {
+      const auto mfcc = check(mfcc_at_rate(audio.samples.data(), audio.samples.size(), audio.sample_rate_hz, model.mfcc));
+      const auto conditional = check(make_conditional_model(model.av));
+      visual = check(pipeline::estimate_track(model, conditional, mfcc, options));
+    }
+    if (!visual.allFinite()) throw CommandFailure{"the estimate has non-finite values (please report this with the input)"};
+    const double frame_rate = model.mfcc.frame_rate_hz;
+    io::CsvTable table;
+    table.header = {"t_s"};
+    for (int k = 0; k < visual.cols(); ++k) table.header.push_back("v" + std::to_string(k + 1));
+    table.values.resize(visual.rows(), visual.cols() + 1);
+    for (Eigen::Index t = 0; t < visual.rows(); ++t) table.values(t, 0) = static_cast<double>(t) / frame_rate;
+    table.values.rightCols(visual.cols()) = visual;
+    check(io::write_csv(flags->output, table));
+    const Eigen::MatrixXd faces = reconstruct_faces(model.basis, visual);
+    if (!flags->marks.empty()) check(corpus::write_marks(flags->marks, model.basis.marks, faces));
+    if (!flags->fap.empty()) {
+      const std::string stem = flags->input.substr(flags->input.find_last_of('/') + 1);
+      const std::string text = check(marks_to_fap_text(*model.fap, faces, frame_rate, stem));
+      check(io::write_file_atomic(flags->fap, text));
+    }
+    std::printf("wrote %s: %ld frames at %g fps (%s%s)\n", flags->output.c_str(), static_cast<long>(visual.rows()),
+                frame_rate, flags->method.c_str(), options.streaming ? ", streaming" : "");
+  });
+}
+
+}  // namespace avhmm::cli

@@ -1,0 +1,89 @@
+// `avhmm train CORPUS -o NAME.json`: stage 1 of the paper — the visual basis, the MFCC
+// normalisation and the AV-HMM by Baum-Welch, written as NAME.json + NAME.bin.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "avhmm/io/model_file.h"
+#include "avhmm/io/thread_pool.h"
+#include "avhmm/pipeline/train_model.h"
+#include "cli_options.h"
+#include "commands.h"
+
+namespace avhmm::cli {
+
+void add_train_command(CLI::App& app) {
+  CLI::App* command = app.add_subcommand("train", "Train an AV-HMM model on an audio-visual corpus (stage 1)");
+  struct Flags {
+    std::string corpus, output, covariance = "full";
+    pipeline::HmmConfiguration configuration;
+    int components = 2;
+    double frame_rate = 0;
+    SelectionFlags selection;
+    BaumWelchFlags baum_welch;
+    bool quiet = false;
+  };
+  auto flags = std::make_shared<Flags>();
+  command->add_option("corpus", flags->corpus, "Corpus folder (docs/corpus.md)")->required();
+  command->add_option("-o,--output", flags->output, "Model file NAME.json (NAME.bin is written beside it)")->required();
+  command->add_option("--states,-N", flags->configuration.states, "States N")->capture_default_str();
+  command->add_option("--mixtures,-M", flags->configuration.mixtures, "Gaussians per state M")->capture_default_str();
+  command->add_option("--covariance", flags->covariance, "full or diagonal")
+      ->check(CLI::IsMember({"full", "diagonal"}))
+      ->capture_default_str();
+  command->add_option("--context", flags->configuration.context, "Context tc: frames t-tc..t+tc are stacked")
+      ->capture_default_str();
+  command->add_option("--components,-K", flags->components, "Visual components K")->capture_default_str();
+  command->add_option("--seed", flags->configuration.seed, "Seed of k-means and FastICA")->capture_default_str();
+  command->add_option("--frame-rate", flags->frame_rate, "Override the corpus frame rate (default: corpus.json's)");
+  command->add_flag("--quiet,-q", flags->quiet, "No progress on stderr");
+  flags->selection.add(command, "all");
+  flags->baum_welch.add(command);
+
+  command->callback([flags] {
+    const auto started = std::chrono::steady_clock::now();
+    const pipeline::UtteranceSelection selection = flags->selection.resolve();
+    flags->configuration.covariance = check(pipeline::parse_covariance(flags->covariance));
+    auto info = check(corpus::read_corpus_info(flags->corpus));
+    MfccOptions mfcc;
+    mfcc.frame_rate_hz = flags->frame_rate > 0 ? flags->frame_rate : info.frame_rate_hz;
+    auto progress = [quiet = flags->quiet](int done, int total) {
+      if (!quiet && (done == total || done % 25 == 0)) std::fprintf(stderr, "\rloading utterances %d/%d", done, total);
+      if (!quiet && done == total) std::fprintf(stderr, "\n");
+    };
+    auto loaded = check(pipeline::load_corpus(flags->corpus, selection, mfcc, nullptr, progress));
+    VisualBasisOptions basis_options;
+    basis_options.num_components = flags->components;
+    basis_options.ica.seed = flags->configuration.seed;
+    auto prepared = check(pipeline::prepare_training(std::move(loaded), mfcc, basis_options));
+    if (!flags->quiet) {
+      std::fprintf(stderr, "visual basis: K=%d from %d frames (%d missing skipped), FastICA %s in %d iterations\n",
+                   prepared.basis.num_components(), prepared.basis_report.frames_used,
+                   prepared.basis_report.frames_skipped, prepared.basis_report.ica_converged ? "converged" : "NOT converged",
+                   prepared.basis_report.ica_iterations);
+      if (!prepared.fap) std::fprintf(stderr, "no FAP mapping: %s\n", prepared.fap_note.c_str());
+    }
+    BaumWelchOptions options = flags->baum_welch.options;
+    options.parallel_for = io::make_parallel_for(flags->baum_welch.threads);
+    if (!flags->quiet) {
+      options.progress = [](const IterationReport& r) {
+        std::fprintf(stderr, "iteration %3d  log-likelihood %.6e  %.2f s\n", r.iteration, r.log_likelihood, r.seconds);
+      };
+    }
+    TrainingReport report;
+    Model model = check(pipeline::train_model(prepared, flags->configuration, options, prepared.corpus.info.name, &report));
+    check(io::write_model_file(flags->output, model));
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    std::printf("wrote %s: N=%d M=%d %s tc=%d K=%d, %d sequences, %ld frames, log-likelihood %.6e, %s (%.1f s)\n",
+                flags->output.c_str(), flags->configuration.states, flags->configuration.mixtures,
+                flags->covariance.c_str(), flags->configuration.context, prepared.basis.num_components(),
+                report.num_sequences, report.total_frames, report.final_log_likelihood,
+                report.converged ? "converged" : "iteration cap reached", seconds);
+    if (report.floored_variances || report.repaired_covariances || report.reseeded_mixtures || report.dead_states) {
+      std::printf("floors: %d variances floored, %d covariances repaired, %d mixtures re-seeded, %d dead states\n",
+                  report.floored_variances, report.repaired_covariances, report.reseeded_mixtures, report.dead_states);
+    }
+  });
+}
+
+}  // namespace avhmm::cli

@@ -1,0 +1,82 @@
+#include "avhmm/pipeline/evaluate.h"
+
+#include <algorithm>
+
+#include "avhmm/pipeline/audio_features.h"
+
+namespace avhmm::pipeline {
+
+Result<Eigen::MatrixXd> estimate_track(const Model& model, const ConditionalModel& conditional,
+                                       const Eigen::MatrixXd& mfcc, const EvaluationOptions& options) {
+  auto observations = audio_observations(mfcc, model.normalization ? &*model.normalization : nullptr, model.context);
+  if (!observations.ok()) return observations.status();
+  if (!options.streaming) {
+    auto terms = compute_audio_terms(conditional, *observations);
+    if (!terms.ok()) return terms.status();
+    return estimate_visual(options.method, conditional, *terms, options.em);
+  }
+  if (options.method != InversionMethod::kHmmi) {
+    return Status::Error(std::string("streaming is implemented for hmmi only, not ") + inversion_method_name(options.method));
+  }
+  StreamingInversionOptions stream = options.stream;
+  stream.em = options.em;
+  auto inverter = StreamingInverter::Create(conditional, stream);
+  if (!inverter.ok()) return inverter.status();
+  Eigen::MatrixXd out(observations->rows(), conditional.visual_dim);
+  Eigen::Index taken = 0;
+  for (Eigen::Index t = 0; t < observations->rows(); ++t) {
+    AVHMM_RETURN_IF_ERROR(inverter->accept(observations->row(t).transpose()));
+    while (inverter->frames_ready() > 0) out.row(taken++) = inverter->take_frame().transpose();
+  }
+  AVHMM_RETURN_IF_ERROR(inverter->finish());
+  while (inverter->frames_ready() > 0) out.row(taken++) = inverter->take_frame().transpose();
+  return out;
+}
+
+Result<Evaluation> evaluate(const Model& model, const LoadedCorpus& test, const EvaluationOptions& options) {
+  if (test.info.audio_only) return Status::Error(test.info.name + " is audio-only: evaluation needs marks");
+  auto conditional = make_conditional_model(model.av);
+  if (!conditional.ok()) return conditional.status();
+  Evaluation out;
+  std::vector<Eigen::RowVectorXd> pooled_truth, pooled_estimate;
+  for (const LoadedUtterance& u : test.utterances) {
+    UtteranceEvaluation e;
+    e.id = u.id;
+    auto estimate = estimate_track(model, *conditional, u.mfcc, options);
+    if (!estimate.ok()) return Status::Error("utterance " + u.id + ": " + estimate.message());
+    auto truth = fit_coefficients(model.basis, u.faces, u.neutral);
+    if (!truth.ok()) return Status::Error("utterance " + u.id + ": " + truth.message());
+    const Eigen::Index frames = std::min(estimate->rows(), truth->rows());
+    e.truth = truth->topRows(frames);
+    e.estimate = estimate->topRows(frames);
+    std::vector<Eigen::Index> rows;
+    for (Eigen::Index t = 0; t < frames; ++t) {
+      if (e.truth.row(t).allFinite()) rows.push_back(t);
+    }
+    Eigen::MatrixXd truth_rows(rows.size(), e.truth.cols()), estimate_rows(rows.size(), e.truth.cols());
+    for (size_t i = 0; i < rows.size(); ++i) {
+      truth_rows.row(i) = e.truth.row(rows[i]);
+      estimate_rows.row(i) = e.estimate.row(rows[i]);
+      pooled_truth.push_back(truth_rows.row(i));
+      pooled_estimate.push_back(estimate_rows.row(i));
+    }
+    e.frames = static_cast<int>(rows.size());
+    auto scores = score_inversion(truth_rows, estimate_rows);
+    e.scored = scores.ok();
+    if (scores.ok()) e.scores = *scores;
+    out.utterances.push_back(std::move(e));
+  }
+  Eigen::MatrixXd all_truth(pooled_truth.size(), model.basis.num_components());
+  Eigen::MatrixXd all_estimate(pooled_truth.size(), model.basis.num_components());
+  for (size_t i = 0; i < pooled_truth.size(); ++i) {
+    all_truth.row(i) = pooled_truth[i];
+    all_estimate.row(i) = pooled_estimate[i];
+  }
+  auto pooled = score_inversion(all_truth, all_estimate);
+  if (!pooled.ok()) return pooled.status();
+  out.pooled = *pooled;
+  out.frames = static_cast<int>(pooled_truth.size());
+  return out;
+}
+
+}  // namespace avhmm::pipeline
