@@ -61,6 +61,93 @@ class FrontEnd {
   }
 }
 
+const NO_FRAMES = Object.freeze([]);
+
+/** Frame records [index, time, visual [K], FAP [68] (NaN: absent)] → frame objects. */
+function recordsToFrames(data, offset, count, stride, dim) {
+  const frames = new Array(count);
+  for (let i = 0; i < count; i++) {
+    const base = offset + i * stride;
+    const visual = new Array(dim);
+    for (let k = 0; k < dim; k++) visual[k] = data[base + 2 + k];
+    let faps = null;
+    for (let id = 1; id <= 68; id++) {
+      const v = data[base + 1 + dim + id];
+      if (v === v) (faps ??= {})[id] = v;  // NaN marks an absent FAP
+    }
+    frames[i] = { index: data[base], time: data[base + 1], visual, faps };
+  }
+  return frames;
+}
+
+/**
+ * The live lip-sync engine (core/avhmm/engine): push() mono sample blocks (full scale ±1,
+ * any size) at the rate given at creation; each call returns the video frames that became
+ * ready, {index, time (s), visual [K], faps {id: value in FAPU} | null}, after the fixed
+ * latency `latencySeconds`. Samples are copied into a preallocated heap buffer, so a push
+ * that yields no frame allocates nothing. dispose() frees it.
+ */
+class LipSyncEngine {
+  constructor(raw, handle) {
+    this._raw = raw;
+    this._handle = handle;
+    this.stride = handle.stride();
+    this.dim = handle.visualDim();
+    this.latencySeconds = handle.latencySeconds();
+    this.latencyFrames = handle.latencyFrames();
+    this.frameRateHz = handle.frameRateHz();
+    /** {numStates, numMixtures, covariance, context, audioDim, visualDim, frameRateHz, hasFaps, corpus, toolVersion, date} */
+    this.info = handle.info();
+    this._input = null;
+  }
+
+  _inputView(n) {
+    const heap = this._raw.HEAPF32.buffer;  // replaced when the wasm memory grows
+    if (!this._input || this._input.buffer !== heap || this._input.length < n) {
+      const pointer = this._handle.inputPointer(n);
+      this._input = new Float32Array(this._raw.HEAPF32.buffer, pointer, this._handle.inputCapacity());
+    }
+    return this._input;
+  }
+
+  _frames(count) {
+    if (count < 0) throw new Error(this._handle.error());
+    if (count === 0) return NO_FRAMES;
+    const data = this._raw.HEAPF64;
+    return recordsToFrames(data, this._handle.outputPointer() / 8, count, this.stride, this.dim);
+  }
+
+  /** Samples (Float32Array, or numbers) → the frames that became ready (a shared empty array when none). */
+  push(samples) {
+    const block = samples instanceof Float32Array ? samples : Float32Array.from(samples);
+    this._inputView(block.length).set(block);
+    return this._frames(this._handle.push(block.length));
+  }
+
+  /** End of the signal: every remaining frame. */
+  finish() {
+    return this._frames(this._handle.finish());
+  }
+
+  /** Forgets the signal (frame 0 again), keeps the model. */
+  reset() {
+    this._handle.reset();
+    return this;
+  }
+
+  dispose() {
+    if (this._handle) this._handle.delete();
+    this._handle = null;
+  }
+}
+
+/** A model's file form for the engine bindings: {json: string, blob: Uint8Array}. */
+function modelParts(model) {
+  if (!model || typeof model.json !== 'string') throw new Error('model: expected {json: text, blob: bytes}');
+  const blob = model.blob instanceof Uint8Array ? model.blob : new Uint8Array(model.blob ?? 0);
+  return [model.json, blob];
+}
+
 async function nodeWasmBinary() {
   // Emscripten 3.1.6 cannot fetch a file path under Node >= 18; hand it the bytes instead.
   const { readFile } = await import('node:fs/promises');
@@ -78,6 +165,27 @@ export async function loadAvhmm(options = {}) {
   return {
     raw,
     version: raw.version(),
+    // The lip-sync engine (core/avhmm/engine) and batch inversion. `model` is the file
+    // pair {json: text, blob: Uint8Array|ArrayBuffer}; errors carry the loader's message.
+    /** A live engine for input at `sampleRateHz`; options {lag, history, iterations}. */
+    createLipSyncEngine: (model, sampleRateHz, options = {}) => {
+      const [json, blob] = modelParts(model);
+      const handle = new raw.LipSyncEngine(json, blob, sampleRateHz, options);
+      const error = handle.error();
+      if (error) {
+        handle.delete();
+        throw new Error(error);
+      }
+      return new LipSyncEngine(raw, handle);
+    },
+    /** What a model file is: {numStates, numMixtures, covariance, context, visualDim, frameRateHz, hasFaps, corpus, …}. */
+    engineModelInfo: (model) => unwrap(raw.engineModelInfo(...modelParts(model))),
+    /** Batch HMM inversion of a whole signal (`avhmm invert`) → frames as the engine gives them. */
+    invertBatch: (model, samples, sampleRateHz, options = {}) => {
+      const r = unwrap(raw.invertBatch(...modelParts(model),
+        samples instanceof Float32Array ? samples : Float32Array.from(samples), sampleRateHz, options));
+      return recordsToFrames(r.data, 0, r.frames, r.stride, r.dim);
+    },
     // Audio front end (core/avhmm/frontend). Options: the MfccOptions fields in camelCase
     // (sampleRateHz, frameRateHz, numCeps, includeC0, highFreqHz, …) plus `context` (±tc).
     /** A streaming front end: {push, finish, frames, reset, dispose, info, dim}; throws on bad options. */

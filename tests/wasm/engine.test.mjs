@@ -1,0 +1,121 @@
+// The lip-sync engine in wasm against the native CLI on the same GRID WAV: streaming in
+// 128-sample blocks equals `avhmm invert --streaming` (which runs the same engine natively
+// in the same blocks) to the CSV's printed precision, batch inversion equals `avhmm invert`
+// within 1e-6, the FAPs equal the CLI's .fap stream, and bad models / options throw the
+// core's message.
+import { test, before } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+
+import { importAvhmm, needsShared } from '../support/paths.mjs';
+import { cliInvert, ensureGridModel, gridWav, readWav16 } from '../support/test_model.mjs';
+
+const skip = needsShared('data/grid_s1');
+const { loadAvhmm } = await importAvhmm();
+const avhmm = await loadAvhmm();
+
+let model, files, work, audio;
+
+before(() => {
+  if (skip) return;
+  files = ensureGridModel();
+  model = { json: readFileSync(files.json, 'utf8'), blob: new Uint8Array(readFileSync(files.bin)) };
+  audio = readWav16(gridWav());
+  work = mkdtempSync(path.join(tmpdir(), 'avhmm-engine-'));
+  process.on('exit', () => rmSync(work, { recursive: true, force: true }));
+});
+
+/** |a − b| within 9 significant digits of b (the CLI's CSV precision) or 1e-9. */
+function assertClosePrinted(a, b, what) {
+  const tolerance = Math.max(1e-9, 6e-9 * Math.abs(b));
+  assert.ok(Math.abs(a - b) <= tolerance, `${what}: wasm ${a} vs CLI ${b}`);
+}
+
+function streamFrames(engine, samples, block) {
+  const frames = [];
+  for (let i = 0; i < samples.length; i += block) frames.push(...engine.push(samples.subarray(i, i + block)));
+  frames.push(...engine.finish());
+  return frames;
+}
+
+test('streaming in 128-sample blocks equals avhmm invert --streaming', { skip }, () => {
+  const cli = cliInvert(files.json, gridWav(), path.join(work, 'stream.csv'), ['--streaming']);
+  const engine = avhmm.createLipSyncEngine(model, audio.sampleRateHz);
+  assert.equal(engine.dim, 2);
+  assert.equal(engine.frameRateHz, 25);
+  // lag 6 + tc 5 + half a 25 ms window → the CLI prints the same latency.
+  const printed = Number(cli.stderr.match(/algorithmic latency (\d+) ms/)[1]);
+  assert.equal(Math.round(1000 * engine.latencySeconds), printed);
+  const frames = streamFrames(engine, audio.samples, 128);
+  engine.dispose();
+  assert.equal(frames.length, cli.visual.length);
+  frames.forEach((f, t) => {
+    assert.equal(f.index, t);
+    assert.ok(Math.abs(f.time - cli.times[t]) < 1e-12);
+    f.visual.forEach((v, k) => assertClosePrinted(v, cli.visual[t][k], `frame ${t} v${k + 1}`));
+  });
+});
+
+test('block size does not change the streamed frames (bit for bit)', { skip }, () => {
+  const run = (block) => {
+    const engine = avhmm.createLipSyncEngine(model, audio.sampleRateHz);
+    const frames = streamFrames(engine, audio.samples, block);
+    engine.dispose();
+    return frames;
+  };
+  const a = run(128), b = run(997);
+  assert.deepEqual(b, a);
+});
+
+test('batch inversion through wasm equals avhmm invert within 1e-6, FAPs equal the .fap stream', { skip }, () => {
+  const fapFile = path.join(work, 'batch.fap');
+  const cli = cliInvert(files.json, gridWav(), path.join(work, 'batch.csv'), ['--fap', fapFile]);
+  const frames = avhmm.invertBatch(model, audio.samples, audio.sampleRateHz);
+  assert.equal(frames.length, cli.visual.length);
+  frames.forEach((f, t) => f.visual.forEach((v, k) => assert.ok(Math.abs(v - cli.visual[t][k]) <= 1e-6, `frame ${t}`)));
+  // The .fap stream holds the same FAPs rounded to integers and clamped to the table's range.
+  const stream = avhmm.parseFap(readFileSync(fapFile, 'utf8'), 'batch.fap');
+  assert.equal(stream.frames.length, frames.length);
+  const range = Object.fromEntries(avhmm.fapTable().map((fap) => [fap.id, fap]));
+  let compared = 0;
+  frames.forEach((f, t) => {
+    for (const [id, value] of Object.entries(stream.frames[t].faps)) {
+      if (typeof value !== 'number') continue;
+      const clamped = Math.min(range[id].max, Math.max(range[id].min, f.faps[id]));
+      assert.ok(Math.abs(clamped - value) <= 0.5 + 1e-9, `frame ${t} FAP ${id}: ${f.faps[id]} vs ${value}`);
+      compared++;
+    }
+  });
+  assert.ok(compared > 10 * frames.length);
+});
+
+test('streaming FAPs are the batch mapping applied to the streamed visual parameters', { skip }, () => {
+  const engine = avhmm.createLipSyncEngine(model, audio.sampleRateHz, { lag: 200 });  // L ≥ T: equals batch
+  const frames = streamFrames(engine, audio.samples, 128);
+  engine.dispose();
+  const batch = avhmm.invertBatch(model, audio.samples, audio.sampleRateHz);
+  assert.equal(frames.length, batch.length);
+  frames.forEach((f, t) => {
+    f.visual.forEach((v, k) => assert.ok(Math.abs(v - batch[t].visual[k]) <= 1e-9));
+    for (const id of Object.keys(batch[t].faps)) assert.ok(Math.abs(f.faps[id] - batch[t].faps[id]) <= 1e-6);
+  });
+});
+
+test('model info, and errors carry the core message', { skip }, () => {
+  const info = avhmm.engineModelInfo(model);
+  assert.equal(info.numStates, 4);
+  assert.equal(info.numMixtures, 2);
+  assert.equal(info.covariance, 'full');
+  assert.equal(info.context, 5);
+  assert.equal(info.visualDim, 2);
+  assert.equal(info.hasFaps, true);
+  const truncated = { json: model.json, blob: model.blob.subarray(0, 1000) };
+  assert.throws(() => avhmm.createLipSyncEngine(truncated, 16000), /blob is 1000 bytes/);
+  assert.throws(() => avhmm.createLipSyncEngine({ json: '{"nope"', blob: model.blob }, 16000), /json|JSON/);
+  assert.throws(() => avhmm.createLipSyncEngine(model, 16000, { lag: -1 }), /option lag/);
+  const engine = avhmm.createLipSyncEngine(model, 16000);
+  assert.throws(() => engine.push(new Float32Array([0, NaN, 0])), /./);
+  engine.dispose();
+});

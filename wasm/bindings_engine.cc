@@ -1,0 +1,256 @@
+// Bindings of the live lip-sync engine (core/avhmm/engine) and of batch inversion over a
+// whole signal, for the page: microphone blocks in, per video frame the visual parameters
+// and FAP values out. The model crosses as its file form (JSON text + blob bytes) and is
+// loaded by the core's load_model, so a bad file gets the loader's message.
+//
+// Per block nothing is allocated on the JS side or in the binding: samples are written by
+// JS into a heap buffer (inputPointer), push(n) returns the number of frames it wrote into
+// a heap output buffer (outputPointer) as records of `stride` doubles:
+//   [index, time_s, visual o'_v [K], FAP value [68] (FAP id i at 2+K+i−1; NaN when absent)]
+// A negative return means failure and error() holds the core's message (the wrapper throws).
+#include <emscripten/bind.h>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "avhmm/engine/lip_sync_engine.h"
+#include "avhmm/fap/fap_compute.h"
+#include "avhmm/inversion/baselines.h"
+#include "avhmm/inversion/conditional_model.h"
+#include "avhmm/model/model.h"
+#include "avhmm/pipeline/audio_features.h"
+#include "result_to_js.h"
+
+namespace avhmm::wasm {
+namespace {
+
+using emscripten::val;
+
+Result<Model> model_from_js(const std::string& json, const val& blob) {
+  const std::vector<uint8_t> bytes = emscripten::convertJSArrayToNumberVector<uint8_t>(blob);
+  return load_model(json, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+bool has_key(const val& js, const char* key) {
+  return !js.isUndefined() && !js.isNull() && !js[key].isUndefined();
+}
+
+Status read_int(const val& js, const char* key, int lo, int hi, int& field) {
+  if (!has_key(js, key)) return Status::Ok();
+  const val v = js[key];
+  if (v.typeOf().as<std::string>() != "number") return Status::Error(std::string("engine: option ") + key + " must be a number");
+  const double d = v.as<double>();
+  if (d != std::floor(d) || d < lo || d > hi) {
+    return Status::Error(std::string("engine: option ") + key + " must be an integer in " + std::to_string(lo) + ".." +
+                         std::to_string(hi) + ", got " + std::to_string(d));
+  }
+  field = static_cast<int>(d);
+  return Status::Ok();
+}
+
+// {lag, history, iterations, tolerance} → engine options (defaults: the core's).
+Result<LipSyncEngineOptions> parse_engine_options(const val& js) {
+  LipSyncEngineOptions o;
+  if (!js.isUndefined() && !js.isNull() && js.typeOf().as<std::string>() != "object")
+    return Status::Error("engine: options must be an object");
+  AVHMM_RETURN_IF_ERROR(read_int(js, "lag", 0, 100000, o.inversion.lag_frames));
+  AVHMM_RETURN_IF_ERROR(read_int(js, "history", 0, 100000, o.inversion.history_frames));
+  AVHMM_RETURN_IF_ERROR(read_int(js, "iterations", 1, 100000, o.inversion.em.max_iterations));
+  return o;
+}
+
+// What the page shows about a model.
+val model_info(const Model& m) {
+  val out = val::object();
+  out.set("numStates", m.av.hmm.num_states());
+  out.set("numMixtures", m.av.hmm.num_mixtures());
+  out.set("covariance", std::string(m.av.hmm.covariance_type == CovarianceType::kFull ? "full" : "diagonal"));
+  out.set("context", m.context);
+  out.set("audioDim", m.av.audio_dim);
+  out.set("visualDim", m.av.visual_dim());
+  out.set("frameRateHz", m.mfcc.frame_rate_hz);
+  out.set("hasFaps", m.fap.has_value());
+  out.set("corpus", m.provenance.corpus);
+  out.set("toolVersion", m.provenance.tool_version);
+  out.set("date", m.provenance.date);
+  return out;
+}
+
+constexpr int kFapSlots = kNumFaps;
+
+// Writes one record [index, time, visual, faps] at out (stride 2 + K + 68).
+void write_record(double* out, int64_t index, double time_s, const Eigen::Ref<const Eigen::VectorXd>& visual,
+                  const std::optional<FapValues>& faps) {
+  out[0] = static_cast<double>(index);
+  out[1] = time_s;
+  const int K = static_cast<int>(visual.size());
+  for (int k = 0; k < K; ++k) out[2 + k] = visual(k);
+  for (int i = 0; i < kFapSlots; ++i) {
+    out[2 + K + i] = faps && faps->present[i] ? faps->value[i] : std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+class Engine {
+ public:
+  Engine(const std::string& json, const val& blob, double sample_rate_hz, const val& options) {
+    Result<Model> model = model_from_js(json, blob);
+    if (!model.ok()) {
+      error_ = model.message();
+      return;
+    }
+    Result<LipSyncEngineOptions> parsed = parse_engine_options(options);
+    if (!parsed.ok()) {
+      error_ = parsed.message();
+      return;
+    }
+    Result<LipSyncEngine> engine = LipSyncEngine::Create(*model, sample_rate_hz, *parsed);
+    if (!engine.ok()) {
+      error_ = engine.message();
+      return;
+    }
+    info_ = model_info(*model);
+    engine_.emplace(std::move(engine).value());
+    stride_ = 2 + engine_->visual_dim() + kFapSlots;
+    input_.resize(4096);
+    output_.resize(static_cast<size_t>(stride_) * 64);
+  }
+
+  std::string error() const { return error_; }
+  int stride() const { return stride_; }
+  int visual_dim() const { return engine_ ? engine_->visual_dim() : 0; }
+  double latency_seconds() const { return engine_ ? engine_->latency_seconds() : 0; }
+  double latency_frames() const { return engine_ ? engine_->latency_frames() : 0; }
+  double frame_rate_hz() const { return engine_ ? engine_->frame_rate_hz() : 0; }
+  val info() const { return info_; }
+
+  // Byte offset of the input buffer, grown to at least n floats (only for a larger block).
+  int input_pointer(int n) {
+    if (n > static_cast<int>(input_.size())) input_.resize(static_cast<size_t>(n));
+    return static_cast<int>(reinterpret_cast<uintptr_t>(input_.data()));
+  }
+  int input_capacity() const { return static_cast<int>(input_.size()); }
+  int output_pointer() const { return static_cast<int>(reinterpret_cast<uintptr_t>(output_.data())); }
+
+  // The first n floats of the input buffer → the number of records in the output buffer.
+  int push(int n) {
+    if (!engine_) return fail(error_.empty() ? "engine: not created" : error_);
+    if (n < 0 || n > static_cast<int>(input_.size())) return fail("engine: bad block size " + std::to_string(n));
+    const Status s = engine_->push(input_.data(), static_cast<size_t>(n));
+    if (!s.ok()) return fail(s.message());
+    return collect();
+  }
+
+  int finish() {
+    if (!engine_) return fail(error_.empty() ? "engine: not created" : error_);
+    const Status s = engine_->finish();
+    if (!s.ok()) return fail(s.message());
+    return collect();
+  }
+
+  void reset() {
+    if (engine_) engine_->reset();
+  }
+
+ private:
+  int fail(const std::string& message) {
+    error_ = message;
+    return -1;
+  }
+
+  int collect() {
+    const size_t n = engine_->frames_ready();
+    if (n * stride_ > output_.size()) output_.resize(n * stride_);
+    for (size_t i = 0; i < n; ++i) {
+      const LipSyncFrame frame = engine_->take_frame();
+      write_record(output_.data() + i * stride_, frame.index, frame.time_s, frame.visual, frame.faps);
+    }
+    return static_cast<int>(n);
+  }
+
+  std::string error_;
+  std::optional<LipSyncEngine> engine_;
+  val info_ = val::object();
+  int stride_ = 0;
+  std::vector<float> input_;
+  std::vector<double> output_;
+};
+
+// {info} of a model file, or the loader's message.
+val engine_model_info_js(const std::string& json, const val& blob) {
+  Result<Model> model = model_from_js(json, blob);
+  if (!model.ok()) return error_to_js(model.status());
+  return value_to_js(model_info(*model));
+}
+
+// Batch HMM inversion (what `avhmm invert` computes) of a whole signal:
+// {frames T, dim K, stride, data: Float64Array [T·stride]} in the engine's record layout.
+val invert_batch_js(const std::string& json, const val& blob, const val& samples, double sample_rate_hz,
+                    const val& options) {
+  Result<Model> model = model_from_js(json, blob);
+  if (!model.ok()) return error_to_js(model.status());
+  InversionOptions em;
+  if (has_key(options, "iterations")) {
+    const Status s = read_int(options, "iterations", 1, 100000, em.max_iterations);
+    if (!s.ok()) return error_to_js(s);
+  }
+  const std::vector<float> x = emscripten::convertJSArrayToNumberVector<float>(samples);
+  auto mfcc = mfcc_at_rate(x.data(), x.size(), sample_rate_hz, model->mfcc);
+  if (!mfcc.ok()) return error_to_js(mfcc.status());
+  auto observations = audio_observations(std::move(mfcc).value(),
+                                         model->normalization ? &*model->normalization : nullptr, model->context);
+  if (!observations.ok()) return error_to_js(observations.status());
+  auto conditional = make_conditional_model(model->av);
+  if (!conditional.ok()) return error_to_js(conditional.status());
+  auto terms = compute_audio_terms(*conditional, *observations);
+  if (!terms.ok()) return error_to_js(terms.status());
+  auto visual = estimate_visual(InversionMethod::kHmmi, *conditional, *terms, em);
+  if (!visual.ok()) return error_to_js(visual.status());
+  const Eigen::MatrixXd faces = reconstruct_faces(model->basis, *visual);
+  const int K = static_cast<int>(visual->cols());
+  const int stride = 2 + K + kFapSlots;
+  std::vector<double> data(static_cast<size_t>(visual->rows()) * stride);
+  const double rate = model->mfcc.frame_rate_hz;
+  for (Eigen::Index t = 0; t < visual->rows(); ++t) {
+    std::optional<FapValues> faps;
+    if (model->fap) {
+      auto f = compute_faps(*model->fap, faces.row(t).transpose());
+      if (!f.ok()) return error_to_js(Status::Error("invert: frame " + std::to_string(t) + ": " + f.message()));
+      faps = *f;
+    }
+    write_record(data.data() + t * stride, t, static_cast<double>(t) / rate, visual->row(t).transpose(), faps);
+  }
+  val out = val::object();
+  out.set("frames", static_cast<double>(visual->rows()));
+  out.set("dim", K);
+  out.set("stride", stride);
+  out.set("frameRateHz", rate);
+  out.set("data", val::global("Float64Array").new_(val(emscripten::typed_memory_view(data.size(), data.data()))));
+  return value_to_js(out);
+}
+
+}  // namespace
+}  // namespace avhmm::wasm
+
+EMSCRIPTEN_BINDINGS(avhmm_engine) {
+  using avhmm::wasm::Engine;
+  emscripten::class_<Engine>("LipSyncEngine")
+      .constructor<const std::string&, const emscripten::val&, double, const emscripten::val&>()
+      .function("error", &Engine::error)
+      .function("stride", &Engine::stride)
+      .function("visualDim", &Engine::visual_dim)
+      .function("latencySeconds", &Engine::latency_seconds)
+      .function("latencyFrames", &Engine::latency_frames)
+      .function("frameRateHz", &Engine::frame_rate_hz)
+      .function("info", &Engine::info)
+      .function("inputPointer", &Engine::input_pointer)
+      .function("inputCapacity", &Engine::input_capacity)
+      .function("outputPointer", &Engine::output_pointer)
+      .function("push", &Engine::push)
+      .function("finish", &Engine::finish)
+      .function("reset", &Engine::reset);
+  emscripten::function("engineModelInfo", &avhmm::wasm::engine_model_info_js);
+  emscripten::function("invertBatch", &avhmm::wasm::invert_batch_js);
+}
