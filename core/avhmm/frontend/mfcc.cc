@@ -84,13 +84,24 @@ SampleConditioner::SampleConditioner(const MfccOptions& options)
       dither_(options.dither),
       seed_(options.dither_seed) {}
 
+double SampleConditioner::scaled(float sample, uint64_t index) const {
+  double x = scale_ * static_cast<double>(sample);
+  if (dither_ > 0) x += dither_ * dither_noise(seed_, index);
+  return x;
+}
+
 void SampleConditioner::process(const float* samples, size_t n, double* out) {
   for (size_t i = 0; i < n; ++i, ++index_) {
-    double x = scale_ * static_cast<double>(samples[i]);
-    if (dither_ > 0) x += dither_ * dither_noise(seed_, index_);
+    const double x = scaled(samples[i], index_);
     out[i] = x - preemphasis_ * previous_;
     previous_ = x;
   }
+}
+
+double SampleConditioner::at(const float* x, size_t n, int64_t i) const {
+  if (i < 0 || i >= static_cast<int64_t>(n)) return 0.0;
+  const double previous = i > 0 ? scaled(x[i - 1], static_cast<uint64_t>(i - 1)) : 0.0;
+  return scaled(x[i], static_cast<uint64_t>(i)) - preemphasis_ * previous;
 }
 
 void SampleConditioner::reset() {
@@ -164,19 +175,18 @@ Result<MfccComputer> MfccComputer::Create(const MfccOptions& options) {
     for (int n = 0; n < nf; ++n) c.dct_(r, n) = lift * norm * std::cos(kPi * k * (n + 0.5) / nf);
   }
 
-  c.fft_.SetFlag(Eigen::FFT<double>::HalfSpectrum);
+  c.fft_ = RealFft(nfft);
   c.fft_in_.assign(nfft, 0.0);
   c.spectrum_.assign(num_bins, std::complex<double>());
   c.magnitude_.setZero(num_bins);
   c.log_energy_.setZero(nf);
-  c.fft_.fwd(c.spectrum_.data(), c.fft_in_.data(), nfft);  // builds the plan now, not per frame
   return c;
 }
 
 void MfccComputer::compute(const double* frame, double* out) {
   const int W = framing_.window_length, nfft = framing_.fft_length;
   for (int n = 0; n < W; ++n) fft_in_[n] = frame[n] * window_[n];  // the tail stays zero
-  fft_.fwd(spectrum_.data(), fft_in_.data(), nfft);
+  fft_.forward(fft_in_.data(), spectrum_.data());
   const int last_bin = nfft / 2 - 1;
   for (int k = 1; k <= last_bin; ++k) {
     const double re = spectrum_[k].real(), im = spectrum_[k].imag();
@@ -200,28 +210,16 @@ Result<Eigen::MatrixXd> compute_mfcc(const float* samples, size_t n, const MfccO
       return Status::Error("mfcc: sample " + std::to_string(i) + " is " + (std::isnan(samples[i]) ? "NaN" : "Inf") +
                            ", expected finite samples");
   }
-  // The whole conditioned signal (8 bytes per sample): frames are cut straight out of it.
-  std::vector<double> y(n);
-  SampleConditioner(options).process(samples, n, y.data());
-
+  const SampleConditioner conditioner(options);
   const MfccFraming& framing = computer->framing();
   const int W = framing.window_length, C = computer->num_coefficients();
   const int64_t T = framing.num_frames(static_cast<int64_t>(n));
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> out(T, C);
-  std::vector<double> padded(W);
+  std::vector<double> frame(W);
   for (int64_t t = 0; t < T; ++t) {
     const int64_t s = framing.first_sample(t);
-    const double* frame = nullptr;
-    if (s >= 0 && s + W <= static_cast<int64_t>(n)) {
-      frame = y.data() + s;
-    } else {  // zero padding outside [0, n)
-      for (int i = 0; i < W; ++i) {
-        const int64_t idx = s + i;
-        padded[i] = (idx >= 0 && idx < static_cast<int64_t>(n)) ? y[idx] : 0.0;
-      }
-      frame = padded.data();
-    }
-    computer->compute(frame, out.row(t).data());
+    for (int i = 0; i < W; ++i) frame[i] = conditioner.at(samples, n, s + i);
+    computer->compute(frame.data(), out.row(t).data());
   }
   return Eigen::MatrixXd(out);
 }

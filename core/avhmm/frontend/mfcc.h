@@ -15,7 +15,7 @@
 //   (the shared peers at 11025 Hz: W = 736, hop = 367.5) compute exactly our frame i + 1.
 //
 // Per frame (HTK arithmetic): scale & dither → pre-emphasis → window → zero-padded real FFT
-// (Eigen's FFT module) → |X| × per-bin rate gain (1 at the reference rate, see
+// (Eigen's FFT module, real_fft.h) → |X| × per-bin rate gain (1 at the reference rate, see
 // MfccOptions) → |X| or |X|² → triangular mel filterbank → floor → ln → orthonormal
 // DCT-II → lifter.
 // Output row: [c0?, c1..c_num_ceps].
@@ -27,10 +27,10 @@
 #include <vector>
 
 #include <Eigen/Core>
-#include <unsupported/Eigen/FFT>
 
 #include "avhmm/common/result.h"
 #include "avhmm/frontend/mfcc_options.h"
+#include "avhmm/frontend/real_fft.h"
 
 namespace avhmm {
 
@@ -54,11 +54,16 @@ Result<MfccFraming> make_framing(const MfccOptions& options);
 class SampleConditioner {
  public:
   explicit SampleConditioner(const MfccOptions& options);
-  // Conditions n samples into out[0..n).
+  // Conditions the next n samples of the signal into out[0..n).
   void process(const float* samples, size_t n, double* out);
+  // Random access to the same values: conditioned sample i of a whole signal x [n], 0
+  // outside [0, n). Bit-identical to what process() gives for sample i.
+  double at(const float* x, size_t n, int64_t i) const;
   void reset();
 
  private:
+  double scaled(float sample, uint64_t index) const;  // scale·x (+ dither of sample index)
+
   double scale_, preemphasis_, dither_;
   uint64_t seed_;
   double previous_ = 0.0;   // scaled + dithered x[n-1]; 0 before the signal
@@ -90,7 +95,7 @@ class MfccComputer {
   std::vector<int> filter_begin_;
   std::vector<Eigen::VectorXd> filter_weights_;
   Eigen::MatrixXd dct_;                 // [C, num_mel_bins], lifter folded in
-  Eigen::FFT<double> fft_;
+  RealFft fft_{2};
   std::vector<double> fft_in_;          // [fft_length]
   std::vector<std::complex<double>> spectrum_;  // [fft_length/2 + 1]
   Eigen::VectorXd magnitude_;           // [fft_length/2 + 1]
@@ -98,7 +103,8 @@ class MfccComputer {
 };
 
 // Offline: MFCCs of a whole signal, [T, C] with T = framing.num_frames(n) (see the file
-// comment). Fails on invalid options, an empty signal and NaN/Inf samples (naming the
+// comment). Each window is conditioned straight from the samples, so memory is O(W) besides
+// the result. Fails on invalid options, an empty signal and NaN/Inf samples (naming the
 // sample index).
 Result<Eigen::MatrixXd> compute_mfcc(const float* samples, size_t n, const MfccOptions& options);
 
