@@ -52,7 +52,11 @@ struct VisualBasisOptions {
   // K. 0 means "the smallest K whose PCA explains at least variance_fraction".
   int num_components = 2;
   double variance_fraction = 0.95;
-  FastIcaOptions ica;  // seed, iterations, tolerance
+  // seed, iterations, tolerance. Tighter than scikit-learn's 1e-4 / 200: symmetric FastICA
+  // creeps along weakly non-Gaussian directions, and on real marks (GRID, K = 6) a 1e-4
+  // stop leaves components that differ between seeds (|corr| down to 0.64), while at 1e-8
+  // every seed reaches the same fixed point. A basis is built once, so the cost is moot.
+  FastIcaOptions ica{2000, 1e-8};
 };
 
 // What building measured: for the CLI to print and for tests.
