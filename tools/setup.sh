@@ -12,6 +12,7 @@ packages=(
   libsndfile1-dev libsoxr-dev libespeak-ng-dev espeak-ng sox
   emscripten chromium python3-numpy python3-matplotlib
   python3-scipy python3-sklearn python3-pomegranate
+  libopencv-core-dev libopencv-imgproc-dev libopencv-videoio-dev ffmpeg
 )
 command -v node >/dev/null 2>&1 || packages+=(nodejs)
 command -v npm >/dev/null 2>&1 || packages+=(npm)
