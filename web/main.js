@@ -1,20 +1,372 @@
-// The demo page's entry point: loads the wasm engine and reports its state on the page.
-import { loadAvhmm } from '/wasm/avhmm.mjs';
+// The demo page: microphone or audio file → wasm lip-sync engine (in a worker, fed by an
+// AudioWorklet through a SharedArrayBuffer ring) → FAPs → the MPEG-4 face, with level meter,
+// scrolling plots, latency, engine CPU load and model info. Errors are shown on the page.
+//
+// URL parameters: ?input=mic (listen at once) · ?input=file&src=URL (play a file) ·
+// ?model=URL (a model NAME.json; default /models/default.json) · ?lag=L (frames).
+// For tests and embedding: window.avhmmApp (see README, "The page").
+import { getAvhmm, loadModel, createEngine } from './engine.js';
+import { checkSupport, monoSamples, openMicrophone, playBuffer, startSession, wavSampleRate } from './app/audio.js';
+import { ScrollingPlot } from './app/plot.js';
 
-const status = document.getElementById('status');
+const $ = (id) => document.getElementById(id);
+const params = new URLSearchParams(location.search);
+const MAIN_FAPS = [3, 4, 5, 6, 7, 12, 13];  // open_jaw, lower_t_midlip, raise_b_midlip, stretch_l/r_cornerlip, raise_l/r_cornerlip
+const KEEP_FRAMES = 4096;                    // frames kept for tests and the display (~2.7 min at 25 fps)
 
-function show(state, text) {
-  status.dataset.state = state;
-  status.textContent = text;
+const app = {
+  state: 'loading', mode: 'idle', avhmm: null, model: null, engine: null, session: null,
+  face: null, fapTable: null, context: null, file: null, offlineFrames: null,
+  frames: [], framesTotal: 0, listeners: new Set(), display: null, endToEnd: [],
+  /** Calls cb(frame) for every frame the running input produces (live, file); returns unsubscribe. */
+  onFrame(cb) { this.listeners.add(cb); return () => this.listeners.delete(cb); },
+};
+window.avhmmApp = app;
+
+function showMessage(text, kind = 'error') {
+  const box = $('message');
+  box.hidden = !text;
+  box.textContent = text || '';
+  box.dataset.kind = kind;
+  if (text && kind === 'error') console.warn(`avhmm: ${text}`);
 }
 
-try {
-  const avhmm = await loadAvhmm();
-  // A visible self-check: log(e^0 + e^0) = ln 2 computed by the core.
-  const check = avhmm.logSumExp([0, 0]);
-  window.avhmm = avhmm;
-  show('ready', `avhmm ${avhmm.version} ready (self-check ln 2 = ${check.toFixed(6)})`);
-} catch (error) {
-  show('error', `The engine failed to load: ${error.message}`);
-  throw error;
+function setMode(mode) {
+  app.mode = mode;
+  $('mode').textContent = mode;
+  $('start').disabled = !app.model || mode === 'mic';
+  $('stop').disabled = mode === 'idle';
+  $('offline').disabled = !app.model || !app.file;
 }
+
+// ---- audio context (one per sample rate; files play at their own rate, unresampled) ----
+async function audioContext(sampleRate) {
+  if (app.context && (!sampleRate || app.context.sampleRate === sampleRate)) return resumeContext(app.context);
+  if (app.context) await app.context.close();
+  app.context = sampleRate ? new AudioContext({ sampleRate, latencyHint: 'interactive' }) : new AudioContext({ latencyHint: 'interactive' });
+  return resumeContext(app.context);
+}
+
+async function resumeContext(context) {
+  if (context.state === 'suspended') await Promise.race([context.resume(), new Promise((r) => setTimeout(r, 300))]);
+  if (context.state === 'suspended') {
+    showMessage('The browser has paused audio until you interact with the page: click anywhere to resume.', 'notice');
+    const resume = async () => {
+      await context.resume();
+      if (context.state === 'running') showMessage('');
+    };
+    document.addEventListener('click', resume, { once: true });
+  }
+  return context;
+}
+
+// ---- frames ----
+function resetFrames() {
+  app.frames = [];
+  app.framesTotal = 0;
+  app.endToEnd = [];
+  plots.visual.clear();
+  plots.faps.clear();
+}
+
+function acceptFrame(frame) {
+  app.frames.push(frame);
+  if (app.frames.length > KEEP_FRAMES) app.frames.splice(0, app.frames.length - KEEP_FRAMES);
+  app.framesTotal++;
+  plots.visual.push(frame.time, frame.visual);
+  plots.faps.push(frame.time, MAIN_FAPS.map((id) => frame.faps?.[id] ?? NaN));
+  const s = app.session;
+  if (s && app.context && Number.isFinite(s.startTime)) {
+    // End to end: how far the audio clock has gone past this frame's centre when it arrives.
+    app.endToEnd.push(app.context.currentTime - s.startTime - frame.time);
+    if (app.endToEnd.length > 100) app.endToEnd.shift();
+  }
+  for (const cb of app.listeners) cb(frame);
+}
+
+function stopInput() {
+  app.session?.stop();
+  app.session = null;
+  app.playback?.stop();
+  app.playback = null;
+  app.display = null;
+  setMode('idle');
+}
+
+async function startStreaming(source, mode) {
+  stopInput();
+  resetFrames();
+  const session = await startSession({
+    context: app.context, model: app.model, source, lag: params.has('lag') ? Number(params.get('lag')) : undefined,
+    onError: (error) => { showMessage(`The engine stopped: ${error.message}`); stopInput(); },
+  });
+  app.session = session;
+  session.onFrame(acceptFrame);
+  session.onEnd(() => { if (app.session === session) setMode('idle'); });
+  // The face shows the frame of the sound being heard: capture time minus the latency.
+  app.display = {
+    frames: () => app.frames,
+    time: () => app.context.currentTime - outputDelay() - session.startTime - session.latencySeconds,
+  };
+  $('latency').textContent = `${Math.round(1000 * session.latencySeconds)} ms algorithmic`;
+  setMode(mode);
+}
+
+function outputDelay() {
+  return (app.context.baseLatency || 0) + (app.context.outputLatency || 0);
+}
+
+async function startMicrophone() {
+  try {
+    checkSupport();
+    if (!app.model) throw new Error('No model is loaded.');
+    const stream = await openMicrophone();
+    await audioContext();
+    await startStreaming(stream, 'mic');
+    showMessage('');
+  } catch (error) {
+    showMessage(error.message);
+    setMode('idle');
+  }
+}
+
+/** Decodes audio bytes (WAV at its own rate, so nothing is resampled) and plays them through the engine. */
+async function openAudio(bytes, name) {
+  try {
+    checkSupport();
+    if (!app.model) throw new Error('No model is loaded.');
+    stopInput();
+    const context = await audioContext(wavSampleRate(bytes) || undefined);
+    let buffer;
+    try {
+      buffer = await context.decodeAudioData(bytes.slice(0));
+    } catch (error) {
+      throw new Error(`${name}: the browser cannot decode this audio (${error.message || error.name})`);
+    }
+    app.file = { name, buffer };
+    app.offlineFrames = null;
+    await startStreaming(buffer, 'file');
+    $('mode').textContent = `file ${name} (${buffer.duration.toFixed(2)} s, ${buffer.sampleRate} Hz)`;
+    showMessage('');
+  } catch (error) {
+    showMessage(error.message);
+    setMode('idle');
+  }
+}
+
+/** Batch inversion of the open file (better accuracy), then plays it with the result. */
+app.renderOffline = async () => {
+  if (!app.file) return null;
+  stopInput();
+  resetFrames();
+  const samples = monoSamples(app.file.buffer);
+  const start = performance.now();
+  const frames = app.engine.invertOffline(samples, app.file.buffer.sampleRate);
+  const ms = performance.now() - start;
+  app.offlineFrames = frames;
+  frames.forEach((frame) => { plots.visual.push(frame.time, frame.visual); plots.faps.push(frame.time, MAIN_FAPS.map((id) => frame.faps?.[id] ?? NaN)); });
+  $('cpu').textContent = `${(ms / app.file.buffer.duration).toFixed(1)} ms per s of audio (batch)`;
+  $('latency').textContent = 'offline (whole file)';
+  await resumeContext(app.context);
+  const playback = playBuffer(app.context, app.file.buffer, () => { if (app.playback === playback) setMode('idle'); });
+  app.playback = playback;
+  app.display = { frames: () => frames, time: () => app.context.currentTime - outputDelay() - playback.startTime };
+  setMode('offline');
+  return frames;
+};
+
+// ---- the face, updated on every animation frame between FAP frames ----
+function clampForFace(faps) {
+  for (const fap of app.fapTable) {
+    const v = faps[fap.id];
+    if (v === undefined) continue;
+    faps[fap.id] = Math.min(fap.max, Math.max(fap.bidirectional ? fap.min : 0, v));
+  }
+  return faps;
+}
+
+/** The FAPs at signal time t, linearly between the two frames around it ({} before the first). */
+function fapsAt(frames, t) {
+  if (!frames.length) return null;
+  const rate = app.model.info.frameRateHz;
+  const first = frames[0].index;
+  const x = Math.max(0, Math.min(t * rate - first, frames.length - 1));
+  const i = Math.floor(x), w = x - i;
+  const a = frames[i], b = frames[Math.min(i + 1, frames.length - 1)];
+  if (!a.faps) return null;
+  const out = {};
+  for (const id in a.faps) out[id] = a.faps[id] + w * ((b.faps?.[id] ?? a.faps[id]) - a.faps[id]);
+  return out;
+}
+
+let lastFapsKey = '';
+function animate() {
+  requestAnimationFrame(animate);
+  if (app.session) {
+    const peak = app.session.takePeak();
+    const db = peak > 0 ? Math.max(-60, 20 * Math.log10(peak)) : -60;
+    $('level').value = db;
+    $('level-db').textContent = peak > 0 ? `${db.toFixed(0)} dBFS` : '–∞ dB';
+    const stats = app.session.stats;
+    if (stats) $('cpu').textContent = `${stats.msPerSecond.toFixed(2)} ms per s of audio (${(stats.msPerSecond / 10).toFixed(2)} % of a core)`;
+    if (app.endToEnd.length) {
+      const mean = app.endToEnd.reduce((a, b) => a + b, 0) / app.endToEnd.length;
+      $('latency').textContent = `${Math.round(1000 * app.session.latencySeconds)} ms algorithmic, ${Math.round(1000 * mean)} ms end to end`;
+    }
+  }
+  $('frames').textContent = String(app.framesTotal || app.offlineFrames?.length || 0);
+  const frames = app.display?.frames() ?? [];
+  const now = frames.length ? frames[frames.length - 1].time : 0;
+  plots.visual.draw(now);
+  plots.faps.draw(now);
+  if (!app.display || !app.face) return;
+  const t = app.display.time();
+  const faps = Number.isFinite(t) ? fapsAt(frames, t) : null;
+  if (!faps) return;
+  clampForFace(faps);
+  const key = JSON.stringify(faps);
+  if (key === lastFapsKey) return;  // a still face is not re-rendered
+  lastFapsKey = key;
+  app.face.setFaps(faps);
+}
+
+/** A stand-in when the three.js face cannot start: a 2D mouth from open_jaw and the lip corners. */
+class PlaceholderFace {
+  constructor(canvas) { this.g = canvas.getContext('2d'); this.canvas = canvas; this.setFaps({}); }
+  setFaps(faps) {
+    const { g, canvas } = this;
+    g.fillStyle = '#1d232b'; g.fillRect(0, 0, canvas.width, canvas.height);
+    g.fillStyle = '#c0706a';
+    const open = Math.max(4, 6 + (faps[3] ?? 0) / 12), wide = 90 + ((faps[6] ?? 0) + (faps[7] ?? 0)) / 8;
+    g.beginPath(); g.ellipse(canvas.width / 2, canvas.height * 0.62, wide, open, 0, 0, 2 * Math.PI); g.fill();
+  }
+}
+
+async function startFace(table) {
+  const canvas = $('face');
+  try {
+    const { MpegFace } = await import('./face/MpegFace.js');
+    const face = new MpegFace(canvas, { fapTable: table });
+    await face.ready;
+    app.face = face;
+    $('face-status').textContent = '';
+  } catch (error) {
+    $('face-status').textContent = `The 3-D face is unavailable (${error.message}); showing a placeholder.`;
+    app.face = new PlaceholderFace(canvas);
+  }
+}
+
+// ---- model ----
+function showModelInfo(model) {
+  const info = model.info;
+  const rows = [
+    ['Model', model.url.split('/').pop()],
+    ['States N', info.numStates], ['Mixtures M', info.numMixtures], ['Covariance', info.covariance],
+    ['Context tc', `±${info.context} frames`], ['Visual K', info.visualDim], ['Frame rate', `${info.frameRateHz} fps`],
+    ['FAPs', info.hasFaps ? 'yes' : 'no (no lip feature points in its corpus)'], ['Corpus', info.corpus || '–'],
+  ];
+  const list = $('model-info');
+  list.replaceChildren(...rows.flatMap(([k, v]) => {
+    const dt = document.createElement('dt'); dt.textContent = k;
+    const dd = document.createElement('dd'); dd.textContent = String(v);
+    return [dt, dd];
+  }));
+}
+
+async function useModel(model) {
+  stopInput();
+  app.engine?.dispose();
+  app.model = model;
+  app.engine = await createEngine({ model, avhmm: app.avhmm });
+  showModelInfo(model);
+  plots.visual = new ScrollingPlot($('plot-visual'), Array.from({ length: model.info.visualDim }, (_, k) => `v${k + 1}`));
+  $('latency').textContent = `${Math.round(1000 * app.engine.latencySeconds)} ms algorithmic`;
+  setMode('idle');
+}
+
+async function loadModelFiles(files) {
+  const json = [...files].find((f) => f.name.endsWith('.json'));
+  const bin = [...files].find((f) => f.name.endsWith('.bin'));
+  try {
+    if (!json || !bin) throw new Error('choose both files of a model: NAME.json and NAME.bin');
+    const model = { url: json.name, json: await json.text(), blob: new Uint8Array(await bin.arrayBuffer()) };
+    try {
+      model.info = app.avhmm.engineModelInfo(model);
+    } catch (error) {
+      throw new Error(`${json.name}: ${error.message}`);
+    }
+    await useModel(model);
+    showMessage('');
+  } catch (error) {
+    showMessage(`The model failed to load: ${error.message}`);
+  }
+}
+
+// ---- wiring ----
+const plots = {
+  visual: new ScrollingPlot($('plot-visual'), ['v1', 'v2']),  // replaced per model (K series)
+  faps: new ScrollingPlot($('plot-faps'), MAIN_FAPS.map((id) => `FAP ${id}`)),
+};
+
+$('start').addEventListener('click', startMicrophone);
+$('stop').addEventListener('click', stopInput);
+$('offline').addEventListener('click', () => app.renderOffline().catch((error) => showMessage(error.message)));
+$('audio-file').addEventListener('change', async (event) => {
+  const file = event.target.files[0];
+  if (file) await openAudio(await file.arrayBuffer(), file.name);
+});
+$('model-file').addEventListener('change', (event) => loadModelFiles(event.target.files));
+document.addEventListener('dragover', (event) => { event.preventDefault(); document.body.classList.add('dragging'); });
+document.addEventListener('dragleave', () => document.body.classList.remove('dragging'));
+document.addEventListener('drop', async (event) => {
+  event.preventDefault();
+  document.body.classList.remove('dragging');
+  const files = event.dataTransfer.files;
+  if ([...files].some((f) => f.name.endsWith('.json'))) return loadModelFiles(files);
+  if (files[0]) await openAudio(await files[0].arrayBuffer(), files[0].name);
+});
+
+async function main() {
+  const status = $('status');
+  try {
+    app.avhmm = await getAvhmm();
+    const check = app.avhmm.logSumExp([0, 0]);
+    status.dataset.state = 'ready';
+    status.textContent = `avhmm ${app.avhmm.version} ready (self-check ln 2 = ${check.toFixed(6)})`;
+  } catch (error) {
+    status.dataset.state = 'error';
+    status.textContent = `The engine failed to load: ${error.message}`;
+    app.state = 'error';
+    document.body.dataset.app = 'error';
+    return;
+  }
+  app.fapTable = app.avhmm.fapTable();
+  const face = startFace(app.fapTable);
+  const modelUrl = params.get('model') || '/models/default.json';
+  try {
+    await useModel(await loadModel(modelUrl, { avhmm: app.avhmm }));
+  } catch (error) {
+    $('model-name').textContent = 'none';
+    showMessage(`The model failed to load: ${error.message}`);
+    app.modelError = error.message;
+  }
+  await face;
+  requestAnimationFrame(animate);
+  app.state = app.model ? 'ready' : 'error';
+  document.body.dataset.app = app.state;
+  if (!app.model) return;
+  const input = params.get('input');
+  if (input === 'mic') await startMicrophone();
+  else if (input === 'file' && params.get('src')) {
+    const src = params.get('src');
+    try {
+      const response = await fetch(src);
+      if (!response.ok) throw new Error(`${src}: HTTP ${response.status}`);
+      await openAudio(await response.arrayBuffer(), src.split('/').pop());
+    } catch (error) {
+      showMessage(`Cannot play ${src}: ${error.message}`);
+    }
+  }
+}
+
+main();

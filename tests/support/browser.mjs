@@ -3,7 +3,7 @@
 import { chromium } from 'playwright-core';
 import { mkdirSync } from 'node:fs';
 
-import { startServer } from '../../tools/serve.mjs';
+import { defaultMounts, startServer } from '../../tools/serve.mjs';
 import { artifactsDir } from './paths.mjs';
 
 export const chromiumPath = process.env.AVHMM_CHROMIUM || '/usr/bin/chromium';
@@ -23,9 +23,12 @@ export async function launchBrowser({ fakeAudio, grantMicrophone = true } = {}) 
   return chromium.launch({ executablePath: chromiumPath, headless: true, args });
 }
 
-/** Serves the checkout on a free port for one test file; returns {url, close}. */
-export async function serveForTest() {
-  const { server, url } = await startServer({ port: 0 });
+/**
+ * Serves the checkout on a free port for one test file; returns {url, close}. `mounts`:
+ * extra [urlPrefix, folder] pairs served before the defaults (e.g. a test model folder).
+ */
+export async function serveForTest({ mounts = [] } = {}) {
+  const { server, url } = await startServer({ port: 0, mounts: [...mounts, ...defaultMounts()] });
   return { url, close: () => new Promise((resolve) => server.close(resolve)) };
 }
 

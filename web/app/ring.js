@@ -1,0 +1,14 @@
+// The SharedArrayBuffer ring between the capture worklet (writer) and the engine worker
+// (reader); layout documented in web/capture_worklet.js. Capacity is a power of two.
+export function createRing(capacity = 1 << 16) {
+  if ((capacity & (capacity - 1)) !== 0) throw new Error('ring capacity must be a power of two');
+  return { header: new SharedArrayBuffer(64), samples: new SharedArrayBuffer(4 * capacity) };
+}
+
+export function ringViews(ring) {
+  return {
+    index: new Int32Array(ring.header, 0, 4),
+    times: new Float64Array(ring.header, 0, 4),
+    samples: new Float32Array(ring.samples),
+  };
+}

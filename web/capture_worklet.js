@@ -1,0 +1,49 @@
+// AudioWorklet processor 'avhmm-capture': copies input channel 0 (the microphone or a
+// playing file, at the context's native rate) into a SharedArrayBuffer ring that the engine
+// worker drains, and keeps the block peak for the level meter. Allocates nothing per block.
+//
+// Ring layout (see web/app/ring.js): Int32 [0] samples written (wraps), [1] samples read,
+// [2] armed (1 = capture on); Float64 [2] context frame of the first captured sample,
+// [3] peak |x| since the main thread last reset it; then Float32 samples [capacity].
+const NOTIFY_EVERY = 512;  // wake the worker about every 10 ms at 48 kHz
+
+class CaptureProcessor extends AudioWorkletProcessor {
+  constructor(options) {
+    super();
+    const { header, samples } = options.processorOptions;
+    this.index = new Int32Array(header, 0, 4);
+    this.times = new Float64Array(header, 0, 4);
+    this.ring = new Float32Array(samples);
+    this.mask = this.ring.length - 1;
+    this.started = false;
+    this.sinceNotify = 0;
+  }
+
+  process(inputs) {
+    const channel = inputs[0]?.[0];
+    if (!channel || Atomics.load(this.index, 2) !== 1) return true;
+    if (!this.started) {
+      this.started = true;
+      this.times[2] = currentFrame;
+    }
+    let write = Atomics.load(this.index, 0);
+    let peak = this.times[3];
+    for (let i = 0; i < channel.length; i++) {
+      const x = channel[i];
+      this.ring[write & this.mask] = x;
+      write = (write + 1) | 0;
+      const a = x < 0 ? -x : x;
+      if (a > peak) peak = a;
+    }
+    this.times[3] = peak;
+    Atomics.store(this.index, 0, write);
+    this.sinceNotify += channel.length;
+    if (this.sinceNotify >= NOTIFY_EVERY) {
+      this.sinceNotify = 0;
+      Atomics.notify(this.index, 0);
+    }
+    return true;
+  }
+}
+
+registerProcessor('avhmm-capture', CaptureProcessor);

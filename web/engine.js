@@ -1,0 +1,167 @@
+// The lip-sync engine for web pages: a small API around the wasm module so another page can
+// embed the lip sync without the demo UI. Works on the main thread and in workers.
+//
+//   import { loadModel, createEngine } from '/engine.js';
+//   const model = await loadModel('/models/default.json');   // fetches NAME.json + NAME.bin
+//   const engine = await createEngine({ model });             // or { model: '/models/x.json' }
+//   engine.onFrame((frame) => face.setFaps(frame.faps));      // {index, time, visual [K], faps {id: FAPU}}
+//   engine.push(float32Block, audioContext.sampleRate);       // any block size, mono ±1
+//   engine.latencySeconds;                                     // algorithmic latency (tc + lag + window/2)
+//   engine.stats;                                              // {audioSeconds, engineSeconds, msPerSecond}
+//   const frames = engine.invertOffline(samples, sampleRate);  // batch inversion (`avhmm invert`)
+//   engine.dispose();
+//
+// Errors (model missing or invalid, bad samples) are thrown as Error with the core's message.
+import { loadAvhmm } from '/wasm/avhmm.mjs';
+
+let avhmmPromise = null;
+
+/** The wasm module, instantiated once per realm. */
+export function getAvhmm() {
+  avhmmPromise ??= loadAvhmm();
+  return avhmmPromise;
+}
+
+/**
+ * Fetches a model file pair (URL of NAME.json; NAME.bin beside it) and checks it with the
+ * core's loader: {url, json, blob: Uint8Array, info: {numStates, numMixtures, covariance,
+ * context, visualDim, frameRateHz, hasFaps, corpus, …}}. Throws naming the file and problem.
+ */
+export async function loadModel(url, { avhmm } = {}) {
+  const module = avhmm ?? (await getAvhmm());
+  const blobUrl = String(url).replace(/\.json(\?.*)?$/, '.bin$1');
+  if (blobUrl === String(url)) throw new Error(`model ${url}: expected a URL ending in .json (its blob NAME.bin beside it)`);
+  const fetchPart = async (partUrl, what) => {
+    let response;
+    try {
+      response = await fetch(partUrl);
+    } catch (error) {
+      throw new Error(`model ${partUrl}: cannot fetch the ${what}: ${error.message}`);
+    }
+    if (!response.ok) throw new Error(`model ${partUrl}: HTTP ${response.status}${response.status === 404 ? ' (not found)' : ''}`);
+    return response;
+  };
+  const [jsonResponse, blobResponse] = await Promise.all([fetchPart(url, 'document'), fetchPart(blobUrl, 'blob')]);
+  const json = await jsonResponse.text();
+  const blob = new Uint8Array(await blobResponse.arrayBuffer());
+  let info;
+  try {
+    info = module.engineModelInfo({ json, blob });
+  } catch (error) {
+    throw new Error(`model ${url}: ${error.message}`);
+  }
+  return { url: String(url), json, blob, info };
+}
+
+/**
+ * A lip-sync engine. `model`: a loadModel() result or a model URL. Options: lag (L frames),
+ * history (H), iterations (EM per window) — the core's defaults when absent.
+ */
+export async function createEngine({ model, lag, history, iterations, avhmm } = {}) {
+  const module = avhmm ?? (await getAvhmm());
+  const loaded = typeof model === 'string' || model instanceof URL ? await loadModel(model, { avhmm: module }) : model;
+  if (!loaded?.json) throw new Error('createEngine: options.model must be a model URL or a loadModel() result');
+  const options = {};
+  if (lag !== undefined) options.lag = lag;
+  if (history !== undefined) options.history = history;
+  if (iterations !== undefined) options.iterations = iterations;
+  return new Engine(module, loaded, options);
+}
+
+class Engine {
+  constructor(avhmm, model, options) {
+    this.avhmm = avhmm;
+    this.model = model;
+    this.info = model.info;
+    this.options = options;
+    this.sampleRate = 0;
+    this.core = null;
+    this.listeners = new Set();
+    this.stats = { audioSeconds: 0, engineSeconds: 0, msPerSecond: 0, frames: 0, maxPushMs: 0 };
+    // The latency does not depend on the input rate (it is in frames of the model's rate).
+    const probe = avhmm.createLipSyncEngine(model, 48000, options);
+    this.latencySeconds = probe.latencySeconds;
+    this.latencyFrames = probe.latencyFrames;
+    this.frameRateHz = probe.frameRateHz;
+    probe.dispose();
+  }
+
+  /** Calls cb(frame) for every frame from now on; returns a function that unsubscribes. */
+  onFrame(cb) {
+    this.listeners.add(cb);
+    return () => this.listeners.delete(cb);
+  }
+
+  _ensure(sampleRate) {
+    if (this.core && sampleRate === this.sampleRate) return;
+    // A new input rate starts a new signal (frame 0 again).
+    this.core?.dispose();
+    this.core = this.avhmm.createLipSyncEngine(this.model, sampleRate, this.options);
+    this.sampleRate = sampleRate;
+  }
+
+  _emit(frames) {
+    for (const frame of frames) for (const cb of this.listeners) cb(frame);
+    this.stats.frames += frames.length;
+    return frames;
+  }
+
+  _account(start, samples) {
+    const ms = performance.now() - start;
+    const s = this.stats;
+    s.engineSeconds += ms / 1000;
+    s.audioSeconds += samples / this.sampleRate;
+    s.msPerSecond = s.audioSeconds > 0 ? (1000 * s.engineSeconds) / s.audioSeconds : 0;
+    if (ms > s.maxPushMs) s.maxPushMs = ms;
+  }
+
+  /** Mono samples at sampleRate → the frames that became ready (also given to onFrame listeners). */
+  push(samples, sampleRate) {
+    this._ensure(sampleRate);
+    const start = performance.now();
+    const frames = this.core.push(samples);
+    this._account(start, samples.length);
+    return frames.length ? this._emit(frames) : frames;
+  }
+
+  /**
+   * Zero-copy path for ring buffers: fill `inputBuffer(n)` (a heap view, valid until the
+   * next call) with n samples, then pushInput(n, sampleRate). Allocates nothing per block.
+   */
+  inputBuffer(n, sampleRate) {
+    this._ensure(sampleRate);
+    return this.core._inputView(n);
+  }
+
+  pushInput(n, sampleRate) {
+    this._ensure(sampleRate);
+    const start = performance.now();
+    const frames = this.core._frames(this.core._handle.push(n));
+    this._account(start, n);
+    return frames.length ? this._emit(frames) : frames;
+  }
+
+  /** End of the signal: the remaining frames. The next push starts a new signal. */
+  finish() {
+    if (!this.core) return [];
+    const frames = this._emit(this.core.finish());
+    this.core.reset();
+    return frames;
+  }
+
+  /** Starts a new signal (frame 0 again). */
+  reset() {
+    this.core?.reset();
+  }
+
+  /** Batch inversion of a whole signal (better accuracy, not live): frames like push gives. */
+  invertOffline(samples, sampleRate, options = {}) {
+    return this.avhmm.invertBatch(this.model, samples, sampleRate, options);
+  }
+
+  dispose() {
+    this.core?.dispose();
+    this.core = null;
+    this.listeners.clear();
+  }
+}

@@ -1,0 +1,88 @@
+// The engine worker: drains the capture ring (web/capture_worklet.js) into the lip-sync
+// engine (web/engine.js) and posts the frames to the page. The engine runs here, not in the
+// audio thread: a frame's EM can take longer than one 128-sample render quantum (2.7 ms at
+// 48 kHz), which would glitch the audio if it ran in the worklet (see README, Performance).
+//
+// Messages in: {type: 'start', model, sampleRate, ring, lag?} · {type: 'finish'} (end of a file)
+//              · {type: 'stop'}.
+// Messages out: {type: 'ready', latencySeconds, frameRateHz} · {type: 'frames', frames, stats}
+//               · {type: 'error', message}.
+import { createEngine } from './engine.js';
+import { ringViews } from './app/ring.js';
+
+let engine = null;
+let views = null;
+let sampleRate = 0;
+let running = false;
+let overruns = 0;
+let pending = [];
+
+function drain() {
+  const { index, samples } = views;
+  const capacity = samples.length, mask = capacity - 1;
+  let read = Atomics.load(index, 1);
+  const write = Atomics.load(index, 0);
+  let available = (write - read) | 0;
+  if (available > capacity) {  // the worker fell behind by a whole ring: drop the oldest
+    overruns++;
+    read = (write - capacity) | 0;
+    available = capacity;
+  }
+  while (available > 0) {
+    const n = Math.min(available, 4096);
+    const input = engine.inputBuffer(n, sampleRate);
+    for (let i = 0; i < n; i++) input[i] = samples[(read + i) & mask];
+    read = (read + n) | 0;
+    available -= n;
+    const frames = engine.pushInput(n, sampleRate);
+    for (let i = 0; i < frames.length; i++) pending.push(frames[i]);
+  }
+  Atomics.store(index, 1, read);
+  if (pending.length) {
+    const s = engine.stats;
+    postMessage({ type: 'frames', frames: pending, stats: { ...s, overruns } });
+    pending = [];
+  }
+}
+
+async function loop() {
+  while (running) {
+    try {
+      drain();
+    } catch (error) {
+      running = false;
+      postMessage({ type: 'error', message: error.message });
+      return;
+    }
+    const seen = Atomics.load(views.index, 0);
+    const wait = Atomics.waitAsync(views.index, 0, seen, 100);
+    if (wait.async) await wait.value;
+  }
+}
+
+self.onmessage = async ({ data }) => {
+  try {
+    if (data.type === 'start') {
+      running = false;
+      engine?.dispose();
+      engine = await createEngine({ model: data.model, lag: data.lag });
+      views = ringViews(data.ring);
+      sampleRate = data.sampleRate;
+      overruns = 0;
+      pending = [];
+      postMessage({ type: 'ready', latencySeconds: engine.latencySeconds, frameRateHz: engine.frameRateHz });
+      running = true;
+      loop();
+    } else if (data.type === 'finish') {
+      // The file has ended: take what is left in the ring, then the engine's last frames.
+      running = false;
+      drain();
+      const frames = engine.finish();
+      postMessage({ type: 'frames', frames, stats: { ...engine.stats, overruns }, finished: true });
+    } else if (data.type === 'stop') {
+      running = false;
+    }
+  } catch (error) {
+    postMessage({ type: 'error', message: error.message });
+  }
+};
