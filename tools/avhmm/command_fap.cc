@@ -4,17 +4,26 @@
 //   avhmm fap mapping MARKS.csv -o MAPPING.json [--neutral-frame I] [--axes image|mpeg4|ema]
 //   avhmm fap info FILE.fap
 //
-// MAPPING is "auto" (feature points recognised from the mark names, neutral face = a frame
-// of MARKS.csv), a mapping file written by `avhmm fap mapping`, or a model file with a
-// "fap_mapping" section. MARKS.csv has columns NAME_x, NAME_y(, NAME_z) per mark (other
-// columns such as t_s or frame are ignored; leading '#' lines are comments), e.g. a
-// corpus's ID.marks.csv or ../shared/data/grid_s1/mouth/ID.csv.
+// MAPPING is one of
+//   auto         feature points recognised from the mark names (known_feature_points),
+//                neutral face = frame --neutral-frame of MARKS.csv, marks used as they are;
+//   CORPUS_DIR   a corpus folder (docs/corpus.md): corpus.json's feature points, its head
+//                normalisation (reference marks, motion) applied to the track, and its
+//                neutral frames when MARKS.csv is one of its utterances;
+//   MAPPING.json a mapping file written by `avhmm fap mapping`, or a model file with a
+//                "fap_mapping" section (the marks must then be in the model's head frame).
+// MARKS.csv has columns NAME_x, NAME_y(, NAME_z) per mark (other columns such as t_s or
+// frame are ignored; leading '#' lines are comments), e.g. a corpus's ID.marks.csv or
+// ../shared/data/grid_s1/mouth/ID.csv. Axes (--axes): 2-D marks default to image axes
+// (x right, y down), 3-D to the EMA importer's (x anterior, y left, z up).
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <map>
 
 #include <nlohmann/json.hpp>
 
+#include "avhmm/corpus/corpus.h"
 #include "avhmm/fap/fap_compute.h"
 #include "avhmm/fap/fap_mapping_json.h"
 #include "avhmm/io/atomic_file.h"
@@ -92,7 +101,7 @@ FapMapping auto_mapping(const MarksTrack& track, int neutral_frame, const std::s
     throw CommandFailure{"--neutral-frame " + std::to_string(neutral_frame) + " is outside the " +
                          std::to_string(track.faces.rows()) + " frames of the marks"};
   }
-  const std::string axes = axes_name.empty() ? (track.dim == 2 ? "image" : "mpeg4") : axes_name;
+  const std::string axes = axes_name.empty() ? (track.dim == 2 ? "image" : "ema") : axes_name;
   const auto pairs = known_feature_points(track.names);
   if (pairs.empty()) {
     std::string names;
@@ -102,6 +111,38 @@ FapMapping auto_mapping(const MarksTrack& track, int neutral_frame, const std::s
   }
   return check(make_fap_mapping(track.names, track.dim, parse_axes(axes, track.dim), pairs,
                                 track.faces.row(neutral_frame).transpose()));
+}
+
+// A corpus folder's feature points; normalises `track` with the corpus's head reference.
+FapMapping corpus_mapping(const std::string& dir, const std::string& marks_path, MarksTrack& track, int neutral_frame,
+                          const std::string& axes_name) {
+  const corpus::CorpusInfo info = check(corpus::read_corpus_info(dir));
+  if (info.marks.names != track.names || info.marks.dim != track.dim) {
+    throw CommandFailure{marks_path + " does not have the marks of corpus " + dir + " (" +
+                         std::to_string(info.marks.num_marks()) + " " + std::to_string(info.marks.dim) + "-D marks)"};
+  }
+  if (info.feature_points.empty()) throw CommandFailure{"corpus " + dir + " names no MPEG-4 feature points"};
+  if (info.head_motion != HeadMotion::kNone && !info.reference_marks.empty()) {
+    std::vector<int> references;
+    for (const std::string& name : info.reference_marks) {
+      for (int m = 0; m < info.marks.num_marks(); ++m)
+        if (info.marks.names[m] == name) references.push_back(m);
+    }
+    const HeadReference head = check(make_head_reference(track.faces, track.dim, references, info.head_motion));
+    track.faces = check(normalize_head(head, track.dim, track.faces));
+  }
+  std::vector<int> frames = {neutral_frame};
+  std::string stem = std::filesystem::path(marks_path).filename().string();
+  if (stem.size() > 10 && stem.substr(stem.size() - 10) == ".marks.csv") stem.resize(stem.size() - 10);
+  const int utterance = info.find_utterance(stem);
+  if (utterance >= 0) frames = check(corpus::neutral_frames_of(info, utterance, static_cast<int>(track.faces.rows())));
+  if (frames.empty()) frames = {neutral_frame};
+  const Eigen::VectorXd neutral = check(neutral_face(track.faces, frames));
+  std::vector<std::pair<std::string, std::string>> pairs;
+  for (const auto& [mark, fp] : info.feature_points) pairs.emplace_back(fp, mark);
+  if (track.frame_rate_hz <= 0) track.frame_rate_hz = info.frame_rate_hz;
+  const std::string axes = axes_name.empty() ? (track.dim == 2 ? "image" : "ema") : axes_name;
+  return check(make_fap_mapping(track.names, track.dim, parse_axes(axes, track.dim), pairs, neutral));
 }
 
 // A mapping file, or the "fap_mapping" section of a model file.
@@ -136,18 +177,21 @@ void add_from_marks(CLI::App& fap) {
   };
   auto options = std::make_shared<Options>();
   CLI::App* command = fap.add_subcommand("from-marks", "Write the .fap stream of a marks track");
-  command->add_option("mapping", options->mapping, "auto, a mapping file, or a model file with a FAP mapping")->required();
+  command->add_option("mapping", options->mapping, "auto, a corpus folder, a mapping file, or a model file with a FAP mapping")->required();
   command->add_option("marks", options->marks, "marks CSV (NAME_x, NAME_y[, NAME_z] columns)")->required();
   command->add_option("-o,--output", options->out, "output .fap file")->required();
   command->add_option("--fps", options->fps, "frame rate (default: from the t_s column)");
   command->add_option("--name", options->name, "stream name in the .fap header (one word)");
-  command->add_option("--neutral-frame", options->neutral_frame, "auto mapping: the neutral frame (default 0)");
-  command->add_option("--axes", options->axes, "auto mapping: image (2-D default), mpeg4 (3-D default) or ema");
+  command->add_option("--neutral-frame", options->neutral_frame, "auto/corpus mapping: the neutral frame (default 0)");
+  command->add_option("--axes", options->axes, "auto/corpus mapping: image (2-D default), ema (3-D default) or mpeg4");
   command->add_flag("--strict", options->strict, "fail on values beyond the standard's range instead of clamping");
   command->callback([options] {
-    const MarksTrack track = check(read_marks_track(options->marks));
-    const FapMapping mapping = options->mapping == "auto" ? auto_mapping(track, options->neutral_frame, options->axes)
-                                                          : read_mapping_file(options->mapping);
+    MarksTrack track = check(read_marks_track(options->marks));
+    const FapMapping mapping =
+        options->mapping == "auto" ? auto_mapping(track, options->neutral_frame, options->axes)
+        : std::filesystem::is_directory(options->mapping)
+            ? corpus_mapping(options->mapping, options->marks, track, options->neutral_frame, options->axes)
+            : read_mapping_file(options->mapping);
     if (mapping.mark_names != track.names || mapping.dim != track.dim) {
       throw CommandFailure{options->marks + " has " + std::to_string(track.names.size()) + " " + std::to_string(track.dim) +
                            "-D marks, the mapping expects " + std::to_string(mapping.mark_names.size()) + " " +
@@ -168,18 +212,21 @@ void add_from_marks(CLI::App& fap) {
 
 void add_mapping(CLI::App& fap) {
   struct Options {
-    std::string marks, out, axes;
+    std::string marks, out, axes, corpus;
     int neutral_frame = 0;
   };
   auto options = std::make_shared<Options>();
   CLI::App* command = fap.add_subcommand("mapping", "Write the FAP mapping recognised from a marks track's names");
   command->add_option("marks", options->marks, "marks CSV")->required();
   command->add_option("-o,--output", options->out, "output mapping .json")->required();
+  command->add_option("--corpus", options->corpus, "take feature points, head normalisation and neutral from this corpus");
   command->add_option("--neutral-frame", options->neutral_frame, "the neutral frame (default 0)");
-  command->add_option("--axes", options->axes, "image (2-D default), mpeg4 (3-D default) or ema");
+  command->add_option("--axes", options->axes, "image (2-D default), ema (3-D default) or mpeg4");
   command->callback([options] {
-    const MarksTrack track = check(read_marks_track(options->marks));
-    const FapMapping mapping = auto_mapping(track, options->neutral_frame, options->axes);
+    MarksTrack track = check(read_marks_track(options->marks));
+    const FapMapping mapping = options->corpus.empty()
+                                   ? auto_mapping(track, options->neutral_frame, options->axes)
+                                   : corpus_mapping(options->corpus, options->marks, track, options->neutral_frame, options->axes);
     print_mapping(mapping);
     check(io::write_file_atomic(options->out, fap_mapping_to_json(mapping).dump(2) + "\n"));
   });

@@ -7,16 +7,25 @@
 namespace avhmm {
 namespace {
 
-// Feature points avhmm knows: the lip and jaw FPs of the supported FAPs, the eye and nose
-// points of the FAPU definitions, and the Cupid's bow peaks.
-bool is_known_feature_point(const std::string& fp) {
-  static const char* const kKnown[] = {"2.1", "2.2", "2.3", "2.4", "2.5", "2.6", "2.7", "2.8", "2.9", "2.10",
-                                       "3.1", "3.2", "3.3", "3.4", "3.5", "3.6", "8.1", "8.2", "8.3", "8.4",
-                                       "8.5", "8.6", "8.7", "8.8", "8.9", "8.10", "9.15"};
-  for (const char* known : kKnown) {
-    if (fp == known) return true;
+// A feature point id of ISO/IEC 14496-2's FDP set: "G.N" with group G in 2..11 and
+// index N in 1..16 (e.g. "8.3", "2.10", "9.15"). Points no supported FAP uses (the nose
+// tip 9.3, the tongue 6.1, …) are kept but define no FAP.
+// A small decimal number without sign or leading zero, or −1.
+int parse_small_number(const std::string& digits) {
+  if (digits.empty() || digits.size() > 2 || digits[0] == '0') return -1;
+  int n = 0;
+  for (char c : digits) {
+    if (c < '0' || c > '9') return -1;
+    n = n * 10 + (c - '0');
   }
-  return false;
+  return n;
+}
+
+bool is_known_feature_point(const std::string& fp) {
+  const size_t dot = fp.find('.');
+  if (dot == std::string::npos) return false;
+  const int group = parse_small_number(fp.substr(0, dot)), index = parse_small_number(fp.substr(dot + 1));
+  return group >= 2 && group <= 11 && index >= 1 && index <= 16;
 }
 
 }  // namespace
@@ -108,6 +117,7 @@ std::vector<std::pair<std::string, std::string>> known_feature_points(const std:
       {"lower_lip_outer_left", "8.7"}, {"lower_lip_outer_right", "8.8"},
       {"upper_lip_inner_left", "2.6"}, {"upper_lip_inner_right", "2.7"},
       {"lower_lip_inner_left", "2.8"}, {"lower_lip_inner_right", "2.9"},
+      {"upper_lip_peak_right", "8.9"}, {"upper_lip_peak_left", "8.10"},
       {"chin", "2.1"}, {"chin_boss", "2.10"}, {"nose_base", "9.15"}, {"subnasale", "9.15"},
       // GRID mouth subset (../shared/data/grid_s1/SOURCE.txt): iBUG 54, 48, 51, 57, 62, 66, 8.
       {"lcorner_L", "8.3"}, {"lcorner_R", "8.4"}, {"ulip_outer", "8.1"}, {"llip_outer", "8.2"},

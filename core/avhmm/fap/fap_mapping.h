@@ -61,7 +61,7 @@ struct FapMapping {
 
 // Builds a mapping from (feature point, mark name) pairs and the neutral face vector
 // `neutral_face` [P·dim] (the visual basis's f_0, in corpus axes). Fails on an unknown
-// mark name, an FP named twice, a FP id that is not a lip/jaw/eye/nose FP avhmm knows,
+// mark name, an FP named twice, an FP id that is not of the form G.N (G 2..11, N 1..16),
 // a non-finite neutral coordinate of a mapped mark, or FAPUs that cannot be measured.
 Result<FapMapping> make_fap_mapping(const std::vector<std::string>& mark_names, int dim, const AxisMap& axes,
                                     const std::vector<std::pair<std::string, std::string>>& feature_points,

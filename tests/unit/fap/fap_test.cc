@@ -284,3 +284,21 @@ TEST(MarksToFapStream, QuantisesClampsAndKeepsMissingFrames) {
 
 }  // namespace
 }  // namespace avhmm
+
+namespace avhmm {
+namespace {
+
+TEST(FapMapping, FeaturePointsWithoutFapsAreKeptButDefineNothing) {
+  // The nose tip (9.3) is a valid FDP point; it defines no jaw/lip FAP.
+  Result<FapMapping> mapping = make_fap_mapping(kGridNames, 2, AxisMap::image(),
+                                                {{"8.3", "lcorner_L"}, {"8.4", "lcorner_R"}, {"9.3", "nose_tip"}}, grid_neutral());
+  ASSERT_TRUE(mapping.ok()) << mapping.message();
+  EXPECT_EQ(mapping->faps, (std::vector<int>{53, 54, 59, 60}));
+  for (const char* bad : {"1.1", "12.1", "8.0", "8.17", "8.", ".3", "8.03", "x.y", "83"}) {
+    EXPECT_FALSE(make_fap_mapping(kGridNames, 2, AxisMap::image(), {{bad, "chin"}, {"8.3", "lcorner_L"}, {"8.4", "lcorner_R"}},
+                                  grid_neutral()).ok()) << bad;
+  }
+}
+
+}  // namespace
+}  // namespace avhmm
