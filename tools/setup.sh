@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libeigen3-dev nlohmann-json3-dev libcli11-dev
   libsndfile1-dev libsoxr-dev libespeak-ng-dev espeak-ng sox
   emscripten chromium python3-numpy python3-matplotlib
+  clang-14 libclang-rt-14-dev
   python3-scipy python3-sklearn python3-pomegranate
   libopencv-core-dev libopencv-imgproc-dev libopencv-videoio-dev ffmpeg
 )

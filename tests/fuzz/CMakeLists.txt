@@ -1,0 +1,44 @@
+# The model loader's libFuzzer target, a separate small CMake project because libFuzzer
+# needs clang (the main build uses g++). It builds the core sources the loader uses with
+# clang, AddressSanitizer, UndefinedBehaviorSanitizer and Eigen's bounds checks on (only
+# those: the whole core under ASan takes minutes to compile on two cores).
+# run_model_loader_fuzz.sh configures, builds and runs it; the ctest test "model_loader_fuzz"
+# (label fuzz) calls that script. See README.md beside this file.
+cmake_minimum_required(VERSION 3.20)
+project(avhmm_fuzz LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+get_filename_component(AVHMM_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+
+set(AVHMM_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all)
+# Asserts and Eigen's range checks stay on (no NDEBUG, no EIGEN_NO_DEBUG): they are
+# exactly the out-of-bounds reads the fuzzer is looking for.
+add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link ${AVHMM_SANITIZERS})
+add_link_options(${AVHMM_SANITIZERS})
+
+include(${AVHMM_ROOT}/cmake/Dependencies.cmake)
+# The loader and what it calls: the model file itself, and the validation and JSON code of
+# the areas whose types it stores. A link error here means the loader gained a dependency.
+set(core ${AVHMM_ROOT}/core/avhmm)
+file(GLOB AVHMM_FUZZ_CORE_SOURCES CONFIGURE_DEPENDS ${core}/model/*.cc ${core}/common/*.cc ${core}/fap/*.cc)
+list(APPEND AVHMM_FUZZ_CORE_SOURCES
+  ${core}/hmm/gaussian.cc
+  ${core}/frontend/mfcc_options.cc ${core}/frontend/normalization.cc
+  ${core}/visual/visual_basis.cc ${core}/visual/pca.cc ${core}/visual/fast_ica.cc ${core}/visual/head_normalization.cc)
+add_library(avhmm_core STATIC ${AVHMM_FUZZ_CORE_SOURCES})
+add_library(avhmm::core ALIAS avhmm_core)
+target_include_directories(avhmm_core PUBLIC ${AVHMM_ROOT}/core)
+target_link_libraries(avhmm_core PUBLIC avhmm_eigen avhmm_json)
+target_compile_options(avhmm_core PRIVATE -fno-exceptions)
+
+add_executable(model_loader_fuzz model_loader_fuzz.cc)
+target_link_libraries(model_loader_fuzz PRIVATE avhmm::core)
+target_compile_options(model_loader_fuzz PRIVATE -fno-exceptions)
+target_link_options(model_loader_fuzz PRIVATE -fsanitize=fuzzer)
+
+# Writes the seed corpus: valid models of every kind the format has.
+add_executable(model_seed_corpus model_seed_corpus.cc)
+target_include_directories(model_seed_corpus PRIVATE ${AVHMM_ROOT}/tests/unit/model)
+target_link_libraries(model_seed_corpus PRIVATE avhmm::core)
