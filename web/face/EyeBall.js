@@ -10,7 +10,8 @@ export class EyeBall {
   constructor(opening, irisColor = 0x4a6a7a) {
     const radius = 0.47 * opening.width;
     this.group = new THREE.Group();
-    this.group.position.set(opening.centre[0], opening.centre[1], opening.centre[2] - 0.55 * radius);
+    this.group.position.set(opening.centre[0], opening.centre[1], opening.centre[2] - 0.6 * radius);
+    this.group.scale.set(1.2, 1.05, 1);  // wide enough to fill the corners of the opening
     this.materials = [
       new THREE.MeshPhongMaterial({ color: 0xf2ede6, shininess: 80, specular: 0x555555 }),
       new THREE.MeshPhongMaterial({ color: irisColor, shininess: 80, specular: 0x555555 }),

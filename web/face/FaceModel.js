@@ -145,7 +145,7 @@ export class FaceModel {
       let t = 0;
       if (contour.has(v)) t = 0.55;
       else if (insidePolygon(x, y, outer)) t = 1;
-      if (brows.has(v)) c = brow;
+      if (brows.has(v)) c = c.map((s, i) => 0.2 * s + 0.8 * brow[i]);
       for (let i = 0; i < 3; i++) colors[3 * v + i] = c[i] * (1 - t) + lip[i] * t;
     }
     return colors;
