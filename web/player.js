@@ -3,7 +3,8 @@
 // the core (wasm), so a bad file gets the core's message on the page while the face keeps
 // showing its last good frame.
 //
-// URL parameters: ?fap=URL loads (and plays) a stream; ?faps=3:600,53:80 sets values.
+// URL parameters: ?fap=URL loads (and plays) a stream; ?faps=3:600,53:80 sets values;
+// ?antialias=0|1 overrides MpegFace's choice (MSAA on a GPU, off on software WebGL).
 // For tests: window.avhmmPlayer = {face, setFaps(map), loadFapText(text, name), state}.
 import { loadAvhmm } from '/wasm/avhmm.mjs';
 
@@ -125,12 +126,14 @@ document.addEventListener('drop', async (event) => {
 try {
   player.avhmm = await loadAvhmm();
   const table = player.avhmm.fapTable();
-  player.face = new MpegFace(document.getElementById('face'), { fapTable: table });
+  const params = new URLSearchParams(location.search);
+  player.face = new MpegFace(document.getElementById('face'), {
+    fapTable: table, antialias: params.has('antialias') ? params.get('antialias') !== '0' : undefined,
+  });
   await player.face.ready;
   buildSliders(table);
   const fu = player.face.fapu;
   show('ready', `Face ready: MW0 ${fu.mw0.toFixed(2)} cm, MNS0 ${fu.mns0.toFixed(2)} cm; move a slider or open a .fap file.`);
-  const params = new URLSearchParams(location.search);
   if (params.get('faps')) {
     player.setFaps(Object.fromEntries(params.get('faps').split(',').map((kv) => kv.split(':').map(Number))));
   }

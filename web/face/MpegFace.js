@@ -41,6 +41,7 @@ export class MpegFace {
   /**
    * @param {HTMLCanvasElement} canvas
    * @param {{fapTable: Array, meshUrl?: string, annotationUrl?: string, pixelRatio?: number, antialias?: boolean}} options
+   *   antialias: MSAA (default: on, except on software WebGL); pixelRatio: default 1
    */
   constructor(canvas, options) {
     if (!options?.fapTable) throw new Error('MpegFace needs options.fapTable (avhmm.fapTable())');
@@ -66,12 +67,12 @@ export class MpegFace {
 
   buildScene() {
     const model = this.model;
-    const renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias: this.options.antialias ?? true });
+    // MSAA doubles the frame time of software WebGL (SwiftShader): on by default only on a GPU.
+    const antialias = this.options.antialias ?? !MpegFace.softwareRenderer();
+    const renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias });
     renderer.setPixelRatio(this.options.pixelRatio ?? 1);
     renderer.setSize(this.canvas.clientWidth || this.canvas.width, this.canvas.clientHeight || this.canvas.height, false);
     renderer.outputColorSpace = THREE.SRGBColorSpace;
-    renderer.toneMapping = THREE.ACESFilmicToneMapping;
-    renderer.toneMappingExposure = 0.9;
     this.renderer = renderer;
 
     const scene = new THREE.Scene();
@@ -115,6 +116,16 @@ export class MpegFace {
     for (let v = 0; v < model.count; v++) halfWidth = Math.max(halfWidth, Math.abs(model.positions[3 * v]));
     this.head = new HeadShell({ skinColor, chin: fp('2.1'), forehead: model.position(10), halfWidth });
     scene.add(this.head.group);
+  }
+
+  /** True when WebGL runs on a software rasteriser (SwiftShader, llvmpipe). */
+  static softwareRenderer() {
+    const gl = document.createElement('canvas').getContext('webgl');
+    if (!gl) return false;
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    const name = info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+    gl.getExtension('WEBGL_lose_context')?.loseContext();
+    return /swiftshader|llvmpipe|software/i.test(String(name));
   }
 
   /** Sets the FAPs ({id: value in FAPU}; missing ids are 0) and schedules a frame. */
