@@ -33,4 +33,5 @@ file(GLOB AVHMM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/avhmm/
 add_executable(avhmm ${AVHMM_CLI_SOURCES})
 target_include_directories(avhmm PRIVATE ${AVHMM_CLI11_DIR})
 target_link_libraries(avhmm PRIVATE avhmm_tools_io)
+target_compile_definitions(avhmm PRIVATE AVHMM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(avhmm PRIVATE -Wall -Wextra)

@@ -1,9 +1,11 @@
 // `avhmm eval MODEL TEST_CORPUS`: AMSE and ACC of a model's estimates on held-out data.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
 
+#include "avhmm/io/csv_table.h"
 #include "avhmm/io/model_file.h"
 #include "avhmm/pipeline/evaluate.h"
 #include "cli_options.h"
@@ -18,6 +20,7 @@ void add_eval_command(CLI::App& app) {
     pipeline::EvaluationOptions options;
     SelectionFlags selection;
     bool json = false;
+    std::string dump;
   };
   auto flags = std::make_shared<Flags>();
   command->add_option("model", flags->model, "Model file NAME.json")->required();
@@ -34,6 +37,7 @@ void add_eval_command(CLI::App& app) {
   command->add_option("--history", flags->options.stream.history_frames, "Streaming history H in frames")
       ->capture_default_str();
   command->add_flag("--json", flags->json, "Print the scores as JSON");
+  command->add_option("--dump", flags->dump, "Write DIR/ID.csv per utterance: t_s,true_v1..K,est_v1..K");
   flags->selection.add(command, "all");
 
   command->callback([flags] {
@@ -43,6 +47,21 @@ void add_eval_command(CLI::App& app) {
     const Model model = check(io::read_model_file(flags->model));
     const auto test = check(pipeline::load_corpus(flags->corpus, selection, model.mfcc, &model.basis.head));
     const auto result = check(pipeline::evaluate(model, test, flags->options));
+    if (!flags->dump.empty()) {
+      std::filesystem::create_directories(flags->dump);
+      for (const auto& u : result.utterances) {
+        io::CsvTable table;
+        table.header = {"t_s"};
+        const Eigen::Index k = u.truth.cols();
+        for (Eigen::Index i = 0; i < k; ++i) table.header.push_back("true_v" + std::to_string(i + 1));
+        for (Eigen::Index i = 0; i < k; ++i) table.header.push_back("est_v" + std::to_string(i + 1));
+        table.values.resize(u.truth.rows(), 1 + 2 * k);
+        for (Eigen::Index t = 0; t < u.truth.rows(); ++t) table.values(t, 0) = t / model.mfcc.frame_rate_hz;
+        table.values.middleCols(1, k) = u.truth;
+        table.values.rightCols(k) = u.estimate;
+        check(io::write_csv(flags->dump + "/" + u.id + ".csv", table));
+      }
+    }
     if (flags->json) {
       nlohmann::json out = {{"amse", result.pooled.amse}, {"acc", result.pooled.acc}, {"frames", result.frames},
                             {"method", flags->method}, {"streaming", flags->options.streaming}};

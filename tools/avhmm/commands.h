@@ -35,5 +35,12 @@ void add_mfcc_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_invert_command(CLI::App& app);
+void add_info_command(CLI::App& app);
+void add_loglik_command(CLI::App& app);
+void add_track_command(CLI::App& app);
+// `corpus import video`, registered by command_corpus.cc, defined in command_track.cc.
+void add_corpus_import_video(CLI::App* import);
+void add_sweep_command(CLI::App& app);
+void add_plot_command(CLI::App& app);
 
 }  // namespace avhmm::cli

@@ -18,6 +18,11 @@ int main(int argc, char** argv) {
   avhmm::cli::add_train_command(app);
   avhmm::cli::add_eval_command(app);
   avhmm::cli::add_invert_command(app);
+  avhmm::cli::add_info_command(app);
+  avhmm::cli::add_loglik_command(app);
+  avhmm::cli::add_track_command(app);
+  avhmm::cli::add_sweep_command(app);
+  avhmm::cli::add_plot_command(app);
 
   try {
     app.parse(argc, argv);
