@@ -19,8 +19,10 @@ ensureCanonicalFaceMesh();
 const site = await serveForTest();
 const browser = await launchBrowser();
 try {
-  const page = await openPage(browser, `${site.url}player.html`, { viewport: { width: 1280, height: 800 } });
+  // A 640×480 window showing only the canvas, so the browser composites nothing else.
+  const page = await openPage(browser, `${site.url}player.html`, { viewport: { width: 640, height: 480 } });
   await page.waitForSelector('body[data-player="ready"]', { timeout: 30000 });
+  await page.addStyleTag({ content: 'header, .sliders, .transport, #message { display: none !important; } body { margin: 0; padding: 0; }' });
   const result = await page.evaluate(async ({ seconds, frames }) => {
     const face = window.avhmmPlayer.face;
     const faps = (t) => ({ 3: 300 + 300 * Math.sin(t * 7), 4: 60 * Math.sin(t * 5), 5: 120 * Math.sin(t * 6),
@@ -57,9 +59,12 @@ try {
     }
     const deformMs = (performance.now() - t0) / frames;
     const size = face.renderer.getSize(new face.camera.position.constructor());
-    return { paced, uncapped, deformMs, width: size.x, height: size.y, renderer: gl.getParameter(gl.RENDERER) };
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    const renderer = info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+    return { paced, uncapped, deformMs, width: size.x, height: size.y, renderer };
   }, { seconds, frames });
-  console.log(`face_fps: ${result.width}x${result.height}, ${result.renderer}`);
+  const { loadavg, cpus } = await import('node:os');
+  console.log(`face_fps: ${result.width}x${result.height}, ${result.renderer}, ${cpus().length} cores, load average ${loadavg()[0].toFixed(2)}`);
   console.log(`face_fps: paced (requestAnimationFrame) ${result.paced.toFixed(1)} fps`);
   console.log(`face_fps: uncapped ${result.uncapped.toFixed(1)} fps (${(1000 / result.uncapped).toFixed(2)} ms per frame)`);
   console.log(`face_fps: deformation + normals ${result.deformMs.toFixed(3)} ms per frame`);
