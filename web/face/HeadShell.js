@@ -2,14 +2,16 @@
 // surface, hair on top and at the back, and a neck, so the face does not float as a mask.
 import * as THREE from 'three';
 
+import { VertexLitMaterial } from './VertexLitMaterial.js';
+
 export class HeadShell {
-  /** @param {{skinColor:THREE.Color, chin:number[], forehead:number[], halfWidth:number}} o */
-  constructor({ skinColor, chin, forehead, halfWidth }) {
+  /** @param {{skinColor:THREE.Color, chin:number[], forehead:number[], halfWidth:number, camera:THREE.Camera}} o */
+  constructor({ skinColor, chin, forehead, halfWidth, camera }) {
     this.group = new THREE.Group();
     this.disposables = [];
     const keep = (d) => { this.disposables.push(d); return d; };
-    const skin = keep(new THREE.MeshLambertMaterial({ color: skinColor }));
-    const hair = keep(new THREE.MeshLambertMaterial({ color: 0x2a1a10 }));
+    const skin = keep(new VertexLitMaterial(camera, { color: skinColor, specular: 0.03 }));
+    const hair = keep(new VertexLitMaterial(camera, { color: 0x2a1a10, specular: 0.04, shininess: 8 }));
     const height = forehead[1] - chin[1];
     // A cranium behind the upper face only: its lower pole stays far behind the mouth, so
     // the mouth cavity (MouthInterior) is what shows through the open lips.

@@ -3,19 +3,22 @@
 // Sized from the face's mouth width MW0 and placed behind the inner lip contour.
 import * as THREE from 'three';
 
+import { VertexLitMaterial } from './VertexLitMaterial.js';
+
 export class MouthInterior {
   /**
    * @param {object} o
    * @param {number[]} o.upperLip inner upper-lip midpoint (FP 2.2) on the neutral face
    * @param {number} o.mw0 mouth width
    * @param {number[]} o.pivot the jaw's effective pivot
+   * @param {THREE.Camera} o.camera the lights are fixed to it (VertexLitMaterial)
    */
-  constructor({ upperLip, mw0, pivot }) {
+  constructor({ upperLip, mw0, pivot, camera }) {
     this.group = new THREE.Group();
     this.jaw = new THREE.Group();  // rotated about the pivot
     this.pivot = pivot;
     this.disposables = [];
-    const material = (options) => { const m = new THREE.MeshLambertMaterial(options); this.disposables.push(m); return m; };
+    const material = (options) => { const m = new VertexLitMaterial(camera, { specular: 0.02, ...options }); this.disposables.push(m); return m; };
     const keep = (g) => { this.disposables.push(g); return g; };
     const [, lipY, lipZ] = upperLip;
     const archRadius = 0.5 * mw0;
@@ -28,12 +31,11 @@ export class MouthInterior {
     cavity.position.set(0, lipY - 0.2 * mw0, lipZ - 0.55 * mw0);
     this.group.add(cavity);
 
-    const teethMaterial = material({ color: 0xf6f2e8, emissive: 0x202020 });
-    const gumMaterial = material({ color: 0xa04a4a });
+    const teethMaterial = material({ color: 0xf0ece2, specular: 0.2, side: THREE.DoubleSide });
+    const gumMaterial = material({ color: 0xa04a4a, side: THREE.DoubleSide });
     const arch = (height, radius, y, mat, angle = 0.95) => {
       const g = keep(new THREE.CylinderGeometry(radius, radius * 0.96, height, 32, 1, true, -angle, 2 * angle));
       const m = new THREE.Mesh(g, mat);
-      m.material.side = THREE.DoubleSide;
       m.position.set(0, y, archCentreZ);
       return m;
     };

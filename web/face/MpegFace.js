@@ -17,6 +17,7 @@ import { EyeBall } from './EyeBall.js';
 import { FaceModel } from './FaceModel.js';
 import { HeadShell } from './HeadShell.js';
 import { MouthInterior } from './MouthInterior.js';
+import { VertexLitMaterial } from './VertexLitMaterial.js';
 
 const defaultUrls = {
   meshUrl: '/face-data/canonical_face_mesh.json',
@@ -99,22 +100,20 @@ export class MpegFace {
     geometry.setIndex(new THREE.BufferAttribute(model.indices, 1));
     geometry.computeVertexNormals();
     this.geometry = geometry;
-    // Phong, not physically based: SwiftShader (software WebGL) spends most of a frame
-    // shading, and Phong with one soft highlight reads as skin at a fraction of the cost.
-    this.skin = new THREE.MeshPhongMaterial({ vertexColors: true, shininess: 14, specular: 0x2a2420 });
+    this.skin = new VertexLitMaterial(this.camera);
     this.faceMesh = new THREE.Mesh(geometry, this.skin);
     this.faceMesh.renderOrder = -1;  // first, so the depth test spares shading what it hides
     scene.add(this.faceMesh);
 
     const fp = (name) => model.position(model.featurePoints[name]);
-    this.eyes = model.eyes.map((opening) => new EyeBall(opening));
+    this.eyes = model.eyes.map((opening) => new EyeBall(opening, this.camera));
     this.eyes.forEach((eye) => scene.add(eye.group));
-    this.mouth = new MouthInterior({ upperLip: fp('2.2'), mw0: model.fapu.mw0, pivot: model.deformer.pivot });
+    this.mouth = new MouthInterior({ upperLip: fp('2.2'), mw0: model.fapu.mw0, pivot: model.deformer.pivot, camera: this.camera });
     scene.add(this.mouth.group);
     const skinColor = new THREE.Color().fromArray(model.colors, 3 * model.featurePoints['9.15']);
     let halfWidth = 0;
     for (let v = 0; v < model.count; v++) halfWidth = Math.max(halfWidth, Math.abs(model.positions[3 * v]));
-    this.head = new HeadShell({ skinColor, chin: fp('2.1'), forehead: model.position(10), halfWidth });
+    this.head = new HeadShell({ skinColor, chin: fp('2.1'), forehead: model.position(10), halfWidth, camera: this.camera });
     scene.add(this.head.group);
   }
 
