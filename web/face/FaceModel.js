@@ -45,7 +45,7 @@ export class FaceModel {
     this.fapu = this.measureFapu();
     this.deformer = new FapDeformer({
       positions: this.positions, indices: this.indices, featurePoints: this.featurePoints,
-      fapTable, fapu: this.fapu, graph: this.graph,
+      fapTable, fapu: this.fapu, graph: this.graph, lips: this.lips(),
     });
     this.eyes = ['eye_left', 'eye_right'].map((name) => this.eyeOpening(annotation[name]));
     this.colors = this.skinColors();
@@ -113,6 +113,20 @@ export class FaceModel {
       ens0: pupilLeft[1] - pos('9.15')[1],
       irisd0: pos('3.1')[1] - pos('3.3')[1],
     };
+  }
+
+  /** Inner and outer lip contours and the lip vertices (on or between them), for FapDeformer. */
+  lips() {
+    const a = this.annotation;
+    const outer = [...a.outer_lip_upper, ...a.outer_lip_lower.slice(1, -1).reverse()];
+    const polygon = outer.map((v) => this.position(v));
+    const lip = new Uint8Array(this.count);
+    const contours = new Set([...outer, ...a.inner_lip_upper, ...a.inner_lip_lower]);
+    for (let v = 0; v < this.count; v++) {
+      const [x, y] = this.position(v);
+      lip[v] = contours.has(v) || insidePolygon(x, y, polygon) ? 1 : 0;
+    }
+    return { inner: [...new Set([...a.inner_lip_upper, ...a.inner_lip_lower])], outer: [...new Set(outer)], lip };
   }
 
   /** Centre, width and depth of an eye opening, for the eyeball behind it. */

@@ -3,7 +3,12 @@
 //
 // Per FAP (Xface's scheme, ../shared/fap.md): its feature point carries a region of
 // influence; a vertex at geodesic distance d gets w = ½(1 + cos(π d / R)) (1 at the
-// point, 0 at R) and moves by w · value · FAPU along the FAP's direction. The jaw FAPs
+// point, 0 at R) and moves by w · value · FAPU along the FAP's direction. R is the
+// distance to the neighbouring feature point along the same lip contour, so neighbouring
+// raised cosines sum to 1 between their points (equal FAPs move the lip evenly, no bumps).
+// Inner-contour FAPs (FPs 2.x) act on the lip's inner part and outer-contour FAPs (8.x) on
+// its outer part and the skin around: a lip vertex's share α = d_out / (d_in + d_out) of
+// its geodesic distances to the two contours goes to the inner FAPs, 1 − α to the outer. The jaw FAPs
 // (3 open_jaw, 14 thrust_jaw, 15 shift_jaw, FP 2.1) move the lower face as a rigid jaw
 // blended by a per-vertex jaw weight: open_jaw is a rotation about an effective pivot
 // (rotation plus condylar glide, placed so the chin drops about twice as far as it goes
@@ -15,6 +20,11 @@
 import { MeshGraph } from './MeshGraph.js';
 
 const JAW_FAPS = new Set([3, 14, 15]);
+// The lip feature points in order along each contour (MPEG-4 Annex C layout).
+const LIP_CONTOURS = [
+  ['2.5', '2.7', '2.2', '2.6', '2.4'], ['2.5', '2.9', '2.3', '2.8', '2.4'],
+  ['8.4', '8.6', '8.1', '8.5', '8.3'], ['8.4', '8.8', '8.2', '8.7', '8.3'],
+];
 
 function smoothstep(edge0, edge1, x) {
   const t = Math.min(1, Math.max(0, (x - edge0) / (edge1 - edge0)));
@@ -30,8 +40,10 @@ export class FapDeformer {
    * @param {Array<{id,axis,sign,unit,featurePoint}>} o.fapTable the core's FAP table (avhmm.fapTable())
    * @param {{mns0:number, mw0:number}} o.fapu neutral-face distances (mesh units)
    * @param {MeshGraph} [o.graph] reuse a graph of the same topology
+   * @param {{inner:number[], outer:number[], lip:Uint8Array}} [o.lips] the inner and outer lip
+   *   contour vertices and which vertices belong to the lips (between and on the contours)
    */
-  constructor({ positions, indices, featurePoints, fapTable, fapu, graph }) {
+  constructor({ positions, indices, featurePoints, fapTable, fapu, graph, lips }) {
     this.neutral = Float32Array.from(positions);
     this.count = positions.length / 3;
     this.fapu = fapu;
@@ -43,6 +55,7 @@ export class FapDeformer {
       if (!distanceCache.has(vertex)) distanceCache.set(vertex, this.graph.distancesFrom(vertex));
       return distanceCache.get(vertex);
     };
+    this.innerShare = this.lipShares(lips);
     for (const info of fapTable) {
       const vertex = featurePoints[info.featurePoint];
       if (vertex === undefined) continue;
@@ -51,11 +64,14 @@ export class FapDeformer {
       direction[info.axis] = info.sign;
       const entry = { info, vertex, unitLength, direction, vertices: new Uint32Array(0), weights: new Float32Array(0) };
       if (!JAW_FAPS.has(info.id)) {
-        const radius = this.regionRadius(info.featurePoint);
+        const radius = this.regionRadius(info.featurePoint, distances);
         const d = distances(vertex);
+        const contour = LIP_CONTOURS.findIndex((c) => c.includes(info.featurePoint));
+        const share = (v) => (!this.innerShare || contour < 0 ? 1 : contour < 2 ? this.innerShare[v] : 1 - this.innerShare[v]);
         const vertices = [], weights = [];
         for (let v = 0; v < this.count; v++) {
-          if (d[v] < radius) { vertices.push(v); weights.push(0.5 * (1 + Math.cos(Math.PI * d[v] / radius))); }
+          const w = d[v] < radius ? 0.5 * (1 + Math.cos(Math.PI * d[v] / radius)) * share(v) : 0;
+          if (w > 0) { vertices.push(v); weights.push(w); }
         }
         entry.vertices = Uint32Array.from(vertices);
         entry.weights = Float32Array.from(weights);
@@ -66,12 +82,36 @@ export class FapDeformer {
     this.jaw = { angle: 0, shift: [0, 0, 0] };
   }
 
-  /** Region radius R per feature point, in multiples of MW0 (mouth width). */
-  regionRadius(fp) {
-    const mw0 = this.fapu.mw0;
-    if (fp === '2.4' || fp === '2.5' || fp === '8.3' || fp === '8.4') return 0.45 * mw0;  // corners
-    if (fp === '2.10') return 0.5 * mw0;  // chin boss
-    return 0.4 * mw0;  // lip mid and quarter points
+  /** The inner contour's share α [V] of each lip vertex (0 off the lips; see the header); null without lips. */
+  lipShares(lips) {
+    if (!lips) return null;
+    const share = new Float32Array(this.count);
+    const dIn = this.graph.distancesFrom(lips.inner), dOut = this.graph.distancesFrom(lips.outer);
+    const inner = new Set(lips.inner);
+    for (let v = 0; v < this.count; v++) {
+      if (inner.has(v)) share[v] = 1;
+      else if (lips.lip[v]) share[v] = dOut[v] / (dIn[v] + dOut[v]);
+    }
+    return share;
+  }
+
+  /**
+   * Region radius R of a feature point: the geodesic distance to its nearest neighbour
+   * along a lip contour (so neighbouring regions form a partition of unity), else 0.5 MW0.
+   */
+  regionRadius(fp, distances) {
+    const fps = this.featurePoints;
+    let radius = Infinity;
+    for (const contour of LIP_CONTOURS) {
+      const i = contour.indexOf(fp);
+      if (i < 0) continue;
+      const d = distances(fps[fp]);
+      for (const j of [i - 1, i + 1]) {
+        const neighbour = fps[contour[j]];
+        if (neighbour !== undefined) radius = Math.min(radius, d[neighbour]);
+      }
+    }
+    return Number.isFinite(radius) ? Math.max(radius, 0.15 * this.fapu.mw0) : 0.5 * this.fapu.mw0;
   }
 
   /** Per-vertex jaw weight and the effective pivot (see the file header). */

@@ -23,11 +23,11 @@ export class MeshGraph {
     this.neighbours = neighbours.map((m) => [...m.entries()]);
   }
 
-  /** Geodesic distances [V] from vertex `source` (Dijkstra; Infinity beyond `maxDistance`). */
+  /** Geodesic distances [V] from vertex `source` or the nearest of several (Dijkstra; Infinity beyond `maxDistance`). */
   distancesFrom(source, maxDistance = Infinity) {
     const dist = new Float64Array(this.count).fill(Infinity);
     const done = new Uint8Array(this.count);
-    dist[source] = 0;
+    for (const s of [].concat(source)) dist[s] = 0;
     // O(V²) selection: V = 468, a few ms per source and no heap to get wrong.
     for (;;) {
       let best = -1;

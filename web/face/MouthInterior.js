@@ -44,7 +44,7 @@ export class MouthInterior {
     this.group.add(arch(toothHeight, archRadius, lipY + 0.03 * mw0, teethMaterial));
     this.group.add(arch(0.12 * mw0, archRadius * 1.02, lipY + 0.03 * mw0 + 0.13 * mw0, gumMaterial));
     // Lower teeth, gums and tongue ride on the jaw.
-    this.jaw.add(arch(toothHeight * 0.85, archRadius * 0.94, lipY - 0.1 * mw0, teethMaterial));
+    this.jaw.add(arch(toothHeight * 0.85, archRadius * 0.94, lipY - 0.11 * mw0, teethMaterial, 0.85));
     this.jaw.add(arch(0.12 * mw0, archRadius * 0.96, lipY - 0.1 * mw0 - 0.13 * mw0, gumMaterial));
     const tongue = new THREE.Mesh(keep(new THREE.SphereGeometry(1, 24, 16)), material({ color: 0x9a3c3c }));
     tongue.scale.set(0.36 * mw0, 0.1 * mw0, 0.42 * mw0);
