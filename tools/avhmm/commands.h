@@ -42,5 +42,6 @@ void add_track_command(CLI::App& app);
 void add_corpus_import_video(CLI::App* import);
 void add_sweep_command(CLI::App& app);
 void add_plot_command(CLI::App& app);
+void add_adapt_command(CLI::App& app);
 
 }  // namespace avhmm::cli

@@ -23,7 +23,11 @@
 namespace avhmm {
 
 struct StreamingInversionOptions {
-  int lag_frames = 6;        // L: output delay in frames (6 at 30 fps = 200 ms); see README's table
+  // L: output delay in frames. On GRID (25 fps, N=4 M=2 full, tc=5) pooled ACC moved by
+  // < 0.001 between L = 0 and L = T (README, "Streaming"): the 121-dimensional audio decides
+  // the posteriors almost alone, so a short lag suffices; 2 frames keep a margin for state
+  // changes at little latency (tc dominates it).
+  int lag_frames = 2;
   int history_frames = 30;   // H: decided frames kept in the window as context
   InversionOptions em;       // EM options for every window (init applies to batch-equivalent runs)
 };
