@@ -3,7 +3,8 @@
 // audio thread: a frame's EM can take longer than one 128-sample render quantum (2.7 ms at
 // 48 kHz), which would glitch the audio if it ran in the worklet (see README, Performance).
 //
-// Messages in: {type: 'start', model, sampleRate, ring, lag?} · {type: 'finish'} (end of a file)
+// Messages in: {type: 'start', model, sampleRate, ring, lag?, tapSeconds?} · {type: 'finish'} (end
+//              of a file) · {type: 'tap'} (→ {type: 'tap', samples}: the first tapSeconds pushed)
 //              · {type: 'stop'}.
 // Messages out: {type: 'ready', latencySeconds, frameRateHz} · {type: 'frames', frames, stats}
 //               · {type: 'error', message}.
@@ -16,6 +17,7 @@ let sampleRate = 0;
 let running = false;
 let overruns = 0;
 let pending = [];
+let tap = null, tapped = 0;  // optional copy of the first samples pushed (diagnostics, ?tap=seconds)
 
 function drain() {
   const { index, samples } = views;
@@ -32,6 +34,11 @@ function drain() {
     const n = Math.min(available, 4096);
     const input = engine.inputBuffer(n, sampleRate);
     for (let i = 0; i < n; i++) input[i] = samples[(read + i) & mask];
+    if (tap && tapped < tap.length) {
+      const m = Math.min(n, tap.length - tapped);
+      for (let i = 0; i < m; i++) tap[tapped + i] = input[i];
+      tapped += m;
+    }
     read = (read + n) | 0;
     available -= n;
     const frames = engine.pushInput(n, sampleRate);
@@ -70,6 +77,8 @@ self.onmessage = async ({ data }) => {
       sampleRate = data.sampleRate;
       overruns = 0;
       pending = [];
+      tap = data.tapSeconds > 0 ? new Float32Array(Math.round(data.tapSeconds * sampleRate)) : null;
+      tapped = 0;
       postMessage({ type: 'ready', latencySeconds: engine.latencySeconds, frameRateHz: engine.frameRateHz });
       running = true;
       loop();
@@ -79,6 +88,8 @@ self.onmessage = async ({ data }) => {
       drain();
       const frames = engine.finish();
       postMessage({ type: 'frames', frames, stats: { ...engine.stats, overruns }, finished: true });
+    } else if (data.type === 'tap') {
+      postMessage({ type: 'tap', samples: tap ? tap.slice(0, tapped) : new Float32Array(0) });
     } else if (data.type === 'stop') {
       running = false;
     }

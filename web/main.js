@@ -3,10 +3,12 @@
 // scrolling plots, latency, engine CPU load and model info. Errors are shown on the page.
 //
 // URL parameters: ?input=mic (listen at once) · ?input=file&src=URL (play a file) ·
-// ?model=URL (a model NAME.json; default /models/default.json) · ?lag=L (frames).
+// ?model=URL (a model NAME.json; default /models/default.json) · ?lag=L (frames) ·
+// ?rate=Hz (the AudioContext rate in microphone mode; default the device's) ·
+// ?tap=S (keep the first S seconds the engine gets: avhmmApp.session.tap(), diagnostics).
 // For tests and embedding: window.avhmmApp (see README, "The page").
 import { getAvhmm, loadModel, createEngine } from './engine.js';
-import { checkSupport, monoSamples, openMicrophone, playBuffer, startSession, wavSampleRate } from './app/audio.js';
+import { checkSupport, decodePcm16Wav, monoSamples, openMicrophone, playBuffer, startSession, wavSampleRate } from './app/audio.js';
 import { ScrollingPlot } from './app/plot.js';
 
 const $ = (id) => document.getElementById(id);
@@ -98,6 +100,7 @@ async function startStreaming(source, mode) {
   resetFrames();
   const session = await startSession({
     context: app.context, model: app.model, source, lag: params.has('lag') ? Number(params.get('lag')) : undefined,
+    tapSeconds: Number(params.get('tap') || 0),
     onError: (error) => { showMessage(`The engine stopped: ${error.message}`); stopInput(); },
   });
   app.session = session;
@@ -121,7 +124,7 @@ async function startMicrophone() {
     checkSupport();
     if (!app.model) throw new Error('No model is loaded.');
     const stream = await openMicrophone();
-    await audioContext();
+    await audioContext(params.has('rate') ? Number(params.get('rate')) : undefined);
     await startStreaming(stream, 'mic');
     showMessage('');
   } catch (error) {
@@ -137,9 +140,9 @@ async function openAudio(bytes, name) {
     if (!app.model) throw new Error('No model is loaded.');
     stopInput();
     const context = await audioContext(wavSampleRate(bytes) || undefined);
-    let buffer;
+    let buffer = decodePcm16Wav(bytes);
     try {
-      buffer = await context.decodeAudioData(bytes.slice(0));
+      buffer ??= await context.decodeAudioData(bytes.slice(0));
     } catch (error) {
       throw new Error(`${name}: the browser cannot decode this audio (${error.message || error.name})`);
     }

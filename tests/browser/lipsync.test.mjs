@@ -1,5 +1,5 @@
 // The lip-sync page end to end in headless Chromium: a fake microphone and a played file
-// (a GRID utterance followed by 2 s of digital silence) through AudioWorklet → ring → wasm
+// (a GRID utterance followed by 3 s of digital silence) through AudioWorklet → ring → wasm
 // engine worker → the face. The FAP stream captured through window.avhmmApp.onFrame is
 // compared with `avhmm invert --streaming` on the same WAV; the mouth region of screenshots
 // moves during speech and is still in the silence; the offline render equals `avhmm invert`
@@ -16,8 +16,8 @@ import { cliInvert, ensureGridModel, gridWav, readWav16, wav16 } from '../suppor
 import { ensureCanonicalFaceMesh } from '../../tools/face/extract_face_mesh.mjs';
 
 const skip = needsShared('data/grid_s1');
-const SILENCE_S = 2;
-let work, site, model, wav, audio, streaming, batch, fapTable, references;
+const SILENCE_S = 3;
+let work, site, model, wav, audio, streaming, batch, fapTable, nodeReference;
 
 before(async () => {
   if (skip) return;
@@ -31,31 +31,20 @@ before(async () => {
   writeFileSync(wav, wav16(padded, utterance.sampleRateHz));
   audio = readWav16(wav);
   audio.speechEnd = utterance.samples.length / utterance.sampleRateHz;
-  const fapFile = path.join(work, 'streaming.fap');
-  streaming = cliInvert(model.json, wav, path.join(work, 'streaming.csv'), ['--streaming', '--fap', fapFile]);
+  streaming = cliInvert(model.json, wav, path.join(work, 'streaming.csv'), ['--streaming']);
   const { loadAvhmm } = await importAvhmm();
   const avhmm = await loadAvhmm();
   fapTable = avhmm.fapTable();
-  // The fake device starts the loop at an unknown sample, so the page's frame grid sits at
-  // an unknown sub-frame phase of the file's: references for the file delayed by d samples
-  // (d = 0, hop/8, …) from the same engine in Node (the wasm test pins it to the CLI; delay
-  // 0 is checked against the CLI's CSV here too).
+  // The file-mode reference FAPs: the same engine in Node on the same samples (the wasm test
+  // pins its visual output to the CLI's; checked again here).
   const modelParts = { json: readFileSync(model.json, 'utf8'), blob: new Uint8Array(readFileSync(model.bin)) };
-  const hop = audio.sampleRateHz / 25;
-  references = [];
-  for (let d = 0; d < hop; d += hop / 8) {
-    const x = new Float32Array(audio.samples.length + d);
-    x.set(audio.samples, d);
-    const engine = avhmm.createLipSyncEngine(modelParts, audio.sampleRateHz);
-    const frames = [];
-    for (let i = 0; i < x.length; i += 128) frames.push(...engine.push(x.subarray(i, i + 128)));
-    frames.push(...engine.finish());
-    engine.dispose();
-    references.push({ d, frames, speech: frames.map((f) => f.time - d / audio.sampleRateHz < audio.speechEnd) });
-  }
-  references[0].frames.forEach((f, t) => f.visual.forEach((v, k) => assert.ok(Math.abs(v - streaming.visual[t][k]) < 1e-6)));
-  streaming.faps = avhmm.parseFap(readFileSync(fapFile, 'utf8'), 'streaming.fap').frames.map((f) =>
-    Object.fromEntries(Object.entries(f.faps).filter(([, v]) => typeof v === 'number')));
+  const engine = avhmm.createLipSyncEngine(modelParts, audio.sampleRateHz);
+  const frames = [];
+  for (let i = 0; i < audio.samples.length; i += 128) frames.push(...engine.push(audio.samples.subarray(i, i + 128)));
+  frames.push(...engine.finish());
+  engine.dispose();
+  frames.forEach((f, t) => f.visual.forEach((v, k) => assert.ok(Math.abs(v - streaming.visual[t][k]) < 1e-6)));
+  nodeReference = { frames, speech: frames.map((f) => f.time < audio.speechEnd) };
   streaming.latencyMs = Number(streaming.stderr.match(/algorithmic latency (\d+) ms/)[1]);
   batch = cliInvert(model.json, wav, path.join(work, 'batch.csv'));
   const bad = path.join(work, 'bad');
@@ -79,122 +68,221 @@ function pearson(a, b) {
   return sab / Math.sqrt(saa * sbb);
 }
 
+/** A page FAP value as a .fap stream holds it: clamped like the core's quantiser, rounded. */
+function quantised(id, value) {
+  const fap = fapTable.find((f) => f.id === Number(id));
+  return Math.round(Math.min(fap.max, Math.max(fap.bidirectional ? fap.min : 0, value)));
+}
+
 /**
  * Correlation of the page's frames with a reference at loop shift k (page frame j ↔
  * reference frame (j + k) mod T), over the utterance's frames (not the digital silence,
  * whose features are the energy floor and jump at the least noise): the visual
  * parameters pooled, and per FAP that moves by more than 5 FAPU.
  */
-function correlations(frames, reference, k) {
+function correlations(frames, reference, k, { quantise = false } = {}) {
   const T = reference.frames.length;
   const pairs = frames.map((f) => [f, (f.index + k) % T]).filter(([, i]) => reference.speech[i]);
   const a = [], b = [];
   for (const [f, i] of pairs) f.visual.forEach((v, d) => { a.push(v); b.push(reference.frames[i].visual[d]); });
   const faps = {};
   for (const id of Object.keys(reference.frames[0].faps)) {
-    const x = pairs.map(([f]) => f.faps[id]), y = pairs.map(([, i]) => reference.frames[i].faps[id]);
+    const x = pairs.map(([f]) => (quantise ? quantised(id, f.faps[id]) : f.faps[id])), y = pairs.map(([, i]) => reference.frames[i].faps[id]);
     if (Math.max(...y) - Math.min(...y) > 5) faps[id] = pearson(x, y);
   }
   const values = Object.values(faps);
   return { visual: pearson(a, b), faps, fapMean: values.reduce((s, r) => s + r, 0) / values.length, fapMin: Math.min(...values), frames: pairs.length };
 }
 
-/** The best-aligned reference (delay d, loop shift k) by the pooled visual correlation. */
-function bestAlignment(frames) {
-  let best = null;
-  for (const reference of references) {
-    for (let k = 0; k < reference.frames.length; k++) {
-      const c = correlations(frames, reference, k);
-      if (!best || c.visual > best.visual) best = { ...c, d: reference.d, k };
-    }
-  }
-  return best;
-}
-
-/** Screenshot of the mouth region (around the lips and chin on the current face). */
-async function mouthShot(page, name) {
-  const box = await page.evaluate(() => {
-    const face = window.avhmmApp.face;
-    const p = Object.fromEntries(['9.15', '8.3', '8.4', '2.1'].map((n) => [n, face.featurePointOnScreen(n)]));
-    const canvas = document.getElementById('face').getBoundingClientRect();
+/**
+ * Grabs the mouth region of the rendered face over and over (in the page: render, then copy
+ * the WebGL canvas's mouth box, cheaper than a screenshot on a loaded machine), keeping the
+ * grabs whose shown file time (the page's signal time + offset, modulo the loop) lies in the
+ * speech or in the silence part; returns the largest change between successive speech grabs
+ * and the change across the silence grabs (≥ 0.3 s apart), as fractions of pixels whose max
+ * channel |Δ| > 24. The first grab of each part is kept in test-artifacts/.
+ */
+async function checkMouth(page, loop, prefix, seconds, offset = 0) {
+  const length = audio.samples.length / audio.sampleRateHz;
+  const parts = { speech: [0.6, audio.speechEnd - 0.4], silence: [audio.speechEnd + 0.9, length - 0.1] };
+  const result = await page.evaluate(async ({ loop, offset, parts, seconds }) => {
+    const app = window.avhmmApp, canvas = document.getElementById('face');
+    const shown = () => { const t = app.display?.time() + offset; return ((t % loop) + loop) % loop; };
+    const p = Object.fromEntries(['9.15', '8.3', '8.4', '2.1'].map((n) => [n, app.face.featurePointOnScreen(n)]));
     const w = p['8.3'].x - p['8.4'].x;
-    return { x: canvas.x + p['8.4'].x - 0.6 * w, y: canvas.y + p['9.15'].y, width: 2.2 * w, height: p['2.1'].y - p['9.15'].y + 0.5 * w };
-  });
-  return page.screenshot({ path: artifactPath(name), clip: box });
-}
-
-/** Fraction of pixels whose max channel |Δ| > 24 between two same-size PNGs (decoded in the page). */
-async function changedFraction(page, a, b) {
-  return page.evaluate(async ({ a, b }) => {
-    const pixels = async (base64) => {
-      const bitmap = await createImageBitmap(await (await fetch(`data:image/png;base64,${base64}`)).blob());
-      const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
-      const g = canvas.getContext('2d');
-      g.drawImage(bitmap, 0, 0);
-      return g.getImageData(0, 0, bitmap.width, bitmap.height).data;
+    const box = { x: Math.round(p['8.4'].x - 0.6 * w), y: Math.round(p['9.15'].y), w: Math.round(2.2 * w), h: Math.round(p['2.1'].y - p['9.15'].y + 0.6 * w) };
+    const grab = () => {
+      app.face.renderNow();
+      const c = new OffscreenCanvas(box.w, box.h), g = c.getContext('2d');
+      g.drawImage(canvas, box.x, box.y, box.w, box.h, 0, 0, box.w, box.h);
+      return { c, data: g.getImageData(0, 0, box.w, box.h).data };
     };
-    const [pa, pb] = [await pixels(a), await pixels(b)];
-    let changed = 0;
-    for (let i = 0; i < pa.length; i += 4) {
-      if (Math.max(Math.abs(pa[i] - pb[i]), Math.abs(pa[i + 1] - pb[i + 1]), Math.abs(pa[i + 2] - pb[i + 2])) > 24) changed++;
+    const changed = (a, b) => {
+      let n = 0;
+      for (let i = 0; i < a.length; i += 4) {
+        if (Math.max(Math.abs(a[i] - b[i]), Math.abs(a[i + 1] - b[i + 1]), Math.abs(a[i + 2] - b[i + 2])) > 24) n++;
+      }
+      return n / (a.length / 4);
+    };
+    const inside = (t, [lo, hi]) => t >= lo && t < hi;
+    const speech = [], silence = [];
+    const end = performance.now() + 1000 * seconds;
+    while (performance.now() < end && (speech.length < 4 || silence.length < 2 || silence.at(-1).t - silence[0].t < 0.3)) {
+      const before = shown();
+      const shot = grab();
+      const after = shown();
+      if (after >= before && inside(before, parts.speech) && inside(after, parts.speech) && speech.length < 4
+          && (!speech.length || before - speech.at(-1).t > 0.15)) speech.push({ t: before, ...shot });
+      else if (after >= before && inside(before, parts.silence) && inside(after, parts.silence)) silence.push({ t: before, ...shot });
+      await new Promise((r) => setTimeout(r, 30));
     }
-    return changed / (pa.length / 4);
-  }, { a: a.toString('base64'), b: b.toString('base64') });
+    const png = async (shot) => shot && new Uint8Array(await (await shot.c.convertToBlob()).arrayBuffer());
+    let moving = 0;
+    for (let i = 1; i < speech.length; i++) moving = Math.max(moving, changed(speech[i - 1].data, speech[i].data));
+    const still = silence.length >= 2 ? changed(silence[0].data, silence.at(-1).data) : NaN;
+    return { moving, still, counts: [speech.length, silence.length], speechPng: Array.from(await png(speech[0]) ?? []), silencePng: Array.from(await png(silence[0]) ?? []) };
+  }, { loop, offset, parts, seconds });
+  if (result.speechPng.length) writeFileSync(artifactPath(`${prefix}-mouth-speech.png`), Buffer.from(result.speechPng));
+  if (result.silencePng.length) writeFileSync(artifactPath(`${prefix}-mouth-silence.png`), Buffer.from(result.silencePng));
+  assert.ok(result.counts[0] >= 2, `only ${result.counts[0]} grabs during speech`);
+  assert.ok(result.counts[1] >= 2, `only ${result.counts[1]} grabs during silence`);
+  return result;
 }
 
-/** The file time the face is showing (signal time modulo the loop length). */
-const shownTime = (page, loop) => page.evaluate((loop) => {
-  const t = window.avhmmApp.display?.time();
-  return Number.isFinite(t) ? ((t % loop) + loop) % loop : NaN;
-}, loop);
-
-/** Waits until the face shows a file time inside [lo, hi), then screenshots the mouth. */
-async function shotWhen(page, loop, lo, hi, name, deadline) {
-  while (Date.now() < deadline) {
-    const t = await shownTime(page, loop);
-    if (t >= lo && t < hi) return { t, png: await mouthShot(page, name) };
-    await page.waitForTimeout(15);
+/** Where sample 0 of `got` lies in the looped file `x`: the lag of best correlation of a loud window. */
+function loopOffset(got, x) {
+  const W = 2000, L = x.length;
+  let start = 0, loudest = 0;
+  for (let w = 0; w + W <= Math.min(got.length, L); w += 500) {
+    let e = 0;
+    for (let i = 0; i < W; i += 4) e += got[w + i] ** 2;
+    if (e > loudest) { loudest = e; start = w; }
   }
-  throw new Error(`the face never showed a time in [${lo}, ${hi})`);
-}
-
-/** Mouth moves during speech (pairs of shots 0.2 s apart differ) and is still in the silence. */
-async function checkMouth(page, loop, prefix) {
-  const deadline = Date.now() + 3 * loop * 1000;
-  const speech = [];
-  for (const [i, t] of [0.9, 1.3, 1.7, 2.1].entries()) speech.push(await shotWhen(page, loop, t, t + 0.25, `${prefix}-speech-${i}.png`, deadline));
-  let moving = 0;
-  for (let i = 1; i < speech.length; i++) moving = Math.max(moving, await changedFraction(page, speech[i - 1].png, speech[i].png));
-  const s0 = audio.speechEnd + 0.9;  // past the latency and the utterance's own trailing silence
-  const quiet1 = await shotWhen(page, loop, s0, s0 + 0.3, `${prefix}-silence-0.png`, deadline);
-  const quiet2 = await shotWhen(page, loop, s0 + 0.6, loop - 0.15, `${prefix}-silence-1.png`, deadline);
-  const still = await changedFraction(page, quiet1.png, quiet2.png);
-  return { moving, still };
+  let best = { lag: 0, r: -1 };
+  for (let lag = 0; lag < L; lag++) {
+    let ab = 0, bb = 0;
+    for (let i = 0; i < W; i += 2) { const b = x[(lag + start + i) % L]; ab += got[start + i] * b; bb += b * b; }
+    const r = ab / Math.sqrt(bb + 1e-30);
+    if (r > best.r) best = { lag, r };
+  }
+  return best.lag;
 }
 
 test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth moves in speech, still in silence', { skip }, async () => {
   const browser = await launchBrowser({ fakeAudio: wav });
   try {
-    const page = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=mic`, { viewport: { width: 1280, height: 900 } });
+    const loop = audio.samples.length / audio.sampleRateHz;
+    // ?tap keeps the samples the engine got, to find where in the loop the capture began.
+    const page = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=mic&rate=${audio.sampleRateHz}&tap=${loop}`,
+      { viewport: { width: 1280, height: 900 } });
     await page.waitForSelector('body[data-app]', { timeout: 30000 });
-    await page.waitForFunction(() => window.avhmmApp.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 20000 });
+    await page.waitForFunction(() => window.avhmmApp.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 20000 })
+      .catch(async (error) => {
+        const state = await page.evaluate(() => ({ mode: window.avhmmApp.mode, frames: window.avhmmApp.framesTotal,
+          context: window.avhmmApp.context?.state, message: document.getElementById('message').textContent }));
+        throw new Error(`${error.message}: page state ${JSON.stringify(state)}`);
+      });
     const info = await page.evaluate(() => ({ latency: window.avhmmApp.session.latencySeconds, rate: window.avhmmApp.context.sampleRate }));
     assert.equal(Math.round(1000 * info.latency), streaming.latencyMs);
+    // Frames through the JS API: the page's log (from the session's first frame) must equal what a subscriber gets.
     await page.evaluate(() => { window.captured = []; window.avhmmApp.onFrame((f) => window.captured.push(f)); });
-    const loop = audio.samples.length / audio.sampleRateHz;
-    const mouth = await checkMouth(page, loop, 'mic');
-    await page.waitForFunction((n) => window.captured.length >= n, Math.round(1.2 * streaming.visual.length), { timeout: 20000 });
-    const frames = await page.evaluate(() => window.captured);
-    const best = bestAlignment(frames);
-    console.log(`mic: ${frames.length} frames at ${info.rate} Hz; aligned at loop shift ${best.k} frames + ${best.d} samples: ` +
-      `visual r = ${best.visual.toFixed(4)}, FAP r mean ${best.fapMean.toFixed(4)} (min ${best.fapMin.toFixed(4)}) over ` +
-      `${Object.keys(best.faps).length} FAPs, ${best.frames} speech frames; mouth changed ${(100 * mouth.moving).toFixed(2)} % in speech, ` +
+    const T = Math.round(loop * 25);
+    await page.waitForFunction((n) => window.avhmmApp.framesTotal >= n, T + 10, { timeout: 30000 });
+    const { frames, captured, overruns, tapped } = await page.evaluate(async () => ({
+      frames: window.avhmmApp.frames, captured: window.captured, overruns: window.avhmmApp.session.stats.overruns,
+      tapped: Array.from(await window.avhmmApp.session.tap()),
+    }));
+    assert.equal(overruns, 0, 'the engine worker fell a whole ring behind');
+    assert.ok(captured.length > 0);
+    assert.deepEqual(captured, frames.slice(captured[0].index, captured[0].index + captured.length));
+    // The fake device loops the file from wherever it was when capture began (and drifts by a
+    // few ms per loop): the CLI's reference is the WAV rotated to that sample, over one loop.
+    const offset = loopOffset(Float32Array.from(tapped), audio.samples);
+    const rotated = new Float32Array(audio.samples.length);
+    for (let i = 0; i < rotated.length; i++) rotated[i] = audio.samples[(offset + i) % rotated.length];
+    const rotatedWav = path.join(work, 'rotated.wav');
+    writeFileSync(rotatedWav, wav16(rotated, audio.sampleRateHz));
+    const fapFile = path.join(work, 'rotated.fap');
+    const cli = cliInvert(model.json, rotatedWav, path.join(work, 'rotated.csv'), ['--streaming', '--fap', fapFile]);
+    const { loadAvhmm } = await importAvhmm();
+    const cliFaps = (await loadAvhmm()).parseFap(readFileSync(fapFile, 'utf8'), 'rotated.fap').frames.map((f) =>
+      Object.fromEntries(Object.entries(f.faps).filter(([, v]) => typeof v === 'number')));
+    const fileTime = (t) => (t + offset / audio.sampleRateHz) % loop;
+    const reference = { frames: cli.visual.map((visual, t) => ({ visual, faps: cliFaps[t] })),
+      speech: cli.visual.map((_, t) => fileTime(t / 25) > 0.3 && fileTime(t / 25) < audio.speechEnd) };
+    const c = correlations(frames.slice(0, T), reference, 0, { quantise: true });
+    const mouth = await checkMouth(page, loop, 'mic', 3 * loop, offset / audio.sampleRateHz);
+    console.log(`mic: ${frames.length} frames at ${info.rate} Hz; capture began at file sample ${offset}: ` +
+      `visual r = ${c.visual.toFixed(4)}, FAP r mean ${c.fapMean.toFixed(4)} (min ${c.fapMin.toFixed(4)}) over ` +
+      `${Object.keys(c.faps).length} FAPs, ${c.frames} speech frames; mouth changed ${(100 * mouth.moving).toFixed(2)} % in speech, ` +
       `${(100 * mouth.still).toFixed(3)} % in silence`);
-    assert.ok(best.visual >= 0.95, `visual correlation ${best.visual}`);
-    assert.ok(best.fapMean >= 0.95, `FAP correlations ${JSON.stringify(best.faps)}`);
+    assert.ok(c.visual >= 0.95, `visual correlation ${c.visual}`);
+    assert.ok(c.fapMean >= 0.95, `FAP correlations ${JSON.stringify(c.faps)}`);
     assert.ok(mouth.moving > 0.01, `mouth changed ${mouth.moving} during speech`);
     assert.ok(mouth.still < 0.002, `mouth changed ${mouth.still} during silence`);
     assert.deepEqual(page.errors, []);
+  } finally {
+    await browser.close();
+  }
+});
+
+test('file mode: streamed frames equal the engine on the file; offline render equals avhmm invert (batch) within 1e-6', { skip }, async () => {
+  const browser = await launchBrowser();
+  try {
+    const page = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=file&src=/test-audio/speech_then_silence.wav`,
+      { viewport: { width: 1280, height: 900 } });
+    await page.waitForSelector('body[data-app]', { timeout: 30000 });
+    await page.waitForFunction(() => window.avhmmApp.mode === 'file', null, { timeout: 20000 });
+    const info = await page.evaluate(() => ({ rate: window.avhmmApp.context.sampleRate, latency: window.avhmmApp.session.latencySeconds }));
+    assert.equal(info.rate, audio.sampleRateHz);  // a WAV plays at its own rate: nothing resampled
+    const loop = 1e9;  // no loop: the file plays once
+    const mouth = await checkMouth(page, loop, 'file', 2 * audio.samples.length / audio.sampleRateHz);
+    await page.waitForFunction(() => window.avhmmApp.mode === 'idle', null, { timeout: 20000 });
+    const frames = await page.evaluate(() => window.avhmmApp.frames);
+    // Same samples, same 128-sample quanta, same engine: the CLI's streaming output.
+    assert.equal(frames.length, streaming.visual.length);
+    let worst = 0;
+    frames.forEach((f, t) => f.visual.forEach((v, k) => { worst = Math.max(worst, Math.abs(v - streaming.visual[t][k])); }));
+    const c = correlations(frames, nodeReference, 0);
+    const offline = await page.evaluate(() => window.avhmmApp.renderOffline());
+    assert.equal(offline.length, batch.visual.length);
+    let worstBatch = 0;
+    offline.forEach((f, t) => f.visual.forEach((v, k) => { worstBatch = Math.max(worstBatch, Math.abs(v - batch.visual[t][k])); }));
+    console.log(`file: ${frames.length} frames at ${info.rate} Hz, max |page − CLI streaming| ${worst.toExponential(2)}, ` +
+      `visual r ${c.visual.toFixed(6)}, FAP r mean ${c.fapMean.toFixed(6)}; offline max |page − CLI batch| ${worstBatch.toExponential(2)}; ` +
+      `mouth changed ${(100 * mouth.moving).toFixed(2)} % in speech, ${(100 * mouth.still).toFixed(3)} % in silence`);
+    assert.ok(c.visual >= 0.95 && c.fapMean >= 0.95);
+    assert.ok(worst < 1e-6, `streamed frames differ from the CLI by ${worst}`);
+    assert.ok(worstBatch <= 1e-6, `offline render differs from the CLI batch by ${worstBatch}`);
+    assert.ok(mouth.moving > 0.01, `mouth changed ${mouth.moving} during speech`);
+    assert.ok(mouth.still < 0.002, `mouth changed ${mouth.still} during silence`);
+    await page.screenshot({ path: artifactPath('lipsync-file.png') });
+    assert.deepEqual(page.errors, []);
+  } finally {
+    await browser.close();
+  }
+});
+
+test('errors on the page: microphone denied, corrupt model (its loader message), missing default model', { skip }, async () => {
+  const browser = await launchBrowser({ grantMicrophone: false, fakeAudio: wav });
+  try {
+    const denied = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=mic`);
+    await denied.waitForSelector('body[data-app]', { timeout: 30000 });
+    await denied.waitForFunction(() => !document.getElementById('message').hidden, null, { timeout: 15000 });
+    assert.match(await denied.textContent('#message'), /Microphone access was denied/);
+    await denied.close();
+
+    const corrupt = await openPage(browser, `${site.url}?model=/test-audio/bad/corrupt.json`);
+    await corrupt.waitForSelector('body[data-app="error"]', { timeout: 30000 });
+    const message = await corrupt.textContent('#message');
+    // The core's loader message, as the native loader gives it for the same files.
+    assert.match(message, /^The model failed to load: model \/test-audio\/bad\/corrupt\.json: blob is 1000 bytes/);
+    await corrupt.close();
+
+    const missing = await openPage(browser, `${site.url}?model=/test-models/absent.json`);
+    await missing.waitForSelector('body[data-app="error"]', { timeout: 30000 });
+    assert.match(await missing.textContent('#message'), /The model failed to load: model \/test-models\/absent\.json: HTTP 404 \(not found\)/);
+    await missing.close();
   } finally {
     await browser.close();
   }

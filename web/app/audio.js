@@ -40,7 +40,7 @@ const worklets = new WeakSet();
  * Returns a session: {latencySeconds, onFrame(cb), onEnd(cb), stats, startTime (context s of
  * sample 0, NaN until known), takePeak(), stop()}.
  */
-export async function startSession({ context, model, source, lag, onError }) {
+export async function startSession({ context, model, source, lag, tapSeconds = 0, onError }) {
   if (!worklets.has(context)) {
     await context.audioWorklet.addModule('/capture_worklet.js');
     worklets.add(context);
@@ -77,13 +77,15 @@ export async function startSession({ context, model, source, lag, onError }) {
           session.ended = true;
           for (const cb of endListeners) cb();
         }
+      } else if (data.type === 'tap') {
+        session.tapResolve?.(data.samples);
       } else if (data.type === 'error') {
         reject(new Error(data.message));
         onError?.(new Error(data.message));
       }
     };
   });
-  worker.postMessage({ type: 'start', model, sampleRate: context.sampleRate, ring, lag });
+  worker.postMessage({ type: 'start', model, sampleRate: context.sampleRate, ring, lag, tapSeconds });
   await ready;
 
   const capture = new AudioWorkletNode(context, 'avhmm-capture', {
@@ -108,6 +110,8 @@ export async function startSession({ context, model, source, lag, onError }) {
   Atomics.store(views.index, 2, 1);
   if (source instanceof AudioBuffer) input.start();
 
+  /** The first tapSeconds of samples the engine got (diagnostics). */
+  session.tap = () => new Promise((resolve) => { session.tapResolve = resolve; worker.postMessage({ type: 'tap' }); });
   session.stop = () => {
     Atomics.store(views.index, 2, 0);
     try { input.disconnect(); } catch { /* already disconnected */ }
@@ -142,6 +146,35 @@ export function wavSampleRate(bytes) {
     pos += 8 + size + (size & 1);
   }
   return 0;
+}
+
+/**
+ * A 16-bit PCM WAV as an AudioBuffer at its own rate with samples x/32768, or null for
+ * anything else. Chromium's decodeAudioData scales by 1/32767; libsndfile (the CLI) by
+ * 1/32768, so reading PCM here gives the page exactly the CLI's input numbers.
+ */
+export function decodePcm16Wav(bytes) {
+  const view = new DataView(bytes);
+  if (bytes.byteLength < 44 || view.getUint32(0, false) !== 0x52494646 || view.getUint32(8, false) !== 0x57415645) return null;
+  let format = 0, channels = 0, rate = 0, bits = 0, data = -1, size = 0;
+  for (let pos = 12; pos + 8 <= bytes.byteLength;) {
+    const id = view.getUint32(pos, false), length = view.getUint32(pos + 4, true);
+    if (id === 0x666d7420) {
+      format = view.getUint16(pos + 8, true); channels = view.getUint16(pos + 10, true);
+      rate = view.getUint32(pos + 12, true); bits = view.getUint16(pos + 22, true);
+    } else if (id === 0x64617461) {
+      data = pos + 8; size = Math.min(length, bytes.byteLength - data);
+    }
+    pos += 8 + length + (length & 1);
+  }
+  if (format !== 1 || bits !== 16 || data < 0 || channels < 1 || rate < 3000 || rate > 768000) return null;
+  const frames = Math.floor(size / (2 * channels));
+  const buffer = new AudioBuffer({ length: Math.max(1, frames), numberOfChannels: channels, sampleRate: rate });
+  for (let c = 0; c < channels; c++) {
+    const out = buffer.getChannelData(c);
+    for (let i = 0; i < frames; i++) out[i] = view.getInt16(data + 2 * (i * channels + c), true) / 32768;
+  }
+  return buffer;
 }
 
 /** Mono samples of an AudioBuffer (channels averaged, as the CLI reads files). */

@@ -1,6 +1,6 @@
 // The SharedArrayBuffer ring between the capture worklet (writer) and the engine worker
 // (reader); layout documented in web/capture_worklet.js. Capacity is a power of two.
-export function createRing(capacity = 1 << 16) {
+export function createRing(capacity = 1 << 17) {  // ~2.7 s at 48 kHz
   if ((capacity & (capacity - 1)) !== 0) throw new Error('ring capacity must be a power of two');
   return { header: new SharedArrayBuffer(64), samples: new SharedArrayBuffer(4 * capacity) };
 }
