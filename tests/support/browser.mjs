@@ -10,9 +10,10 @@ export const chromiumPath = process.env.AVHMM_CHROMIUM || '/usr/bin/chromium';
 
 /**
  * Launches Chromium. `fakeAudio`: a WAV path played as the microphone; `grantMicrophone`
- * false leaves the permission prompt unanswered (denied in headless mode).
+ * false leaves the permission prompt unanswered (denied in headless mode); `extraArgs`: more
+ * Chromium switches (benchmarks).
  */
-export async function launchBrowser({ fakeAudio, grantMicrophone = true } = {}) {
+export async function launchBrowser({ fakeAudio, grantMicrophone = true, extraArgs = [] } = {}) {
   const args = [
     '--no-sandbox', '--disable-background-networking', '--disable-component-update', '--no-first-run',
     '--disable-sync', '--disable-quic', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
@@ -20,7 +21,7 @@ export async function launchBrowser({ fakeAudio, grantMicrophone = true } = {}) 
   ];
   if (grantMicrophone) args.push('--use-fake-ui-for-media-stream');
   if (fakeAudio) args.push('--use-fake-device-for-media-stream', `--use-file-for-fake-audio-capture=${fakeAudio}`);
-  return chromium.launch({ executablePath: chromiumPath, headless: true, args });
+  return chromium.launch({ executablePath: chromiumPath, headless: true, args: [...args, ...extraArgs] });
 }
 
 /**
