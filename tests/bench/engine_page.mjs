@@ -1,0 +1,118 @@
+#!/usr/bin/env node
+// Benchmark (not a test): the lip-sync engine in the page (headless Chromium, wasm).
+//   1. engine CPU time per second of audio, through the page's JS API (createEngine/push in
+//      128-sample blocks at 48 kHz), for the GRID model and for an N=19 M=3 diagonal one;
+//   2. algorithmic latency and measured end-to-end latency (audio clock at the moment a frame
+//      reaches the page minus the frame's time) with the fake microphone, real time;
+//   3. a bounded soak: SOAK_MINUTES (default 10) of audio pushed at full speed through the
+//      JS API, reporting wasm/JS heap and frame-count drift every minute, then SOAK_LIVE_S
+//      (default 60) seconds of real-time fake-microphone input through the whole page.
+//
+//   node tests/bench/engine_page.mjs        (needs ../shared/data/grid_s1; trains the models once)
+import { readFileSync } from 'node:fs';
+import path from 'node:path';
+
+import { launchBrowser, openPage, serveForTest } from '../support/browser.mjs';
+import { ensureGridModel, gridWav, readWav16 } from '../support/test_model.mjs';
+
+const soakMinutes = Number(process.env.SOAK_MINUTES || 10);
+const soakLiveS = Number(process.env.SOAK_LIVE_S || 60);
+
+console.error('training the benchmark models (cached in build/test-models)…');
+const grid = ensureGridModel({ name: 'bench_grid', limit: 400, flags: ['--part', 'train'] });
+const big = ensureGridModel({ name: 'bench_n19_m3_diag', limit: 400,
+  flags: ['--part', 'train', '-N', '19', '-M', '3', '--covariance', 'diagonal', '--iterations', '8'] });
+
+const site = await serveForTest({ mounts: [['/bench-models/', grid.dir], ['/bench-audio/', path.dirname(gridWav())]] });
+const wav = gridWav();
+
+async function cpuPerSecond(page, name) {
+  return page.evaluate(async ({ name, wavUrl }) => {
+    const { createEngine } = await import('/engine.js');
+    const engine = await createEngine({ model: `/bench-models/${name}.json` });
+    // 20 s of speech at 48 kHz: one GRID utterance decoded by the browser, repeated.
+    const context = new OfflineAudioContext(1, 48000, 48000);
+    const buffer = await context.decodeAudioData(await (await fetch(wavUrl)).arrayBuffer());
+    const one = buffer.getChannelData(0), seconds = 20;
+    const signal = new Float32Array(48000 * seconds);
+    for (let i = 0; i < signal.length; i++) signal[i] = one[i % one.length];
+    const block = new Float32Array(128);
+    let frames = 0, worst = 0;
+    const start = performance.now();
+    for (let i = 0; i + 128 <= signal.length; i += 128) {
+      block.set(signal.subarray(i, i + 128));
+      const t = performance.now();
+      frames += engine.push(block, 48000).length;
+      worst = Math.max(worst, performance.now() - t);
+    }
+    const ms = performance.now() - start;
+    const result = { name, info: engine.info, msPerSecond: ms / seconds, worstBlockMs: worst, frames, latencyMs: 1000 * engine.latencySeconds };
+    engine.dispose();
+    return result;
+  }, { name, wavUrl: `/bench-audio/${path.basename(wav)}` });
+}
+
+const browser = await launchBrowser({ fakeAudio: wav });
+try {
+  const page = await openPage(browser, `${site.url}player.html`);
+  for (const name of ['bench_grid', 'bench_n19_m3_diag']) {
+    const r = await cpuPerSecond(page, name);
+    console.log(`engine CPU, ${name} (N=${r.info.numStates} M=${r.info.numMixtures} ${r.info.covariance} tc=${r.info.context} K=${r.info.visualDim}): ` +
+      `${r.msPerSecond.toFixed(2)} ms per s of audio (${(r.msPerSecond / 10).toFixed(2)} % of a core), worst 128-sample push ${r.worstBlockMs.toFixed(1)} ms, ` +
+      `algorithmic latency ${r.latencyMs.toFixed(0)} ms`);
+  }
+
+  // Soak through the JS API at full speed.
+  const soak = await page.evaluate(async ({ minutes, wavUrl }) => {
+    const { createEngine, getAvhmm } = await import('/engine.js');
+    const avhmm = await getAvhmm();
+    const engine = await createEngine({ model: '/bench-models/bench_grid.json' });
+    const context = new OfflineAudioContext(1, 48000, 48000);
+    const one = (await context.decodeAudioData(await (await fetch(wavUrl)).arrayBuffer())).getChannelData(0);
+    const block = new Float32Array(128);
+    let frames = 0, pos = 0;
+    const rows = [];
+    for (let minute = 1; minute <= minutes; minute++) {
+      for (let i = 0; i < 60 * 48000 / 128; i++) {
+        for (let j = 0; j < 128; j++) block[j] = one[(pos + j) % one.length];
+        pos += 128;
+        frames += engine.push(block, 48000).length;
+      }
+      const expected = Math.floor(pos / 1920) - Math.ceil(engine.latencyFrames) ;  // hop 1920 at 48 kHz, 25 fps
+      rows.push({ minute, frames, drift: frames - expected, wasmHeapMB: avhmm.raw.HEAP8.buffer.byteLength / 2 ** 20,
+        jsHeapMB: (performance.memory?.usedJSHeapSize ?? 0) / 2 ** 20 });
+    }
+    engine.dispose();
+    return rows;
+  }, { minutes: soakMinutes, wavUrl: `/bench-audio/${path.basename(wav)}` });
+  for (const r of soak) {
+    console.log(`soak (accelerated) minute ${r.minute}: ${r.frames} frames (drift vs samples/hop − latency: ${r.drift}), ` +
+      `wasm heap ${r.wasmHeapMB.toFixed(1)} MB, JS heap ${r.jsHeapMB.toFixed(1)} MB`);
+  }
+  await page.close();
+
+  // Real time through the whole page: fake microphone → worklet → ring → worker → page.
+  const live = await openPage(browser, `${site.url}?model=/bench-models/bench_grid.json&input=mic`);
+  await live.waitForFunction(() => window.avhmmApp?.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 60000 });
+  const t0 = Date.now();
+  const samples = [];
+  while (Date.now() - t0 < 1000 * soakLiveS) {
+    await live.waitForTimeout(Math.min(10000, 1000 * soakLiveS));
+    samples.push(await live.evaluate(() => {
+      const app = window.avhmmApp, s = app.session;
+      const e2e = app.endToEnd.slice();
+      return { audioS: app.context.currentTime - s.startTime, frames: app.framesTotal, stats: s.stats,
+        e2eMeanMs: 1000 * e2e.reduce((a, b) => a + b, 0) / e2e.length, e2eMaxMs: 1000 * Math.max(...e2e),
+        latencyMs: 1000 * s.latencySeconds, rate: app.context.sampleRate,
+        jsHeapMB: (performance.memory?.usedJSHeapSize ?? 0) / 2 ** 20 };
+    }));
+    const r = samples.at(-1);
+    console.log(`live ${r.audioS.toFixed(0)} s at ${r.rate} Hz: ${r.frames} frames (expected ≈ ${Math.floor(25 * r.audioS - r.latencyMs / 40)}), ` +
+      `engine ${r.stats.msPerSecond.toFixed(2)} ms/s, overruns ${r.stats.overruns}, latency ${r.latencyMs.toFixed(0)} ms algorithmic, ` +
+      `end to end mean ${r.e2eMeanMs.toFixed(0)} ms (max ${r.e2eMaxMs.toFixed(0)} ms over the last 100 frames), page JS heap ${r.jsHeapMB.toFixed(1)} MB`);
+  }
+  await live.close();
+} finally {
+  await browser.close();
+  await site.close();
+}
