@@ -1,0 +1,61 @@
+// `avhmm info MODEL.json`: what a model file holds — N, M, covariance, dimensions, tc, the
+// visual basis, the FAP mapping and provenance — after full validation (an invalid file
+// fails with the loader's message). --json prints the same summary as the wasm handle.
+#include <iostream>
+
+#include "avhmm/io/model_file.h"
+#include "avhmm/model/model_summary.h"
+#include "commands.h"
+
+namespace avhmm::cli {
+namespace {
+
+std::string text(const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+
+void print_human(const std::string& path, const nlohmann::json& s) {
+  std::cout << path << ": avhmm model, format version " << s["format_version"] << "\n"
+            << "hmm:        N=" << s["states"] << " states, M=" << s["mixtures"] << " mixtures, "
+            << text(s["covariance"]) << " covariance, D=" << s["dim"] << " (audio " << s["audio_dim"] << " + visual "
+            << s["visual_dim"] << ")\n"
+            << "front end:  " << s["cepstra"] << " cepstra at " << s["mfcc"]["frame_rate_hz"] << " frames/s from "
+            << s["mfcc"]["sample_rate_hz"] << " Hz audio, context tc=" << s["context"]
+            << ", normalisation: " << text(s["normalization"]) << "\n"
+            << "basis:      K=" << s["basis"]["components"] << " components over " << s["basis"]["marks"] << " marks ("
+            << s["basis"]["mark_dim"] << "-D), head motion " << text(s["basis"]["head_motion"]) << "\n";
+  std::cout << "marks:      ";
+  for (std::size_t i = 0; i < s["basis"]["mark_names"].size(); ++i)
+    std::cout << (i ? " " : "") << text(s["basis"]["mark_names"][i]);
+  std::cout << "\n";
+  if (s["fap_mapping"].is_null()) {
+    std::cout << "FAPs:       no FAP mapping\n";
+  } else {
+    std::cout << "FAPs:       " << s["fap_mapping"]["feature_points"] << " feature points, FAPs "
+              << s["fap_mapping"]["faps"].dump() << ", MNS0=" << text(s["fap_mapping"]["mns0"])
+              << " MW0=" << text(s["fap_mapping"]["mw0"]) << "\n";
+  }
+  const nlohmann::json& p = s["provenance"];
+  std::cout << "provenance: corpus " << text(p["corpus"]) << ", seed " << p["seed"] << ", " << p["iterations"]
+            << " iterations, final log-likelihood " << p["final_log_likelihood"] << "\n"
+            << "            " << text(p["tool_version"]) << ", " << text(p["date"]) << "\n";
+}
+
+}  // namespace
+
+void add_info_command(CLI::App& app) {
+  CLI::App* command = app.add_subcommand("info", "Describe a model file (validating it)");
+  auto path = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  command->add_option("model", *path, "Model file NAME.json (NAME.bin beside it)")->required();
+  command->add_flag("--json", *json, "Print the summary as JSON (the same object as the wasm handle's info)");
+  command->callback([path, json] {
+    const Model model = check(io::read_model_file(*path));
+    const nlohmann::json summary = model_summary(model);
+    if (*json) {
+      std::cout << summary.dump(2) << "\n";
+    } else {
+      print_human(*path, summary);
+    }
+  });
+}
+
+}  // namespace avhmm::cli
