@@ -37,8 +37,6 @@ void add_eval_command(CLI::App& app);
 void add_invert_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_loglik_command(CLI::App& app);
-void add_info_command(CLI::App& app);
-void add_loglik_command(CLI::App& app);
 void add_track_command(CLI::App& app);
 // `corpus import video`, registered by command_corpus.cc, defined in command_track.cc.
 void add_corpus_import_video(CLI::App* import);

@@ -20,8 +20,6 @@ int main(int argc, char** argv) {
   avhmm::cli::add_invert_command(app);
   avhmm::cli::add_info_command(app);
   avhmm::cli::add_loglik_command(app);
-  avhmm::cli::add_info_command(app);
-  avhmm::cli::add_loglik_command(app);
   avhmm::cli::add_track_command(app);
   avhmm::cli::add_sweep_command(app);
   avhmm::cli::add_plot_command(app);
