@@ -177,22 +177,17 @@ Result<MfccComputer> MfccComputer::Create(const MfccOptions& options) {
 
   c.fft_ = RealFft(nfft);
   c.fft_in_.assign(nfft, 0.0);
-  c.spectrum_.assign(num_bins, std::complex<double>());
   c.magnitude_.setZero(num_bins);
   c.log_energy_.setZero(nf);
   return c;
 }
 
 void MfccComputer::compute(const double* frame, double* out) {
-  const int W = framing_.window_length, nfft = framing_.fft_length;
+  const int W = framing_.window_length;
   for (int n = 0; n < W; ++n) fft_in_[n] = frame[n] * window_[n];  // the tail stays zero
-  fft_.forward(fft_in_.data(), spectrum_.data());
-  const int last_bin = nfft / 2 - 1;
-  for (int k = 1; k <= last_bin; ++k) {
-    const double re = spectrum_[k].real(), im = spectrum_[k].imag();
-    const double mag = std::sqrt(re * re + im * im) * bin_gain_[k];
-    magnitude_[k] = options_.use_power ? mag * mag : mag;
-  }
+  fft_.magnitudes(fft_in_.data(), magnitude_.data());
+  magnitude_.array() *= bin_gain_.array();
+  if (options_.use_power) magnitude_.array() *= magnitude_.array();
   for (size_t j = 0; j < filter_weights_.size(); ++j) {
     const Eigen::VectorXd& w = filter_weights_[j];
     const double e = w.dot(magnitude_.segment(filter_begin_[j], w.size()));

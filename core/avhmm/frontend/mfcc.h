@@ -97,7 +97,6 @@ class MfccComputer {
   Eigen::MatrixXd dct_;                 // [C, num_mel_bins], lifter folded in
   RealFft fft_{2};
   std::vector<double> fft_in_;          // [fft_length]
-  std::vector<std::complex<double>> spectrum_;  // [fft_length/2 + 1]
   Eigen::VectorXd magnitude_;           // [fft_length/2 + 1]
   Eigen::VectorXd log_energy_;          // [num_mel_bins]
 };

@@ -6,7 +6,6 @@
 // same bits, so streaming and offline still agree exactly.
 #pragma once
 
-#include <complex>
 #include <memory>
 
 namespace avhmm {
@@ -20,8 +19,9 @@ class RealFft {
   RealFft& operator=(RealFft&&) noexcept;
 
   int size() const { return n_; }
-  // in: [n] real samples; out: [n/2 + 1] bins X_k = Σ_m in[m] exp(−2πi km/n).
-  void forward(const double* in, std::complex<double>* out);
+  // in: [n] real samples; out: [n/2 + 1] magnitudes |X_k| of X_k = Σ_m in[m] exp(−2πi km/n)
+  // (computed here, where the sqrt loop vectorises).
+  void magnitudes(const double* in, double* out);
 
  private:
   struct Impl;
