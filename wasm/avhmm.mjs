@@ -141,6 +141,21 @@ class LipSyncEngine {
   }
 }
 
+/** A loaded, validated model file (core load_model). `info` is what `avhmm info --json` prints. */
+class AvhmmModel {
+  constructor(handle) {
+    this._handle = handle;
+    /** {states, mixtures, covariance, dim, audio_dim, visual_dim, context, cepstra, mfcc, normalization, basis, fap_mapping, provenance} */
+    this.info = JSON.parse(handle.summaryJson());
+  }
+
+  /** Frees the wasm-side model. */
+  dispose() {
+    if (this._handle) this._handle.delete();
+    this._handle = null;
+  }
+}
+
 /** A model's file form for the engine bindings: {json: string, blob: Uint8Array}. */
 function modelParts(model) {
   if (!model || typeof model.json !== 'string') throw new Error('model: expected {json: text, blob: bytes}');
@@ -165,6 +180,21 @@ export async function loadAvhmm(options = {}) {
   return {
     raw,
     version: raw.version(),
+    /**
+     * Loads a model file from its JSON text and blob (ArrayBuffer or Uint8Array), validating
+     * everything; throws an Error with the loader's message (naming the field) otherwise.
+     */
+    loadModel: (jsonText, blob) => {
+      if (typeof jsonText !== 'string') throw new Error('loadModel: expected the model JSON as text');
+      const bytes = blob instanceof Uint8Array ? blob : new Uint8Array(blob ?? 0);
+      const handle = new raw.ModelHandle(jsonText, bytes);
+      const error = handle.error();
+      if (error) {
+        handle.delete();
+        throw new Error(error);
+      }
+      return new AvhmmModel(handle);
+    },
     // The lip-sync engine (core/avhmm/engine) and batch inversion. `model` is the file
     // pair {json: text, blob: Uint8Array|ArrayBuffer}; errors carry the loader's message.
     /** A live engine for input at `sampleRateHz`; options {lag, history, iterations}. */
