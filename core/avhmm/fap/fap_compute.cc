@@ -97,29 +97,46 @@ Result<FapStream> marks_to_fap_stream(const FapMapping& mapping, const Eigen::Re
       stream.frames.push_back(frame);
       continue;
     }
-    for (int id : mapping.faps) {
-      const FapInfo& fap = *find_fap(id);
-      double v = std::round(values->get(id));
-      double lo = fap.min_value;
-      if (!fap.bidirectional && v < 0) {
-        if (!options.clamp_unidirectional) {
-          return Status::Error(std::string("marks_to_fap: frame ") + std::to_string(t) + ": " + fap.name + " = " +
-                               std::to_string(static_cast<long>(v)) + " is negative but the FAP is unidirectional");
+    // Jaw FAPs first: when one is clamped, the jaw-relative FAPs on its axis are re-measured
+    // from the clamped jaw, so a player lands the lower lip where the marks put it.
+    FapValues adjusted = *values;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int id : mapping.faps) {
+        const FapInfo& fap = *find_fap(id);
+        const bool is_jaw = std::string(fap.feature_point) == "2.1";
+        if (is_jaw != (pass == 0)) continue;
+        double v = std::round(adjusted.get(id));
+        const double lo = fap.min_value, hi = fap.max_value;
+        if (!fap.bidirectional && v < 0) {
+          if (!options.clamp_unidirectional) {
+            return Status::Error(std::string("marks_to_fap: frame ") + std::to_string(t) + ": " + fap.name + " = " +
+                                 std::to_string(static_cast<long>(v)) + " is negative but the FAP is unidirectional");
+          }
+          ++counts.clamped_values;
+          v = 0;
         }
-        ++counts.clamped_values;
-        v = 0;
-      }
-      if (v < lo || v > fap.max_value) {
-        if (!options.clamp_to_range) {
-          return Status::Error(std::string("marks_to_fap: frame ") + std::to_string(t) + ": " + fap.name + " = " +
-                               std::to_string(static_cast<long>(v)) + " is outside the standard's range [" +
-                               std::to_string(fap.min_value) + ", " + std::to_string(fap.max_value) + "]");
+        if (v < lo || v > hi) {
+          if (!options.clamp_to_range) {
+            return Status::Error(std::string("marks_to_fap: frame ") + std::to_string(t) + ": " + fap.name + " = " +
+                                 std::to_string(static_cast<long>(v)) + " is outside the standard's range [" +
+                                 std::to_string(fap.min_value) + ", " + std::to_string(fap.max_value) + "]");
+          }
+          ++counts.clamped_values;
+          v = std::clamp(v, lo, hi);
         }
-        ++counts.clamped_values;
-        v = std::clamp(v, lo, static_cast<double>(fap.max_value));
+        frame.present[id - 1] = true;
+        frame.value[id - 1] = static_cast<int>(v);
+        if (!is_jaw) continue;
+        // v_k += sign_k · sign_j · (v_j − v_j') · unit_j / unit_k for jaw-relative k on j's axis.
+        const double clamped_by = std::round(values->get(id)) - v;
+        if (clamped_by == 0) continue;
+        const double change = clamped_by * mapping.fapu.unit(fap.unit);
+        for (int other : mapping.faps) {
+          const FapInfo& rel = *find_fap(other);
+          if (!rel.jaw_relative || rel.axis != fap.axis) continue;
+          adjusted.set(other, adjusted.get(other) + rel.sign * fap.sign * change / mapping.fapu.unit(rel.unit));
+        }
       }
-      frame.present[id - 1] = true;
-      frame.value[id - 1] = static_cast<int>(v);
     }
     stream.frames.push_back(frame);
   }

@@ -45,7 +45,9 @@ struct FapQuantizeReport {
 };
 
 // A whole track of faces [T, P·dim] → a .fap stream at `frame_rate_hz`: per frame the FAPs
-// of compute_faps, rounded to integers and clamped per `options`. Rows with a NaN in a
+// of compute_faps, rounded to integers and clamped per `options`. When a jaw FAP is clamped
+// (e.g. open_jaw < 0 → 0), the jaw-relative FAPs on its axis are re-measured from the
+// clamped jaw, so the lower lip still lands where the marks put it. Rows with a NaN in a
 // mapped mark (missing frames) get an empty mask.
 Result<FapStream> marks_to_fap_stream(const FapMapping& mapping, const Eigen::Ref<const Eigen::MatrixXd>& faces,
                                       double frame_rate_hz, const std::string& name,

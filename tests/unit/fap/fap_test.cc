@@ -256,6 +256,20 @@ TEST(FapStream, BadInputsNameTheProblem) {
   EXPECT_FALSE(format_fap_text(stream).ok());
 }
 
+TEST(MarksToFapStream, AClampedJawKeepsTheLowerLipWhereTheMarksPutIt) {
+  const FapMapping mapping = grid_mapping();
+  const double mns = mapping.fapu.mns0 / 1024;
+  Eigen::MatrixXd faces(1, 18);
+  faces.row(0) = grid_neutral().transpose();
+  faces(0, 9 + 6) -= 3;  // chin 3 px up (open_jaw −3/MNS → clamped to 0)
+  faces(0, 9 + 3) -= 3;  // outer lower lip up with it
+  Result<FapStream> stream = marks_to_fap_stream(mapping, faces, 25, "grid");
+  ASSERT_TRUE(stream.ok());
+  EXPECT_EQ(stream->frames[0].value[3 - 1], 0);
+  EXPECT_EQ(stream->frames[0].value[52 - 1], static_cast<int>(std::round(3 / mns)));  // raised 3 px from the closed jaw
+  EXPECT_EQ(stream->frames[0].value[5 - 1], 0);  // the inner lower lip did not move: 0 from the closed jaw
+}
+
 TEST(MarksToFapStream, QuantisesClampsAndKeepsMissingFrames) {
   const FapMapping mapping = grid_mapping();
   Eigen::MatrixXd faces(3, 18);
@@ -271,6 +285,10 @@ TEST(MarksToFapStream, QuantisesClampsAndKeepsMissingFrames) {
   EXPECT_EQ(report.clamped_values, 1);
   EXPECT_TRUE(stream->frames[1].present[3 - 1]);
   EXPECT_EQ(stream->frames[1].value[3 - 1], 0);
+  // The lower lip stayed: relative to the jaw as written (closed, 0) it is still at 0,
+  // although relative to the raised chin it read −2 px.
+  EXPECT_EQ(stream->frames[1].value[52 - 1], 0);
+  EXPECT_EQ(stream->frames[1].value[5 - 1], 0);
   for (bool p : stream->frames[2].present) EXPECT_FALSE(p);
   FapQuantizeOptions strict;
   strict.clamp_unidirectional = false;
