@@ -17,7 +17,7 @@ import { ensureCanonicalFaceMesh } from '../../tools/face/extract_face_mesh.mjs'
 
 const skip = needsShared('data/grid_s1');
 const SILENCE_S = 3;
-let work, site, model, wav, audio, streaming, batch, fapTable, nodeReference;
+let work, site, model, wav, audio, streaming, batch, fapTable, nodeReference, nodeEngineFrames;
 
 before(async () => {
   if (skip) return;
@@ -38,11 +38,15 @@ before(async () => {
   // The file-mode reference FAPs: the same engine in Node on the same samples (the wasm test
   // pins its visual output to the CLI's; checked again here).
   const modelParts = { json: readFileSync(model.json, 'utf8'), blob: new Uint8Array(readFileSync(model.bin)) };
-  const engine = avhmm.createLipSyncEngine(modelParts, audio.sampleRateHz);
-  const frames = [];
-  for (let i = 0; i < audio.samples.length; i += 128) frames.push(...engine.push(audio.samples.subarray(i, i + 128)));
-  frames.push(...engine.finish());
-  engine.dispose();
+  nodeEngineFrames = (samples) => {
+    const engine = avhmm.createLipSyncEngine(modelParts, audio.sampleRateHz);
+    const out = [];
+    for (let i = 0; i < samples.length; i += 128) out.push(...engine.push(samples.subarray(i, i + 128)));
+    out.push(...engine.finish());
+    engine.dispose();
+    return out;
+  };
+  const frames = nodeEngineFrames(audio.samples);
   frames.forEach((f, t) => f.visual.forEach((v, k) => assert.ok(Math.abs(v - streaming.visual[t][k]) < 1e-6)));
   nodeReference = { frames, speech: frames.map((f) => f.time < audio.speechEnd) };
   streaming.latencyMs = Number(streaming.stderr.match(/algorithmic latency (\d+) ms/)[1]);
@@ -68,26 +72,20 @@ function pearson(a, b) {
   return sab / Math.sqrt(saa * sbb);
 }
 
-/** A page FAP value as a .fap stream holds it: clamped like the core's quantiser, rounded. */
-function quantised(id, value) {
-  const fap = fapTable.find((f) => f.id === Number(id));
-  return Math.round(Math.min(fap.max, Math.max(fap.bidirectional ? fap.min : 0, value)));
-}
-
 /**
  * Correlation of the page's frames with a reference at loop shift k (page frame j ↔
  * reference frame (j + k) mod T), over the utterance's frames (not the digital silence,
  * whose features are the energy floor and jump at the least noise): the visual
  * parameters pooled, and per FAP that moves by more than 5 FAPU.
  */
-function correlations(frames, reference, k, { quantise = false } = {}) {
+function correlations(frames, reference, k) {
   const T = reference.frames.length;
   const pairs = frames.map((f) => [f, (f.index + k) % T]).filter(([, i]) => reference.speech[i]);
   const a = [], b = [];
   for (const [f, i] of pairs) f.visual.forEach((v, d) => { a.push(v); b.push(reference.frames[i].visual[d]); });
   const faps = {};
   for (const id of Object.keys(reference.frames[0].faps)) {
-    const x = pairs.map(([f]) => (quantise ? quantised(id, f.faps[id]) : f.faps[id])), y = pairs.map(([, i]) => reference.frames[i].faps[id]);
+    const x = pairs.map(([f]) => f.faps[id]), y = pairs.map(([, i]) => reference.frames[i].faps[id]);
     if (Math.max(...y) - Math.min(...y) > 5) faps[id] = pearson(x, y);
   }
   const values = Object.values(faps);
@@ -202,15 +200,14 @@ test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth mo
     for (let i = 0; i < rotated.length; i++) rotated[i] = audio.samples[(offset + i) % rotated.length];
     const rotatedWav = path.join(work, 'rotated.wav');
     writeFileSync(rotatedWav, wav16(rotated, audio.sampleRateHz));
-    const fapFile = path.join(work, 'rotated.fap');
-    const cli = cliInvert(model.json, rotatedWav, path.join(work, 'rotated.csv'), ['--streaming', '--fap', fapFile]);
-    const { loadAvhmm } = await importAvhmm();
-    const cliFaps = (await loadAvhmm()).parseFap(readFileSync(fapFile, 'utf8'), 'rotated.fap').frames.map((f) =>
-      Object.fromEntries(Object.entries(f.faps).filter(([, v]) => typeof v === 'number')));
+    const cli = cliInvert(model.json, rotatedWav, path.join(work, 'rotated.csv'), ['--streaming']);
+    // FAP reference: the same engine in Node on the rotated WAV (its visual output is the CLI's, checked).
+    const rotatedFrames = nodeEngineFrames(rotated);
+    rotatedFrames.forEach((f, t) => f.visual.forEach((v, k) => assert.ok(Math.abs(v - cli.visual[t][k]) < 1e-6)));
     const fileTime = (t) => (t + offset / audio.sampleRateHz) % loop;
-    const reference = { frames: cli.visual.map((visual, t) => ({ visual, faps: cliFaps[t] })),
+    const reference = { frames: cli.visual.map((visual, t) => ({ visual, faps: rotatedFrames[t].faps })),
       speech: cli.visual.map((_, t) => fileTime(t / 25) > 0.3 && fileTime(t / 25) < audio.speechEnd) };
-    const c = correlations(frames.slice(0, T), reference, 0, { quantise: true });
+    const c = correlations(frames.slice(0, T), reference, 0);
     const mouth = await checkMouth(page, loop, 'mic', 3 * loop, offset / audio.sampleRateHz);
     console.log(`mic: ${frames.length} frames at ${info.rate} Hz; capture began at file sample ${offset}: ` +
       `visual r = ${c.visual.toFixed(4)}, FAP r mean ${c.fapMean.toFixed(4)} (min ${c.fapMin.toFixed(4)}) over ` +

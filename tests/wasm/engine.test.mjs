@@ -45,7 +45,7 @@ test('streaming in 128-sample blocks equals avhmm invert --streaming', { skip },
   const engine = avhmm.createLipSyncEngine(model, audio.sampleRateHz);
   assert.equal(engine.dim, 2);
   assert.equal(engine.frameRateHz, 25);
-  // lag 6 + tc 5 + half a 25 ms window → the CLI prints the same latency.
+  // L + tc + half a 25 ms window → the CLI prints the same latency.
   const printed = Number(cli.stderr.match(/algorithmic latency (\d+) ms/)[1]);
   assert.equal(Math.round(1000 * engine.latencySeconds), printed);
   const frames = streamFrames(engine, audio.samples, 128);
@@ -75,20 +75,25 @@ test('batch inversion through wasm equals avhmm invert within 1e-6, FAPs equal t
   const frames = avhmm.invertBatch(model, audio.samples, audio.sampleRateHz);
   assert.equal(frames.length, cli.visual.length);
   frames.forEach((f, t) => f.visual.forEach((v, k) => assert.ok(Math.abs(v - cli.visual[t][k]) <= 1e-6, `frame ${t}`)));
-  // The .fap stream holds the same FAPs rounded to integers and clamped to the table's range.
+  // The .fap stream holds the same FAPs rounded to integers, in the frames where the
+  // quantiser clamped nothing (a clamped jaw also re-measures the jaw-relative lip FAPs).
   const stream = avhmm.parseFap(readFileSync(fapFile, 'utf8'), 'batch.fap');
   assert.equal(stream.frames.length, frames.length);
   const range = Object.fromEntries(avhmm.fapTable().map((fap) => [fap.id, fap]));
-  let compared = 0;
+  const inRange = (f) => Object.entries(f.faps).every(([id, v]) =>
+    v >= (range[id].bidirectional ? range[id].min : 0) && v <= range[id].max);
+  let compared = 0, clean = 0;
   frames.forEach((f, t) => {
+    if (!inRange(f)) return;
+    clean++;
     for (const [id, value] of Object.entries(stream.frames[t].faps)) {
       if (typeof value !== 'number') continue;
-      const clamped = Math.min(range[id].max, Math.max(range[id].min, f.faps[id]));
-      assert.ok(Math.abs(clamped - value) <= 0.5 + 1e-9, `frame ${t} FAP ${id}: ${f.faps[id]} vs ${value}`);
+      assert.ok(Math.abs(f.faps[id] - value) <= 0.5 + 1e-9, `frame ${t} FAP ${id}: ${f.faps[id]} vs ${value}`);
       compared++;
     }
   });
-  assert.ok(compared > 10 * frames.length);
+  assert.ok(clean >= 10, `only ${clean} frames without clamping`);
+  assert.ok(compared > 10 * clean);
 });
 
 test('streaming FAPs are the batch mapping applied to the streamed visual parameters', { skip }, () => {
