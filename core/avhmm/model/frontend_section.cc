@@ -1,6 +1,7 @@
 // The "frontend" section: how audio becomes o_at — the MFCC options, the co-articulation
 // context tc and (optionally) the feature normalisation statistics.
 #include "avhmm/frontend/context.h"
+#include "avhmm/frontend/normalization.h"
 #include "avhmm/model/json_fields.h"
 #include "avhmm/model/sections.h"
 
@@ -164,19 +165,15 @@ Status validate_frontend(const Model& model) {
     return Status::Error("frontend.context is " + std::to_string(model.context) + ", expected 0 .. " +
                          std::to_string(kMaxContextFrames));
   if (model.normalization) {
+    // Values are the front end's rules; which dimension they cover is the model file's.
+    const Status values = validate(*model.normalization);
+    if (!values.ok()) return Status::Error("frontend." + values.message());
     const FeatureNormalization& n = *model.normalization;
     const int c = cepstra(model.mfcc);
-    if (n.mean.size() != n.stddev.size() || (n.dim() != c && n.dim() != stacked_audio_dim(model)))
-      return Status::Error("frontend.normalization has mean [" + std::to_string(n.mean.size()) + "] and stddev [" +
-                           std::to_string(n.stddev.size()) + "], expected both [" + std::to_string(c) + "] or [" +
-                           std::to_string(stacked_audio_dim(model)) + "]");
-    for (int d = 0; d < n.dim(); ++d) {
-      if (!std::isfinite(n.mean[d]))
-        return Status::Error("frontend.normalization.mean[" + std::to_string(d) + "] is not finite");
-      if (!(std::isfinite(n.stddev[d]) && n.stddev[d] > 0))
-        return Status::Error("frontend.normalization.stddev[" + std::to_string(d) + "] is " +
-                             std::to_string(n.stddev[d]) + ", expected finite and > 0");
-    }
+    if (n.dim() != c && n.dim() != stacked_audio_dim(model))
+      return Status::Error("frontend.normalization has " + std::to_string(n.dim()) + " dimensions, expected " +
+                           std::to_string(c) + " (cepstra) or " + std::to_string(stacked_audio_dim(model)) +
+                           " (audio_dim)");
   }
   return Status::Ok();
 }

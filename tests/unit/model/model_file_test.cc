@@ -219,6 +219,13 @@ TEST_F(Rejects, StructuralDamage) {
   EXPECT_EQ(load_error(doc, blob_), "hmm.means.byte_length is 8, expected 240 (8 bytes per float64 of shape [6, 5])");
 }
 
+TEST_F(Rejects, NonPositiveStddev) {
+  std::string blob = blob_;
+  const double zero = 0;
+  std::memcpy(&blob[doc_["frontend"]["normalization"]["stddev"]["offset"].get<std::int64_t>() + 8], &zero, 8);
+  EXPECT_EQ(load_error(blob), "frontend.normalization: stddev[1] = 0.000000, expected a finite value > 0");
+}
+
 TEST_F(Rejects, InconsistentSections) {
   Json doc = doc_;
   doc["frontend"]["mfcc"]["num_ceps"] = 4;
