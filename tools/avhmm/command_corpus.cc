@@ -78,6 +78,8 @@ void add_import(CLI::App& corpus) {
     check(corpus::import_csv(csv_args->dir, csv_args->out, csv_args->force, *csv, &report));
     print_report(csv_args->out, report);
   });
+
+  add_corpus_import_video(import);
 }
 
 void add_info(CLI::App& corpus) {

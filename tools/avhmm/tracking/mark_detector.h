@@ -26,7 +26,7 @@ Result<double> parse_colour_hue(const std::string& text);
 
 struct DetectorOptions {
   ColourOptions colour;
-  double min_area_px = 4;     // smaller blobs are noise (compression speckle)
+  double min_area_px = 8;     // smaller blobs are noise (sensor and compression speckle in dark areas)
   double max_area_px = 2500;  // larger ones are clothing or background, not a pen mark
   int margin_px = 3;          // the centroid window extends this far past the blob's mask
 };
