@@ -109,76 +109,97 @@ void SampleConditioner::reset() {
   index_ = 0;
 }
 
-Result<MfccComputer> MfccComputer::Create(const MfccOptions& options) {
-  Result<MfccFraming> framing = make_framing(options);
-  if (!framing.ok()) return framing.status();
-  MfccComputer c;
-  c.options_ = options;
-  c.framing_ = *framing;
-  const int W = c.framing_.window_length, nfft = c.framing_.fft_length, num_bins = nfft / 2 + 1;
-  const double fs = options.sample_rate_hz;
+namespace {
 
-  c.window_.resize(W);
-  const double a = options.window_type == WindowType::kHamming ? 0.54 : 0.5;
-  for (int n = 0; n < W; ++n) c.window_[n] = a - (1.0 - a) * std::cos(2.0 * kPi * n / (W - 1));
-  c.bin_gain_.setOnes(num_bins);
-  if (options.reference_sample_rate_hz > 0) {
-    const double ref = options.reference_sample_rate_hz, a = options.preemphasis, a_fs = rate_preemphasis(options);
-    for (int k = 0; k < num_bins; ++k) {
-      const double hz = k * fs / nfft;
-      const double applied = preemphasis_response(a_fs, 2.0 * kPi * hz / fs);
-      const double wanted = preemphasis_response(a, 2.0 * kPi * hz / ref);
-      c.bin_gain_[k] = (ref / fs) * (applied > 0 ? wanted / applied : 1.0);
-    }
-    if (fs == ref) c.bin_gain_.setOnes();  // exactly HTK, not 1 ± an ulp
+Eigen::VectorXd make_window(WindowType type, int W) {
+  const double a = type == WindowType::kHamming ? 0.54 : 0.5;
+  Eigen::VectorXd w(W);
+  for (int n = 0; n < W; ++n) w[n] = a - (1.0 - a) * std::cos(2.0 * kPi * n / (W - 1));
+  return w;
+}
+
+// Per-bin gain [nfft/2 + 1] of the rate-independent mode (see MfccOptions): turns the
+// response of the applied pre-emphasis a_fs into that of a at the reference rate, times
+// f_ref / fs. All ones in HTK mode and at the reference rate.
+Eigen::VectorXd make_bin_gain(const MfccOptions& o, int nfft) {
+  const int num_bins = nfft / 2 + 1;
+  const double fs = o.sample_rate_hz, ref = o.reference_sample_rate_hz;
+  Eigen::VectorXd gain = Eigen::VectorXd::Ones(num_bins);
+  if (ref <= 0 || fs == ref) return gain;  // exactly HTK, not 1 ± an ulp
+  const double a_fs = rate_preemphasis(o);
+  for (int k = 0; k < num_bins; ++k) {
+    const double hz = k * fs / nfft;
+    const double applied = preemphasis_response(a_fs, 2.0 * kPi * hz / fs);
+    const double wanted = preemphasis_response(o.preemphasis, 2.0 * kPi * hz / ref);
+    gain[k] = (ref / fs) * (applied > 0 ? wanted / applied : 1.0);
   }
+  return gain;
+}
 
-  // HTK InitFBank: centres equally spaced in mel, bins 1..nfft/2-1 inside the band.
-  const int nf = options.num_mel_bins;
-  const double mel_lo = hz_to_mel(options.low_freq_hz), mel_hi = hz_to_mel(options.high_freq_hz);
+// HTK InitFBank: triangles with centres equally spaced in mel, over bins 1..nfft/2-1 inside
+// the band. Filter j covers bins begin[j] .. begin[j] + weights[j].size() - 1.
+Status make_filterbank(const MfccOptions& o, int nfft, std::vector<int>& begin, std::vector<Eigen::VectorXd>& weights) {
+  const int nf = o.num_mel_bins;
+  const double fs = o.sample_rate_hz;
+  const double mel_lo = hz_to_mel(o.low_freq_hz), mel_hi = hz_to_mel(o.high_freq_hz);
   std::vector<double> centre(nf + 2);
   for (int j = 0; j < nf + 2; ++j) centre[j] = mel_lo + (mel_hi - mel_lo) * j / (nf + 1.0);
-  c.filter_begin_.assign(nf, 0);
-  c.filter_weights_.assign(nf, Eigen::VectorXd());
+  begin.assign(nf, -1);
+  weights.assign(nf, Eigen::VectorXd());
   for (int j = 0; j < nf; ++j) {
     std::vector<double> w;
-    int begin = -1;
     for (int k = 1; k <= nfft / 2 - 1; ++k) {
       const double m = hz_to_mel(k * fs / nfft);
       if (m < mel_lo || m > mel_hi) continue;
       const double up = (m - centre[j]) / (centre[j + 1] - centre[j]);
       const double down = (centre[j + 2] - m) / (centre[j + 2] - centre[j + 1]);
       const double weight = std::max(0.0, std::min(up, down));
-      if (weight > 0) {
-        if (begin < 0) begin = k;
-        w.resize(k - begin + 1, 0.0);  // weights are contiguous; keep the slot order
-        w[k - begin] = weight;
-      }
+      if (weight <= 0) continue;
+      if (begin[j] < 0) begin[j] = k;
+      w.resize(k - begin[j] + 1, 0.0);  // a triangle's bins are contiguous
+      w[k - begin[j]] = weight;
     }
-    if (begin < 0) {
+    if (begin[j] < 0) {
       return Status::Error("mfcc: mel filter " + std::to_string(j + 1) + " of " + std::to_string(nf) + " (" +
                            num(mel_to_hz(centre[j])) + ".." + num(mel_to_hz(centre[j + 2])) +
                            " Hz) covers no FFT bin at fft_length " + std::to_string(nfft) + " (bins " +
                            num(fs / nfft) + " Hz apart); use fewer mel bins or a larger fft_length");
     }
-    c.filter_begin_[j] = begin;
-    c.filter_weights_[j] = Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
+    weights[j] = Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
   }
+  return Status::Ok();
+}
 
-  // Orthonormal DCT-II rows [c0?, c1..c_num_ceps], lifter folded in.
-  const int C = options.num_ceps + (options.include_c0 ? 1 : 0);
-  c.dct_.resize(C, nf);
+// Orthonormal DCT-II rows [c0?, c1..c_num_ceps] over the log energies, lifter folded in.
+Eigen::MatrixXd make_dct(const MfccOptions& o) {
+  const int nf = o.num_mel_bins, C = o.num_ceps + (o.include_c0 ? 1 : 0);
+  Eigen::MatrixXd dct(C, nf);
   for (int r = 0; r < C; ++r) {
-    const int k = options.include_c0 ? r : r + 1;
-    const double lift = options.lifter > 0 ? 1.0 + 0.5 * options.lifter * std::sin(kPi * k / options.lifter) : 1.0;
+    const int k = o.include_c0 ? r : r + 1;
+    const double lift = o.lifter > 0 ? 1.0 + 0.5 * o.lifter * std::sin(kPi * k / o.lifter) : 1.0;
     const double norm = std::sqrt(2.0 / nf) * (k == 0 ? 1.0 / std::sqrt(2.0) : 1.0);
-    for (int n = 0; n < nf; ++n) c.dct_(r, n) = lift * norm * std::cos(kPi * k * (n + 0.5) / nf);
+    for (int n = 0; n < nf; ++n) dct(r, n) = lift * norm * std::cos(kPi * k * (n + 0.5) / nf);
   }
+  return dct;
+}
 
+}  // namespace
+
+Result<MfccComputer> MfccComputer::Create(const MfccOptions& options) {
+  Result<MfccFraming> framing = make_framing(options);
+  if (!framing.ok()) return framing.status();
+  MfccComputer c;
+  c.options_ = options;
+  c.framing_ = *framing;
+  const int nfft = c.framing_.fft_length;
+  c.window_ = make_window(options.window_type, c.framing_.window_length);
+  c.bin_gain_ = make_bin_gain(options, nfft);
+  AVHMM_RETURN_IF_ERROR(make_filterbank(options, nfft, c.filter_begin_, c.filter_weights_));
+  c.dct_ = make_dct(options);
   c.fft_ = RealFft(nfft);
   c.fft_in_.assign(nfft, 0.0);
-  c.magnitude_.setZero(num_bins);
-  c.log_energy_.setZero(nf);
+  c.magnitude_.setZero(nfft / 2 + 1);
+  c.log_energy_.setZero(options.num_mel_bins);
   return c;
 }
 
