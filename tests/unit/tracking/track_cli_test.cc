@@ -116,6 +116,29 @@ TEST_F(TrackCli, BadInputNamesTheFileTheFrameAndTheCount) {
   EXPECT_FALSE(fs::exists(path("c")));
 }
 
+TEST_F(TrackCli, TemplateOrderNumbersTheMarksLikeTheTemplate) {
+  test::TestVideoOptions o;
+  o.frames = 10;
+  o.marks = 5;
+  const test::TestVideo video = test::render_test_video(path("t.avi"), o);
+  // The template lists the true first-frame marks in the order 3, 1, 5, 2, 4, shifted and
+  // scaled (only the shape matters).
+  const int order[] = {2, 0, 4, 1, 3};
+  std::ofstream tpl(path("template.csv"));
+  tpl << "x,y\n";
+  for (int k : order) tpl << 2 * video.truth(0, k) + 17 << "," << 2 * video.truth(0, 5 + k) - 40 << "\n";
+  tpl.close();
+  CliRun r = run_cli("track " + video.path + " -o " + path("t.marks.csv") + " --order template --template " +
+                     path("template.csv") + " --no-audio -q");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto table = io::read_csv(path("t.marks.csv"));
+  ASSERT_TRUE(table.ok()) << table.message();
+  for (int m = 0; m < 5; ++m) {
+    EXPECT_NEAR(table->values(9, 1 + m), video.truth(9, order[m]), 0.5) << "template mark " << m + 1;
+    EXPECT_NEAR(table->values(9, 6 + m), video.truth(9, 5 + order[m]), 0.5) << "template mark " << m + 1;
+  }
+}
+
 TEST_F(TrackCli, VideosBecomeACorpusThatTrains) {
   fs::create_directories(path("videos"));
   for (int i = 0; i < 3; ++i) {
@@ -125,13 +148,14 @@ TEST_F(TrackCli, VideosBecomeACorpusThatTrains) {
     o.seed = 10 + i;
     o.audio_rate_hz = 16000;
     o.fourcc = i == 2 ? "mp4v" : "MJPG";
-    if (i == 1) o.occlusions = {{3, 25, 27}};
+    if (i == 1) o.occlusions = {{3, 10, 12}, {0, 30, 44}};  // interpolated, and left missing (nan)
     test::render_test_video(path("videos/take" + std::to_string(i) + (i == 2 ? ".mp4" : ".avi")), o);
   }
   CliRun r = run_cli("corpus import video " + path("videos") + " -o " + path("corpus") +
                      " --names ul,ulr,ll,lll,llr,ur --marks 6 -q");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("take1: mark 4: frames 25-27 lost (interpolated)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("take1: mark 4: frames 10-12 lost (interpolated)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("take1: mark 1: frames 30-44 lost (missing"), std::string::npos) << r.output;
   auto info = corpus::read_corpus_info(path("corpus"));
   ASSERT_TRUE(info.ok()) << info.message();
   ASSERT_EQ(info->utterances.size(), 3u);
@@ -143,6 +167,7 @@ TEST_F(TrackCli, VideosBecomeACorpusThatTrains) {
     ASSERT_TRUE(u.ok()) << u.message();
     EXPECT_EQ(u->faces.rows(), 60);
     EXPECT_EQ(u->audio.sample_rate_hz, 16000);
+    EXPECT_EQ(corpus::missing_frames(u->faces).size(), i == 1 ? 15u : 0u);
   }
   r = run_cli("train " + path("corpus") + " -o " + path("model.json") +
               " --states 2 --mixtures 1 --context 1 --components 2 --iterations 3 --threads 1 -q");
