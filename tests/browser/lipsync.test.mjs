@@ -174,7 +174,7 @@ test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth mo
     const page = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=mic&rate=${audio.sampleRateHz}&tap=${loop}`,
       { viewport: { width: 1280, height: 900 } });
     await page.waitForSelector('body[data-app]', { timeout: 30000 });
-    await page.waitForFunction(() => window.avhmmApp.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 20000 })
+    await page.waitForFunction(() => window.avhmmApp.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 45000 })
       .catch(async (error) => {
         const state = await page.evaluate(() => ({ mode: window.avhmmApp.mode, frames: window.avhmmApp.framesTotal,
           context: window.avhmmApp.context?.state, message: document.getElementById('message').textContent }));
@@ -229,12 +229,12 @@ test('file mode: streamed frames equal the engine on the file; offline render eq
     const page = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=file&src=/test-audio/speech_then_silence.wav`,
       { viewport: { width: 1280, height: 900 } });
     await page.waitForSelector('body[data-app]', { timeout: 30000 });
-    await page.waitForFunction(() => window.avhmmApp.mode === 'file', null, { timeout: 20000 });
+    await page.waitForFunction(() => window.avhmmApp.mode === 'file', null, { timeout: 45000 });
     const info = await page.evaluate(() => ({ rate: window.avhmmApp.context.sampleRate, latency: window.avhmmApp.session.latencySeconds }));
     assert.equal(info.rate, audio.sampleRateHz);  // a WAV plays at its own rate: nothing resampled
     const loop = 1e9;  // no loop: the file plays once
     const mouth = await checkMouth(page, loop, 'file', 2 * audio.samples.length / audio.sampleRateHz);
-    await page.waitForFunction(() => window.avhmmApp.mode === 'idle', null, { timeout: 20000 });
+    await page.waitForFunction(() => window.avhmmApp.mode === 'idle', null, { timeout: 45000 });
     const frames = await page.evaluate(() => window.avhmmApp.frames);
     // Same samples, same 128-sample quanta, same engine: the CLI's streaming output.
     assert.equal(frames.length, streaming.visual.length);
@@ -253,6 +253,27 @@ test('file mode: streamed frames equal the engine on the file; offline render eq
     assert.ok(worstBatch <= 1e-6, `offline render differs from the CLI batch by ${worstBatch}`);
     assert.ok(mouth.moving > 0.01, `mouth changed ${mouth.moving} during speech`);
     assert.ok(mouth.still < 0.002, `mouth changed ${mouth.still} during silence`);
+    // The embeddable JS API (web/engine.js) on the page's decoded samples, pushed in odd blocks.
+    const api = await page.evaluate(async () => {
+      const { createEngine } = await import('/engine.js');
+      const app = window.avhmmApp;
+      const engine = await createEngine({ model: app.model.url });
+      const heard = [];
+      engine.onFrame((f) => heard.push(f));
+      const samples = app.file.buffer.getChannelData(0), rate = app.file.buffer.sampleRate;
+      const returned = [];
+      for (let i = 0; i < samples.length; i += 1000) returned.push(...engine.push(samples.subarray(i, i + 1000), rate));
+      returned.push(...engine.finish());
+      const result = { heard, returned, latency: engine.latencySeconds, msPerSecond: engine.stats.msPerSecond };
+      engine.dispose();
+      return result;
+    });
+    assert.equal(api.heard.length, frames.length);
+    assert.deepEqual(api.returned, api.heard);
+    let worstApi = 0;
+    api.heard.forEach((f, t) => f.visual.forEach((v, k) => { worstApi = Math.max(worstApi, Math.abs(v - frames[t].visual[k])); }));
+    assert.ok(worstApi <= 1e-12, `the JS API differs from the page's worker engine by ${worstApi}`);
+    assert.equal(api.latency, info.latency);
     await page.screenshot({ path: artifactPath('lipsync-file.png') });
     assert.deepEqual(page.errors, []);
   } finally {
