@@ -39,11 +39,13 @@ struct SequenceResult {
 // The training data stacked once: centred frames [T, D] and where each sequence starts.
 struct StackedData {
   Eigen::MatrixXd centered;
+  Eigen::MatrixXd moments;     // diagonal models: [X - c, (X - c)²] [T, 2D]
+  Eigen::MatrixXd transposed;  // full models: (X - c)ᵀ [D, T], a frame per contiguous column
   Eigen::VectorXd center, global_variance;
   std::vector<Eigen::Index> offsets;  // size S + 1
 };
 
-StackedData stack(const std::vector<Eigen::MatrixXd>& sequences) {
+StackedData stack(const std::vector<Eigen::MatrixXd>& sequences, CovarianceType type) {
   StackedData data;
   data.offsets.push_back(0);
   for (const auto& s : sequences) data.offsets.push_back(data.offsets.back() + s.rows());
@@ -54,6 +56,12 @@ StackedData stack(const std::vector<Eigen::MatrixXd>& sequences) {
   data.center = data.centered.colwise().mean().transpose();
   data.centered.rowwise() -= data.center.transpose();
   data.global_variance = data.centered.colwise().squaredNorm().transpose() / double(data.centered.rows());
+  if (type == CovarianceType::kDiagonal) {
+    data.moments.resize(data.centered.rows(), 2 * D);
+    data.moments << data.centered, data.centered.cwiseAbs2();
+  } else {
+    data.transposed = data.centered.transpose();
+  }
   return data;
 }
 
@@ -61,7 +69,9 @@ StackedData stack(const std::vector<Eigen::MatrixXd>& sequences) {
 // statistics of the M-step. Returns Σ_s log P(O_s | λ).
 Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const StackedData& data,
                            const GmmHmm& model, const BaumWelchOptions& options,
-                           SufficientStatistics* stats) {
+                           SufficientStatistics* stats, IterationReport* timing) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
   auto cache = make_gaussian_cache(model);
   if (!cache.ok()) return cache.status();
   const int S = static_cast<int>(sequences.size());
@@ -106,35 +116,60 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
   }
   stats->num_sequences = S;
   stats->center = data.center;
-  stats->occupancy = posteriors.colwise().sum().transpose();
+  const auto accumulation_start = Clock::now();
+  timing->expectation_seconds = std::chrono::duration<double>(accumulation_start - start).count();
   stats->first.resize(K, D);
+  stats->occupancy.resize(K);
   if (model.covariance_type == CovarianceType::kFull) {
-    // Σ_t γ_t(k) x_t x_tᵀ = Wᵀ W with W = diag(√γ(k)) X: a symmetric rank-T update per
-    // component, blocked over frames (matrix-matrix products, not T rank-1 updates).
+    // Σ_t γ_t(k) x_t x_tᵀ = Wᵀ W with W = diag(√γ(k)) X over the frames whose γ_t(k) is
+    // at least min_posterior: a symmetric rank-n update per component, blocked over frames
+    // (matrix-matrix products, not n rank-1 updates). In 100+ dimensions the posteriors are
+    // nearly hard, so most frames drop out of most components.
     stats->second.assign(K, Eigen::MatrixXd());
+    std::vector<long> used(K, 0);
     run_parallel(options.parallel_for, K, [&](int k) {
       Eigen::MatrixXd& second = stats->second[k];
       second = Eigen::MatrixXd::Zero(D, D);
-      stats->first.row(k).noalias() = posteriors.col(k).transpose() * data.centered;
-      Eigen::MatrixXd weighted;
-      for (Eigen::Index t0 = 0; t0 < T; t0 += kAccumulationBlock) {
-        const Eigen::Index n = std::min(kAccumulationBlock, T - t0);
-        weighted = data.centered.middleRows(t0, n).array().colwise() *
-                   posteriors.col(k).segment(t0, n).array().sqrt();
-        second.selfadjointView<Eigen::Lower>().rankUpdate(weighted.transpose());
+      Eigen::RowVectorXd first = Eigen::RowVectorXd::Zero(D);
+      double occupancy = 0;
+      Eigen::MatrixXd weighted(D, std::min(kAccumulationBlock, T));  // columns √γ_t (x_t - c)
+      Eigen::VectorXd root(weighted.cols());
+      Eigen::Index n = 0;
+      auto flush = [&] {
+        if (n == 0) return;
+        first.noalias() += (weighted.leftCols(n) * root.head(n)).transpose();  // Σ √γ (√γ x) = Σ γ x
+        second.selfadjointView<Eigen::Lower>().rankUpdate(weighted.leftCols(n));
+        n = 0;
+      };
+      for (Eigen::Index t = 0; t < T; ++t) {
+        const double g = posteriors(t, k);
+        if (!(g >= options.min_posterior) || g == 0) continue;
+        occupancy += g;
+        ++used[k];
+        root[n] = std::sqrt(g);
+        weighted.col(n) = root[n] * data.transposed.col(t);
+        if (++n == weighted.cols()) flush();
       }
+      flush();
+      stats->first.row(k) = first;
+      stats->occupancy[k] = occupancy;
     });
+    for (long u : used) timing->statistics_frames += u;
   } else {
-    stats->second_diagonal.resize(K, D);
-    const Eigen::MatrixXd squared = data.centered.cwiseAbs2();
-    constexpr int kBlock = 8;  // components per task
-    const int blocks = (K + kBlock - 1) / kBlock;
+    // [Σ γ x, Σ γ x²] = γᵀ [X, X²]: one [K, T] × [T, 2D] product, split over column blocks.
+    stats->occupancy = posteriors.colwise().sum().transpose();
+    Eigen::MatrixXd moments(K, 2 * D);
+    constexpr Eigen::Index kColumns = 64;
+    const int blocks = static_cast<int>((2 * D + kColumns - 1) / kColumns);
     run_parallel(options.parallel_for, blocks, [&](int b) {
-      const int k0 = b * kBlock, n = std::min(kBlock, K - k0);
-      stats->first.middleRows(k0, n).noalias() = posteriors.middleCols(k0, n).transpose() * data.centered;
-      stats->second_diagonal.middleRows(k0, n).noalias() = posteriors.middleCols(k0, n).transpose() * squared;
+      const Eigen::Index c0 = b * kColumns, n = std::min(kColumns, 2 * D - c0);
+      moments.middleCols(c0, n).noalias() = posteriors.transpose() * data.moments.middleCols(c0, n);
     });
+    timing->statistics_frames = static_cast<long>(K) * T;
+    stats->first = moments.leftCols(D);
+    stats->second_diagonal = moments.rightCols(D);
   }
+  timing->accumulation_seconds = std::chrono::duration<double>(Clock::now() - accumulation_start).count();
   return log_likelihood;
 }
 
@@ -170,7 +205,7 @@ Result<TrainingReport> baum_welch(const std::vector<Eigen::MatrixXd>& sequences,
   if (Status s = validate(*model); !s.ok()) return Status::Error("baum_welch: initial model: " + s.message());
   AVHMM_RETURN_IF_ERROR(check_data(sequences, *model));
   if (options.max_iterations < 0) return Status::Error("baum_welch: max_iterations is negative");
-  const StackedData data = stack(sequences);
+  const StackedData data = stack(sequences, model->covariance_type);
   TrainingReport report;
   report.num_sequences = static_cast<int>(sequences.size());
   report.total_frames = static_cast<long>(data.centered.rows());
@@ -179,7 +214,8 @@ Result<TrainingReport> baum_welch(const std::vector<Eigen::MatrixXd>& sequences,
   double previous = 0;
   for (int it = 0; it <= options.max_iterations; ++it) {
     const auto start = Clock::now();
-    auto ll = expectation(sequences, data, *model, options, &stats);
+    IterationReport step;
+    auto ll = expectation(sequences, data, *model, options, &stats, &step);
     if (!ll.ok())
       return Status::Error("baum_welch: iteration " + std::to_string(it) + ": " + ll.message());
     const bool converged = it > 0 && options.tolerance > 0 &&
@@ -189,11 +225,13 @@ Result<TrainingReport> baum_welch(const std::vector<Eigen::MatrixXd>& sequences,
       report.converged = converged;
       break;
     }
-    IterationReport step;
     step.iteration = it;
     step.log_likelihood = *ll;
+    const auto maximization_start = Clock::now();
     reestimate(stats, data.global_variance, options, model, &step);
-    step.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    const auto end = Clock::now();
+    step.maximization_seconds = std::chrono::duration<double>(end - maximization_start).count();
+    step.seconds = std::chrono::duration<double>(end - start).count();
     add_counts(step, &report);
     report.iterations.push_back(step);
     if (options.progress) options.progress(step);

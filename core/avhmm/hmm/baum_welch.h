@@ -42,6 +42,10 @@ struct IterationReport {
   int iteration = 0;
   double log_likelihood = 0;  // Σ_sequences log P(O | λ)
   double seconds = 0;         // E-step + M-step, wall clock
+  double expectation_seconds = 0;   // of which: densities, forward-backward, posteriors
+  double accumulation_seconds = 0;  //           sufficient statistics (Σ γ o, Σ γ o oᵀ)
+  double maximization_seconds = 0;  //           M-step
+  long statistics_frames = 0;       // Σ_k frames accumulated into component k (after min_posterior)
   int floored_variances = 0;      // variances (diagonal entries) raised to the floor
   int repaired_covariances = 0;   // full Σ not positive definite after ridge: diagonal raised
   int floored_weights = 0;        // mixture weights raised to weight_floor
@@ -85,6 +89,10 @@ struct BaumWelchOptions {
   // a state whose total occupancy is below it keeps its previous parameters.
   double min_mixture_occupancy = 1.0;
   DeadMixturePolicy dead_mixtures = DeadMixturePolicy::kReseed;
+  // Full covariances: frames with γ_t(j,m) below this are left out of (j,m)'s statistics
+  // (occupancy and moments alike). Changes the estimates by ~T·min_posterior relative, and
+  // makes the accumulation several times cheaper where posteriors are nearly hard. 0 = exact.
+  double min_posterior = 1e-10;
   ForwardBackwardKind forward_backward = ForwardBackwardKind::kScaled;
   UpdateFlags update;
   ParallelFor parallel_for;                              // empty: serial

@@ -1,0 +1,185 @@
+// Baum-Welch speed on the peers' data (../shared/peers, make_data.sh): seconds per
+// iteration from the peers' initial-model JSON, the LL trajectory in hmm_numpy.py's format
+// (so that bench_hmm.sh can check agreement), and the full-covariance accumulation as a
+// fraction of this machine's Eigen GEMM rate measured in the same process. One core: the
+// core is run without a parallel_for.
+//
+//   avhmm_hmm_bench --init INIT.json --sequences DIR [--iterations 10]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "avhmm/hmm/baum_welch.h"
+
+namespace {
+
+using avhmm::CovarianceType;
+using avhmm::GmmHmm;
+
+[[noreturn]] void fail(const std::string& message) {
+  std::fprintf(stderr, "avhmm_hmm_bench: %s\n", message.c_str());
+  std::exit(1);
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) fail("cannot read " + path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// hmm_common.py's JSON initial model.
+GmmHmm read_model(const std::string& path) {
+  const nlohmann::json j = nlohmann::json::parse(slurp(path), nullptr, false);
+  if (j.is_discarded()) fail(path + " is not JSON");
+  const int N = j["N"], M = j["M"], D = j["D"];
+  GmmHmm m;
+  m.covariance_type = j["cov_type"] == "full" ? CovarianceType::kFull : CovarianceType::kDiagonal;
+  m.initial.resize(N);
+  m.transition.resize(N, N);
+  m.weights.resize(N, M);
+  m.means.resize(N * M, D);
+  for (int a = 0; a < N; ++a) {
+    m.initial[a] = j["start"][a];
+    for (int b = 0; b < N; ++b) m.transition(a, b) = j["trans"][a][b];
+    for (int c = 0; c < M; ++c) {
+      const auto& st = j["states"][a];
+      m.weights(a, c) = st["weights"][c];
+      Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(D, D);
+      for (int d = 0; d < D; ++d) {
+        m.means(a * M + c, d) = st["means"][c][d];
+        if (m.covariance_type == CovarianceType::kFull) {
+          for (int e = 0; e < D; ++e) cov(d, e) = st["covs"][c][d][e];
+        } else {
+          cov(d, d) = st["covs"][c][d];
+        }
+      }
+      m.covariances.push_back(cov);
+    }
+  }
+  return m;
+}
+
+Eigen::MatrixXd read_csv(const std::string& path) {
+  std::vector<double> values;
+  long rows = 0;
+  std::istringstream in(slurp(path));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const char* p = line.c_str();
+    char* end;
+    while (*p) {
+      values.push_back(std::strtod(p, &end));
+      if (end == p) fail(path + ": not a number");
+      p = *end == ',' ? end + 1 : end;
+    }
+    ++rows;
+  }
+  const long cols = rows ? static_cast<long>(values.size()) / rows : 0;
+  return Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(values.data(), rows, cols);
+}
+
+std::vector<Eigen::MatrixXd> read_sequences(const std::string& dir) {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("seq_", 0) == 0 && e.path().extension() == ".csv") files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<Eigen::MatrixXd> out;
+  for (const auto& f : files) out.push_back(read_csv(f));
+  if (out.empty()) fail("no seq_*.csv in " + dir);
+  return out;
+}
+
+// Best of several n×n×n products: this build's Eigen GEMM rate (GFLOP/s, 2n³ per product).
+double gemm_gflops(int n) {
+  Eigen::MatrixXd a = Eigen::MatrixXd::Random(n, n), b = Eigen::MatrixXd::Random(n, n), c(n, n);
+  double best = 1e30;
+  for (int r = 0; r < 5; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    c.noalias() = a * b;
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  if (c(0, 0) == 12345.678) std::puts("");  // keep the product
+  return 2.0 * n * n * n / best * 1e-9;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string init, dir;
+  int iterations = 10;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--init") init = argv[i + 1];
+    else if (a == "--sequences") dir = argv[i + 1];
+    else if (a == "--iterations") iterations = std::atoi(argv[i + 1]);
+    else fail("unknown option " + a);
+  }
+  if (init.empty() || dir.empty()) fail("usage: avhmm_hmm_bench --init INIT.json --sequences DIR [--iterations I]");
+  GmmHmm model = read_model(init);
+  const auto sequences = read_sequences(dir);
+  long T = 0;
+  for (const auto& s : sequences) T += s.rows();
+  const int N = model.num_states(), M = model.num_mixtures(), D = model.dim(), K = N * M;
+  const bool full = model.covariance_type == CovarianceType::kFull;
+  std::printf("avhmm: eigen %d.%d.%d simd=%s sequences=%zu frames=%ld D=%d N=%d M=%d cov=%s iters=%d threads=1\n",
+              EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION, Eigen::SimdInstructionSetsInUse(),
+              sequences.size(), T, D, N, M, full ? "full" : "diag", iterations);
+  std::fflush(stdout);
+
+  // hmm_numpy.py's M-step (no ridge or floors beyond 1e-10), so the LL trajectories compare.
+  avhmm::BaumWelchOptions options;
+  options.max_iterations = iterations;
+  options.tolerance = 0;
+  options.variance_floor = 0;
+  options.min_variance = 1e-10;
+  options.ridge = 0;
+  options.weight_floor = 0;
+  options.min_mixture_occupancy = 0;
+  options.progress = [&](const avhmm::IterationReport& it) {
+    std::printf("iter %2d LL=%.6f LL/frame=%.6f time_s=%.4f (E %.4f acc %.4f M %.4f)\n", it.iteration,
+                it.log_likelihood, it.log_likelihood / T, it.seconds, it.expectation_seconds,
+                it.accumulation_seconds, it.maximization_seconds);
+    std::fflush(stdout);
+  };
+  auto report = avhmm::baum_welch(sequences, options, &model);
+  if (!report.ok()) fail(report.message());
+  std::printf("final   LL=%.6f LL/frame=%.6f\n", report->final_log_likelihood, report->final_log_likelihood / T);
+
+  double total = 0, acc = 0, e = 0, frames = 0;
+  for (const auto& it : report->iterations) {
+    total += it.seconds, acc += it.accumulation_seconds, e += it.expectation_seconds;
+    frames += it.statistics_frames;
+  }
+  const double n_it = std::max<size_t>(1, report->iterations.size());
+  const double gemm = gemm_gflops(1024);
+  // Flops the accumulation actually does per iteration. Full: per accumulated frame and
+  // component, the lower triangle of √γx (√γx)ᵀ (D(D+1)/2 multiply-adds) and Σ γ x (D);
+  // diagonal: the [K, T] × [T, 2D] product.
+  const double acc_flops = full ? frames / n_it * (double(D) * (D + 1) + 2.0 * D) : 2.0 * K * T * 2.0 * D;
+  const double acc_gflops = acc_flops / (acc / n_it) * 1e-9;
+  if (full)
+    std::printf("accumulation used %.1f %% of the frame-component pairs (min_posterior %.0e)\n",
+                100.0 * frames / n_it / (double(K) * T), options.min_posterior);
+  std::printf("GEMM 1024^3: %.2f GFLOP/s (Eigen, this build, one core)\n", gemm);
+  std::printf("accumulation: %.4f s/iter, %.2f GFLOP/s = %.0f %% of GEMM; E-step %.4f s/iter\n", acc / n_it,
+              acc_gflops, 100.0 * acc_gflops / gemm, e / n_it);
+  std::printf("TIMING peer=avhmm N=%d M=%d cov=%s frames=%ld D=%d iters=%zu total_s=%.3f per_iter_s=%.4f "
+              "frames_per_s=%.0f gemm_gflops=%.2f accumulation_gflops=%.2f accumulation_fraction=%.3f\n",
+              N, M, full ? "full" : "diag", T, D, report->iterations.size(), total, total / n_it,
+              T * n_it / total, gemm, acc_gflops, acc_gflops / gemm);
+  return 0;
+}
