@@ -17,9 +17,11 @@ using emscripten::val;
 
 class ModelHandle {
  public:
-  // blob: a Uint8Array (or array of byte values). A failure leaves error() non-empty.
+  // blob: a Uint8Array. A failure leaves error() non-empty.
   ModelHandle(const std::string& json, const val& blob) {
-    const std::vector<uint8_t> bytes = emscripten::convertJSArrayToNumberVector<uint8_t>(blob);
+    // One copy into wasm memory (TypedArray.set), not a JS call per byte: blobs are MBs.
+    std::vector<uint8_t> bytes(blob["length"].as<std::size_t>());
+    val(emscripten::typed_memory_view(bytes.size(), bytes.data())).call<void>("set", blob);
     Result<Model> model = load_model(json, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
     if (!model.ok()) {
       error_ = model.message();
