@@ -21,7 +21,6 @@
 // Output row: [c0?, c1..c_num_ceps].
 #pragma once
 
-#include <complex>
 #include <cstddef>
 #include <cstdint>
 #include <vector>

@@ -60,8 +60,8 @@ struct MfccOptions {
   double input_scale = 32768.0;
   // Rate-independent mode (> 0), f_ref = this rate: the time-domain pre-emphasis uses
   // a_fs = a^(f_ref / fs) (the same zero in Hz; it removes the low-frequency dynamic range
-  // before windowing as HTK's does), and a per-bin gain turns the spectrum into exactly that
-  // of the reference-rate filter |1 − a·exp(−2πi f / f_ref)|, times f_ref / fs (the DFT of a
+  // before windowing as HTK's does), and a per-bin gain turns that filter's response into
+  // the reference-rate filter's |1 − a·exp(−2πi f / f_ref)|, times f_ref / fs (the DFT of a
   // band-limited frame grows with the number of samples in it). So filterbank energies, c0
   // and the floor mean the same at any rate; at fs = f_ref the gain is 1 and the result is
   // exactly HTK's.
