@@ -27,7 +27,7 @@ std::string audio_path_for(const std::string& marks_path) {
 
 void add_track_command(CLI::App& app) {
   struct Flags {
-    std::string video, output, audio;
+    std::string video, output, audio, losses;
     bool no_audio = false;
     TrackFlags track;
   };
@@ -37,12 +37,14 @@ void add_track_command(CLI::App& app) {
   c->add_option("-o,--output", flags->output, "Marks CSV to write (OUT.marks.csv)")->required();
   c->add_option("--audio", flags->audio, "Where the sound track goes (default: OUT.wav beside the marks)");
   c->add_flag("--no-audio", flags->no_audio, "Do not extract the sound track");
+  c->add_option("--losses", flags->losses, "Also write the losses as CSV: mark,first_frame,last_frame,interpolated");
   flags->track.add(c);
   c->callback([flags] {
     flags->track.resolve();
     const tracking::VideoTrack video = check(tracking::track_video(flags->video, flags->track.options));
     const tracking::TrackResult& track = video.track;
     check(tracking::write_track_csv(flags->output, track));
+    if (!flags->losses.empty()) check(tracking::write_losses_csv(flags->losses, track));
     int lost_frames = 0;
     for (const auto& row : track.state)
       for (tracking::MarkState s : row) lost_frames += s != tracking::MarkState::kMeasured;

@@ -53,9 +53,14 @@ TEST_F(TrackCli, WritesFrameXYColumnsAndTheAudioAtItsNativeRate) {
   o.audio_rate_hz = 11025;  // the paper's rate: kept, not resampled
   o.occlusions = {{1, 20, 22}};
   const test::TestVideo video = test::render_test_video(path("take.avi"), o);
-  CliRun r = run_cli("track " + video.path + " -o " + path("take.marks.csv") + " --marks 5 --colour green");
+  CliRun r = run_cli("track " + video.path + " -o " + path("take.marks.csv") + " --marks 5 --colour green --losses " +
+                     path("losses.csv"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("mark 2: frames 20-22 lost (interpolated)"), std::string::npos) << r.output;
+  auto losses = io::read_csv(path("losses.csv"));
+  ASSERT_TRUE(losses.ok()) << losses.message();
+  ASSERT_EQ(losses->values.rows(), 1);
+  EXPECT_EQ(losses->values.row(0), Eigen::RowVector4d(2, 20, 22, 1));
   auto table = io::read_csv(path("take.marks.csv"));
   ASSERT_TRUE(table.ok()) << table.message();
   const std::vector<std::string> header = {"frame", "x1", "x2", "x3", "x4", "x5", "y1", "y2", "y3", "y4", "y5"};

@@ -58,6 +58,17 @@ Status write_track_csv(const std::string& path, const TrackResult& track) {
   return io::write_csv(path, table);
 }
 
+Status write_losses_csv(const std::string& path, const TrackResult& track) {
+  io::CsvTable table;
+  table.header = {"mark", "first_frame", "last_frame", "interpolated"};
+  table.values.resize(static_cast<Eigen::Index>(track.losses.size()), 4);
+  for (size_t i = 0; i < track.losses.size(); ++i) {
+    const TrackLoss& l = track.losses[i];
+    table.values.row(static_cast<Eigen::Index>(i)) << l.mark + 1, l.first_frame, l.last_frame, l.interpolated ? 1 : 0;
+  }
+  return io::write_csv(path, table);
+}
+
 std::vector<std::string> describe_losses(const TrackResult& track, int max_gap_frames) {
   std::vector<std::string> lines;
   for (const TrackLoss& l : track.losses) {

@@ -34,6 +34,9 @@ Result<VideoTrack> track_video(const std::string& path, const VideoTrackOptions&
 std::vector<std::string> track_csv_header(int num_marks);
 Status write_track_csv(const std::string& path, const TrackResult& track);
 
+// The losses as CSV: mark (1-based), first_frame, last_frame, interpolated (1/0).
+Status write_losses_csv(const std::string& path, const TrackResult& track);
+
 // One line per loss: "mark 3: frames 40-43 lost (interpolated)".
 std::vector<std::string> describe_losses(const TrackResult& track, int max_gap_frames);
 
