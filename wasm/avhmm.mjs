@@ -27,31 +27,43 @@ class FrontEnd {
     /** {sampleRateHz, frameRateHz, hopSamples, windowLength, fftLength, numCoefficients, context, dim} */
     this.info = handle.info();
     this.dim = this.info.dim;
+    this._view = null;   // the heap input buffer; re-fetched when too small or detached by growth
+    this._ready = 0;     // frames ready in the module
+    this._next = 0;      // number of the next frame frames() returns
   }
 
   /** Accepts samples (full scale ±1); throws on NaN/Inf (nothing of that block is used). */
   push(samples) {
     const block = samples instanceof Float32Array ? samples : Float32Array.from(samples);
     // Written straight into the module's heap buffer: no heap allocation per call.
-    this._handle.inputView(block.length).set(block);
-    unwrap(this._handle.accept(block.length));
+    if (!this._view || this._view.length < block.length || this._view.byteLength === 0) {
+      this._view = this._handle.inputView(Math.max(block.length, 4096));
+    }
+    this._view.set(block);
+    this._ready = unwrap(this._handle.accept(block.length));
     return this;
   }
 
   /** End of the signal: the zero-padded tail frames (and context tail) become ready. */
   finish() {
-    unwrap(this._handle.finish());
+    this._ready = unwrap(this._handle.finish());
     return this;
   }
 
   /** Takes every ready frame: {firstFrame, count, dim, data: Float64Array [count·dim], row-major}. */
   frames() {
-    return this._handle.takeFrames();
+    if (this._ready === 0) return { firstFrame: this._next, count: 0, dim: this.dim, data: new Float64Array(0) };
+    const out = this._handle.takeFrames();
+    this._ready = 0;
+    this._next = out.firstFrame + out.count;
+    return out;
   }
 
   /** Starts a new signal (frame 0 again) with the same options. */
   reset() {
     this._handle.reset();
+    this._ready = 0;
+    this._next = 0;
     return this;
   }
 

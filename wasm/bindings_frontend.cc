@@ -129,19 +129,24 @@ class FrontEnd {
     return val(emscripten::typed_memory_view(static_cast<size_t>(n), input_.data()));
   }
 
-  // Accepts the first n floats of the input buffer.
+  // Accepts the first n floats of the input buffer; the value is the number of ready frames
+  // (so the wrapper skips takeFrames when there are none).
   val accept(int n) {
     if (n < 0 || n > static_cast<int>(input_.size())) return error_to_js(Status::Error("front end: bad block size"));
     Status s = mfcc_->accept(input_.data(), static_cast<size_t>(n));
     if (s.ok()) s = move_to_context();
-    return status_to_js(s);
+    return s.ok() ? value_to_js(val(frames_ready())) : error_to_js(s);
   }
 
   val finish() {
     Status s = mfcc_->finish();
     if (s.ok()) s = move_to_context();
     if (s.ok() && context_) s = context_->finish();
-    return status_to_js(s);
+    return s.ok() ? value_to_js(val(frames_ready())) : error_to_js(s);
+  }
+
+  double frames_ready() const {
+    return static_cast<double>(context_ ? context_->frames_ready() : static_cast<int64_t>(mfcc_->frames_ready()));
   }
 
   void reset() {
@@ -238,6 +243,7 @@ EMSCRIPTEN_BINDINGS(avhmm_frontend) {
       .function("finish", &FrontEnd::finish)
       .function("reset", &FrontEnd::reset)
       .function("takeFrames", &FrontEnd::take_frames)
+      .function("framesReady", &FrontEnd::frames_ready)
       .function("info", &FrontEnd::info);
   emscripten::function("computeMfcc", &avhmm::wasm::compute_mfcc_js);
 }
