@@ -27,7 +27,10 @@ struct EspeakSpeech {
   std::vector<PhoneSegment> phones;  // contiguous, covering the speech
 };
 
-// Synthesises `text` (UTF-8). Not thread-safe (espeak-ng has global state).
+// Synthesises `text` (UTF-8). Not thread-safe (espeak-ng has global state). espeak-ng
+// carries state across messages within a process: the same sequence of calls in a fresh
+// process gives the same samples, but repeating a text later in the same process can come
+// out a few samples different (re-initialising hangs; a priming message does not help).
 Result<EspeakSpeech> espeak_synthesize(const std::string& text, const EspeakVoice& voice);
 
 // The espeak-ng version string, e.g. "1.51".

@@ -158,7 +158,9 @@ Status synthesize_corpus(const std::string& out, bool overwrite, const SynthOpti
     auto resampled = io::resample(audio, o.sample_rate_hz);
     if (!resampled.ok()) return resampled.status();
     const double speech_start = lead / rate, speech_end = (lead + speech->samples.size()) / rate;
-    std::vector<PhoneSegment> phones{{"_", 0.0, speech_start}};
+    // The leading pause lasts until espeak-ng's first phone (it starts its audio with a
+    // few ms of silence of its own).
+    std::vector<PhoneSegment> phones{{"_", 0.0, speech_start + speech->phones.front().start_s}};
     for (PhoneSegment p : speech->phones) {
       p.start_s += speech_start;
       p.end_s += speech_start;

@@ -1,7 +1,8 @@
 // `avhmm corpus synth`: a reproducible audio-visual corpus like the paper's — random orders
 // of the Spanish digits "cero" … "nueve" spoken by espeak-ng (phone timing from its
 // phoneme events), audio at 11025 Hz, and mouth marks at 30 fps from the articulatory
-// model of docs/articulatory_model.md. Same options ⇒ byte-identical files.
+// model of docs/articulatory_model.md. Same options ⇒ byte-identical files from a fresh
+// process (the CLI); see espeak_synth.h for why a second run in one process may differ.
 #pragma once
 
 #include <cstdint>
