@@ -147,9 +147,16 @@ async function checkMouth(page, loop, prefix, seconds, offset = 0) {
   return result;
 }
 
-/** Where sample 0 of `got` lies in the looped file `x`: the lag of best correlation of a loud window. */
-function loopOffset(got, x) {
-  const W = 2000, L = x.length;
+/**
+ * Where sample 0 of `got` (at `rate` Hz) lies in the looped file `x` (at `fileRate`), in file
+ * seconds: the lag of best correlation of a loud window, against the file linearly
+ * interpolated to `rate` (plenty for a lag; the engine's numbers never see this).
+ */
+function loopOffset(got, rate, x, fileRate) {
+  const W = Math.round(0.12 * rate), L = Math.floor((x.length * rate) / fileRate);
+  const at = (p) => { const q = ((p * fileRate) / rate) % x.length, i = Math.floor(q), w = q - i; return x[i] * (1 - w) + x[(i + 1) % x.length] * w; };
+  const y = new Float32Array(L);
+  for (let p = 0; p < L; p++) y[p] = at(p);
   let start = 0, loudest = 0;
   for (let w = 0; w + W <= Math.min(got.length, L); w += 500) {
     let e = 0;
@@ -159,11 +166,36 @@ function loopOffset(got, x) {
   let best = { lag: 0, r: -1 };
   for (let lag = 0; lag < L; lag++) {
     let ab = 0, bb = 0;
-    for (let i = 0; i < W; i += 2) { const b = x[(lag + start + i) % L]; ab += got[start + i] * b; bb += b * b; }
+    for (let i = 0; i < W; i += 2) { const b = y[(lag + start + i) % L]; ab += got[start + i] * b; bb += b * b; }
     const r = ab / Math.sqrt(bb + 1e-30);
     if (r > best.r) best = { lag, r };
   }
-  return best.lag;
+  return { seconds: best.lag / rate, r: best.r / Math.sqrt(got.subarray(start, start + W).reduce((a, v, i) => (i % 2 ? a : a + v * v), 0)) };
+}
+
+/**
+ * The first capture time (s) where the fake device skipped or repeated audio: the lag of
+ * loud 0.1 s windows, searched ±20 ms around where `offsetS` puts them, moves by > 0.5 ms.
+ * Infinity when it never does within `got`.
+ */
+function firstCaptureGlitch(got, rate, x, fileRate, offsetS, loop) {
+  const W = Math.round(0.1 * rate), step = Math.round(0.25 * rate), span = Math.round(0.02 * rate);
+  const at = (p) => { const q = ((((p * fileRate) / rate) % x.length) + x.length) % x.length, i = Math.floor(q), w = q - i; return x[i] * (1 - w) + x[(i + 1) % x.length] * w; };
+  for (let w = 0; w + W + span < got.length; w += step) {
+    let e = 0;
+    for (let i = 0; i < W; i += 4) e += got[w + i] ** 2;
+    if (e / (W / 4) < 1e-4) continue;  // too quiet to place
+    const expected = Math.round(offsetS * rate) + w;
+    let best = { lag: 0, r: -Infinity };
+    for (let d = -span; d <= span; d++) {
+      let ab = 0, bb = 0;
+      for (let i = 0; i < W; i += 3) { const b = at(expected + d + i); ab += got[w + i] * b; bb += b * b; }
+      const r = ab / Math.sqrt(bb + 1e-30);
+      if (r > best.r) best = { lag: d, r };
+    }
+    if (Math.abs(best.lag) > 0.0005 * rate) return w / rate;
+  }
+  return Infinity;
 }
 
 test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth moves in speech, still in silence', { skip }, async () => {
@@ -195,7 +227,12 @@ test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth mo
     assert.deepEqual(captured, frames.slice(captured[0].index, captured[0].index + captured.length));
     // The fake device loops the file from wherever it was when capture began (and drifts by a
     // few ms per loop): the CLI's reference is the WAV rotated to that sample, over one loop.
-    const offset = loopOffset(Float32Array.from(tapped), audio.samples);
+    // The context runs at the file's rate (?rate): at the device's 44.1 kHz the correlation
+    // measured 0.94–0.9996 from run to run (the fake device's resampling; the CLI on a
+    // sox-resampled 44.1 kHz copy gives 0.9993), at 16 kHz 0.989–0.9997.
+    const offsetS = loopOffset(Float32Array.from(tapped), info.rate, audio.samples, audio.sampleRateHz);
+    const offset = Math.round(offsetS.seconds * audio.sampleRateHz);
+    console.log(`capture start found at ${offsetS.seconds.toFixed(5)} s of the file (waveform r ${offsetS.r.toFixed(4)})`);
     const rotated = new Float32Array(audio.samples.length);
     for (let i = 0; i < rotated.length; i++) rotated[i] = audio.samples[(offset + i) % rotated.length];
     const rotatedWav = path.join(work, 'rotated.wav');
@@ -207,7 +244,12 @@ test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth mo
     const fileTime = (t) => (t + offset / audio.sampleRateHz) % loop;
     const reference = { frames: cli.visual.map((visual, t) => ({ visual, faps: rotatedFrames[t].faps })),
       speech: cli.visual.map((_, t) => fileTime(t / 25) > 0.3 && fileTime(t / 25) < audio.speechEnd) };
-    const c = correlations(frames.slice(0, T), reference, 0);
+    // Frames decided before any capture glitch (each needs the audio up to its time + latency).
+    const glitchS = firstCaptureGlitch(Float32Array.from(tapped), info.rate, audio.samples, audio.sampleRateHz, offsetS.seconds, loop);
+    const usable = frames.slice(0, T).filter((f) => f.time + info.latency + 0.1 < glitchS);
+    if (glitchS < Infinity) console.log(`the fake capture skipped audio at ${glitchS.toFixed(2)} s: comparing the ${usable.length} frames before it`);
+    const c = correlations(usable, reference, 0);
+    assert.ok(c.frames >= 30, `only ${c.frames} speech frames before the capture glitch at ${glitchS} s`);
     const mouth = await checkMouth(page, loop, 'mic', 3 * loop, offset / audio.sampleRateHz);
     console.log(`mic: ${frames.length} frames at ${info.rate} Hz; capture began at file sample ${offset}: ` +
       `visual r = ${c.visual.toFixed(4)}, FAP r mean ${c.fapMean.toFixed(4)} (min ${c.fapMin.toFixed(4)}) over ` +
