@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <filesystem>
 #include <numeric>
 #include <random>
@@ -20,50 +22,55 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Best (most pairs, then least cost) gated matching by trying every permutation.
-std::pair<int, double> brute_force(const Eigen::MatrixXd& cost, double gate) {
-  const int r = static_cast<int>(cost.rows()), c = static_cast<int>(cost.cols()), n = std::max(r, c);
-  std::vector<int> perm(n);
-  std::iota(perm.begin(), perm.end(), 0);
-  std::pair<int, double> best{-1, 0};
-  do {
-    int pairs = 0;
-    double total = 0;
-    for (int i = 0; i < r; ++i)
-      if (perm[i] < c && cost(i, perm[i]) <= gate) {
-        ++pairs;
-        total += cost(i, perm[i]);
-      }
-    if (pairs > best.first || (pairs == best.first && total < best.second - 1e-12)) best = {pairs, total};
-  } while (std::next_permutation(perm.begin(), perm.end()));
+// The least total (matched costs + unmatched rows' miss costs) over every assignment, by
+// recursion over the rows.
+double brute_force(const Eigen::MatrixXd& cost, const std::vector<double>& miss, int row, std::vector<bool>& used) {
+  if (row == cost.rows()) return 0;
+  double best = miss[row] + brute_force(cost, miss, row + 1, used);
+  for (int c = 0; c < cost.cols(); ++c) {
+    if (used[c] || !std::isfinite(cost(row, c))) continue;
+    used[c] = true;
+    best = std::min(best, cost(row, c) + brute_force(cost, miss, row + 1, used));
+    used[c] = false;
+  }
   return best;
 }
 
 TEST(Assignment, EqualsBruteForceOnRandomGatedProblems) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
-  for (int trial = 0; trial < 200; ++trial) {
-    const int rows = 1 + trial % 5, cols = 1 + (trial / 5) % 6;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int rows = 1 + trial % 5, cols = (trial / 5) % 7;
     Eigen::MatrixXd cost(rows, cols);
     for (int i = 0; i < rows; ++i)
-      for (int j = 0; j < cols; ++j) cost(i, j) = u(rng);
-    const double gate = trial % 3 == 0 ? 10.0 : 0.5;
-    const std::vector<int> match = assign_min_cost(cost, gate);
-    int pairs = 0;
+      for (int j = 0; j < cols; ++j) cost(i, j) = u(rng) < 0.3 ? std::numeric_limits<double>::infinity() : u(rng);
+    std::vector<double> miss(rows);
+    for (double& m : miss) m = trial % 3 == 0 ? 10.0 : 0.6 * u(rng);
+    const std::vector<int> match = assign_min_cost(cost, miss);
     double total = 0;
     std::vector<int> used;
     for (int i = 0; i < rows; ++i) {
-      if (match[i] < 0) continue;
-      ASSERT_LE(cost(i, match[i]), gate);
+      if (match[i] < 0) {
+        total += miss[i];
+        continue;
+      }
+      ASSERT_TRUE(std::isfinite(cost(i, match[i])));
       ASSERT_EQ(std::count(used.begin(), used.end(), match[i]), 0) << "column used twice";
       used.push_back(match[i]);
-      ++pairs;
       total += cost(i, match[i]);
     }
-    const auto expected = brute_force(cost, gate);
-    ASSERT_EQ(pairs, expected.first) << "trial " << trial;
-    ASSERT_NEAR(total, expected.second, 1e-9) << "trial " << trial;
+    std::vector<bool> taken(cols, false);
+    ASSERT_NEAR(total, brute_force(cost, miss, 0, taken), 1e-9) << "trial " << trial;
   }
+}
+
+TEST(Assignment, ALostMarkDoesNotPushANeighbourOffItsBlob) {
+  // Mark 0 lost its blob; mark 1 sits on blob 0 (0.5 px), mark 2 on blob 1; blob 0 is also
+  // within mark 0's gate (31 px). Stealing it would cost 31 + 31 + a miss, not 10 + 1.
+  Eigen::MatrixXd cost(3, 2);
+  const double inf = std::numeric_limits<double>::infinity();
+  cost << 31, inf, 0.5, 31, inf, 0.5;
+  EXPECT_EQ(assign_min_cost(cost, {10, 10, 10}), (std::vector<int>{-1, 0, 1}));
 }
 
 TEST(Kalman, PredictsAStraightLineExactlyOnceConverged) {
@@ -176,6 +183,28 @@ TEST_P(GeneratedVideo, MedianErrorBelowAThirdPixelNoSwapsLossesWhereOccluded) {
   // The interpolated frames lie near the truth (the mark moves smoothly).
   for (int t = 30; t <= 33; ++t) EXPECT_LT(std::hypot(track.positions(t, 2) - video.truth(t, 2), track.positions(t, 8) - video.truth(t, 8)), 3.0);
   std::printf("%s: median error %.3f px over %d frames\n", o.fourcc.c_str(), a.median_error, track.num_frames());
+}
+
+TEST_F(GeneratedVideo, FastHeadMotionKeepsIdentities) {
+  // The head sways ±60 px with a 30-frame period: up to 12.6 px per frame, more than the
+  // 10 px gate and more than the first frames' velocity estimate knows: the common head
+  // shift of the predictions has to find the marks.
+  test::TestVideoOptions o;
+  o.frames = 60;
+  o.sway_px = 60;
+  o.sway_period_frames = 30;
+  const test::TestVideo video = test::render_test_video((dir_ / "sway.avi").string(), o);
+  VideoTrackOptions options;
+  options.tracker.num_marks = o.marks;
+  auto tracked = track_video(video.path, options);
+  ASSERT_TRUE(tracked.ok()) << tracked.message();
+  const Accuracy a = score(tracked->track, video.truth);
+  EXPECT_TRUE(tracked->track.losses.empty()) << ::testing::PrintToString(describe_losses(tracked->track, 8));
+  EXPECT_EQ(a.swaps, 0);
+  EXPECT_LE(a.median_error, 0.3);
+  double fastest = 0;
+  for (int t = 1; t < o.frames; ++t) fastest = std::max(fastest, std::abs(video.truth(t, 0) - video.truth(t - 1, 0)));
+  EXPECT_GT(fastest, options.tracker.gate_px);  // the test is as hard as it says
 }
 
 INSTANTIATE_TEST_SUITE_P(Codecs, GeneratedVideo, ::testing::Values("MJPG", "mp4v"));

@@ -86,7 +86,7 @@ TestVideo render_test_video(const std::string& path, const TestVideoOptions& o) 
     const double open = opening(t, phase);
     envelope[t] = open;
     // Head sway of a few pixels, mouth centre slightly below the middle.
-    const double cx = o.width / 2.0 + 4 * std::sin(2 * M_PI * t / 70 + phase), cy = o.height / 2.0 + 40 + 1.5 * std::sin(2 * M_PI * t / 45);
+    const double cx = o.width / 2.0 + o.sway_px * std::sin(2 * M_PI * t / o.sway_period_frames + phase), cy = o.height / 2.0 + 40 + 1.5 * std::sin(2 * M_PI * t / 45);
     cv::Mat img = render_face(o.width, o.height, cx, cy, open);
     for (int m = 0; m < p; ++m) {
       // Marks on an ellipse around the mouth, numbered counter-clockwise (as seen) from

@@ -28,6 +28,8 @@ struct TestVideoOptions {
   std::vector<Occlusion> occlusions;
   int lighting_start = 40, lighting_frames = 10;  // gain ramps from 1 to lighting_gain
   double lighting_gain = 0.7;
+  double sway_px = 4;            // head sway amplitude (x), and its period
+  double sway_period_frames = 70;
   unsigned seed = 1;             // trajectory phases, noise
   double audio_rate_hz = 0;      // > 0: mux a synthetic sound track at this rate
 };

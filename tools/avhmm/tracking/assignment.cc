@@ -1,23 +1,33 @@
 #include "avhmm/tracking/assignment.h"
 
 #include <algorithm>
+#include <cassert>
+#include <cmath>
 #include <limits>
 
 namespace avhmm::tracking {
 
-std::vector<int> assign_min_cost(const Eigen::Ref<const Eigen::MatrixXd>& cost, double gate) {
+std::vector<int> assign_min_cost(const Eigen::Ref<const Eigen::MatrixXd>& cost, const std::vector<double>& miss_cost) {
   const int rows = static_cast<int>(cost.rows()), cols = static_cast<int>(cost.cols());
+  assert(static_cast<int>(miss_cost.size()) == rows);
   std::vector<int> match(rows, -1);
-  if (rows == 0 || cols == 0) return match;
-  // Square n×n problem: gated-out pairs and padding cost `big`, more than any sum of real
-  // pairs, so the optimum maximises the number of real pairs first.
-  const int n = std::max(rows, cols);
-  double finite_sum = 0;
-  for (int r = 0; r < rows; ++r)
+  if (rows == 0) return match;
+  // Columns cols..cols+rows-1 are "row r unassigned" (miss_cost[r] for row r only); the
+  // problem is padded to a square n×n with zero-cost rows. Forbidden pairs cost `big`,
+  // more than any feasible total, so they are never chosen.
+  const int n = cols + rows;
+  double feasible_sum = 0;
+  for (int r = 0; r < rows; ++r) {
+    feasible_sum += std::abs(miss_cost[r]);
     for (int c = 0; c < cols; ++c)
-      if (cost(r, c) <= gate) finite_sum += std::abs(cost(r, c));
-  const double big = 2 * finite_sum + 1;
-  auto a = [&](int r, int c) { return (r < rows && c < cols && cost(r, c) <= gate) ? cost(r, c) : big; };
+      if (std::isfinite(cost(r, c))) feasible_sum += std::abs(cost(r, c));
+  }
+  const double big = 2 * feasible_sum + 1;
+  auto a = [&](int r, int c) {
+    if (r >= rows) return 0.0;
+    if (c < cols) return std::isfinite(cost(r, c)) ? cost(r, c) : big;
+    return c - cols == r ? miss_cost[r] : big;
+  };
   // Shortest augmenting paths with potentials u, v (1-based, column 0 is the sentinel).
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> u(n + 1, 0), v(n + 1, 0);
@@ -62,7 +72,7 @@ std::vector<int> assign_min_cost(const Eigen::Ref<const Eigen::MatrixXd>& cost, 
   }
   for (int j = 1; j <= n; ++j) {
     const int r = p[j] - 1, c = j - 1;
-    if (r < rows && c < cols && cost(r, c) <= gate) match[r] = c;
+    if (r < rows && c < cols && std::isfinite(cost(r, c))) match[r] = c;
   }
   return match;
 }

@@ -1,6 +1,6 @@
-// Minimum-cost assignment of tracks to detections (the Hungarian method), with gating:
-// pairs costlier than the gate are never matched, so a lost mark is not pulled onto a
-// far-away blob just to make the matching complete.
+// Minimum-cost assignment of tracks to detections (the Hungarian method) where a track may
+// also stay unassigned at a price: a lost mark is then left lost rather than pulled onto a
+// neighbour's blob, which would push the neighbour off its own.
 #pragma once
 
 #include <vector>
@@ -9,8 +9,9 @@
 
 namespace avhmm::tracking {
 
-// cost [R, C]. Returns, per row, the matched column or -1. Among the matchings that use
-// only pairs with cost <= gate, the one with most pairs and then least total cost.
-std::vector<int> assign_min_cost(const Eigen::Ref<const Eigen::MatrixXd>& cost, double gate);
+// cost [R, C], +infinity where a pair is not allowed (outside the gate); miss_cost [R].
+// Returns, per row, the matched column or -1: the assignment (each column used at most
+// once) minimising Σ matched cost + Σ unmatched rows' miss_cost.
+std::vector<int> assign_min_cost(const Eigen::Ref<const Eigen::MatrixXd>& cost, const std::vector<double>& miss_cost);
 
 }  // namespace avhmm::tracking

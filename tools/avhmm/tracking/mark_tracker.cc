@@ -16,6 +16,57 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // How fast a lost mark's predicted velocity dies away, per unseen frame.
 constexpr double kLostVelocityDamping = 0.5;
 
+// The translation t maximising the number of predictions within `radius` of a blob after
+// adding t (then the smallest summed distance), among the blob-minus-prediction
+// differences; zero when fewer than half the marks (at least 2, or the only one) agree.
+Eigen::Vector2d common_shift(const std::vector<Eigen::Vector2d>& predicted, const std::vector<Eigen::Vector2d>& seen,
+                             double radius) {
+  const int p = static_cast<int>(predicted.size()), n = static_cast<int>(seen.size());
+  Eigen::Vector2d best = Eigen::Vector2d::Zero();
+  int best_inliers = 0;
+  double best_residual = std::numeric_limits<double>::infinity();
+  for (int m = 0; m < p; ++m)
+    for (int b = 0; b < n; ++b) {
+      const Eigen::Vector2d t = seen[b] - predicted[m];
+      int inliers = 0;
+      double residual = 0;
+      for (int k = 0; k < p; ++k) {
+        double nearest = std::numeric_limits<double>::infinity();
+        for (int c = 0; c < n; ++c) nearest = std::min(nearest, (predicted[k] + t - seen[c]).norm());
+        if (nearest <= radius) {
+          ++inliers;
+          residual += nearest;
+        }
+      }
+      if (inliers > best_inliers || (inliers == best_inliers && residual < best_residual)) {
+        best_inliers = inliers;
+        best_residual = residual;
+        best = t;
+      }
+    }
+  const int needed = p == 1 ? 1 : std::max(2, (p + 1) / 2);
+  if (best_inliers < needed) return Eigen::Vector2d::Zero();
+  // Refine: the mean offset of the inliers' nearest blobs.
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  int count = 0;
+  for (int k = 0; k < p; ++k) {
+    int nearest = -1;
+    double d_min = std::numeric_limits<double>::infinity();
+    for (int c = 0; c < n; ++c) {
+      const double d = (predicted[k] + best - seen[c]).norm();
+      if (d < d_min) {
+        d_min = d;
+        nearest = c;
+      }
+    }
+    if (d_min <= radius) {
+      sum += seen[nearest] - predicted[k];
+      ++count;
+    }
+  }
+  return sum / count;
+}
+
 }  // namespace
 
 Result<MarkTracker> MarkTracker::create(const TrackerOptions& options) {
@@ -62,7 +113,8 @@ Status MarkTracker::initialise(const std::vector<Blob>& blobs) {
     Eigen::MatrixXd cost(found, found);
     for (int m = 0; m < found; ++m)
       for (int b = 0; b < found; ++b) cost(m, b) = (scaled.row(m) - d.row(b)).norm();
-    const std::vector<int> match = assign_min_cost(cost, std::numeric_limits<double>::max());
+    // Every template mark must take a blob: leaving one out costs more than any pairing.
+    const std::vector<int> match = assign_min_cost(cost, std::vector<double>(found, 1e12));
     for (int m = 0; m < found; ++m) order[m] = match[m];
   }
   rows_.emplace_back(2 * found);
@@ -82,18 +134,43 @@ Status MarkTracker::add_frame(const std::vector<Blob>& blobs) {
     return Status::Ok();
   }
   const int p = num_marks(), n = static_cast<int>(blobs.size());
-  Eigen::MatrixXd cost(p, n);
-  std::vector<double> gate(p);
+  std::vector<Eigen::Vector2d> predicted(p), seen(n);
+  for (int b = 0; b < n; ++b) seen[b] = Eigen::Vector2d(blobs[b].x, blobs[b].y);
   for (int m = 0; m < p; ++m) {
     filters_[m].predict(lost_for_[m] > 0 ? kLostVelocityDamping : 1.0);
-    gate[m] = std::min(options_.gate_px + options_.gate_growth_px * lost_for_[m], 4 * options_.gate_px);
-    for (int b = 0; b < n; ++b) {
-      const double d = (filters_[m].position() - Eigen::Vector2d(blobs[b].x, blobs[b].y)).norm();
-      // Normalising by the gate lets one threshold (1) serve marks with different gates.
-      cost(m, b) = d / gate[m];
-    }
+    predicted[m] = filters_[m].position();
   }
-  const std::vector<int> match = assign_min_cost(cost, 1.0);
+  // The head moves all marks together, and faster than one mark's filter can follow (a
+  // sudden turn, the first frames' unknown velocity): shift every prediction by the common
+  // translation that brings most of them near a blob.
+  const Eigen::Vector2d shift = common_shift(predicted, seen, 0.5 * options_.gate_px);
+  // Pass 1, every mark within the base gate. Leaving a mark unmatched costs the gate, so
+  // no pairing pushes a neighbour off its own blob.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd cost(p, n);
+  for (int m = 0; m < p; ++m)
+    for (int b = 0; b < n; ++b) {
+      const double d = (predicted[m] + shift - seen[b]).norm();
+      cost(m, b) = d <= options_.gate_px ? d : kInf;
+    }
+  std::vector<int> match = assign_min_cost(cost, std::vector<double>(p, options_.gate_px));
+  // Pass 2, marks already lost against the blobs nobody took, within their grown gates:
+  // a mark reappearing after an occlusion may have moved relative to the head.
+  std::vector<bool> taken(n, false);
+  for (int m = 0; m < p; ++m)
+    if (match[m] >= 0) taken[match[m]] = true;
+  for (int m = 0; m < p; ++m) {
+    const double gate = std::min(options_.gate_px + options_.gate_growth_px * lost_for_[m], 4 * options_.gate_px);
+    for (int b = 0; b < n; ++b)
+      if (match[m] >= 0 || lost_for_[m] == 0 || taken[b] ||
+          (predicted[m] + shift - seen[b]).norm() > gate)
+        cost(m, b) = kInf;
+      else
+        cost(m, b) = (predicted[m] + shift - seen[b]).norm();
+  }
+  const std::vector<int> second = assign_min_cost(cost, std::vector<double>(p, 4 * options_.gate_px));
+  for (int m = 0; m < p; ++m)
+    if (match[m] < 0) match[m] = second[m];
   Eigen::VectorXd row = Eigen::VectorXd::Constant(2 * p, kNaN);
   int matched = 0;
   for (int m = 0; m < p; ++m) {

@@ -1,6 +1,7 @@
 // Keeping the identities of P marks over a video (docs/tracking.md): the first frame's
 // blobs are numbered (by angle around their centroid, or by a template), then each frame's
-// blobs are matched to the marks' Kalman predictions by a gated minimum-cost assignment.
+// blobs are matched to the marks' Kalman predictions, shifted by the head's common motion,
+// by a gated minimum-cost assignment (a second pass re-acquires marks that were lost).
 // A mark with no blob in its gate is lost for that frame; after the last frame, losses of
 // at most max_gap_frames between two seen frames are interpolated linearly, longer ones are
 // left missing (NaN), and every loss is reported.
@@ -27,7 +28,7 @@ struct TrackerOptions {
   InitialOrder order = InitialOrder::kAngle;
   Eigen::MatrixX2d template_xy;  // [P, 2] for kTemplate, pixels (only the shape matters)
   double gate_px = 10;           // largest prediction-to-blob distance accepted
-  double gate_growth_px = 3;     // added to the gate per frame a mark has been lost
+  double gate_growth_px = 3;     // added to a lost mark's gate per lost frame (re-acquisition)
   int max_gap_frames = 8;        // longest loss that is interpolated
   KalmanOptions kalman;
 };
