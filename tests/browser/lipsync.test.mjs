@@ -125,12 +125,12 @@ async function checkMouth(page, loop, prefix, seconds, offset = 0) {
     const inside = (t, [lo, hi]) => t >= lo && t < hi;
     const speech = [], silence = [];
     const end = performance.now() + 1000 * seconds;
-    while (performance.now() < end && (speech.length < 4 || silence.length < 2 || silence.at(-1).t - silence[0].t < 0.3)) {
+    while (performance.now() < end && (speech.length < 6 || silence.length < 2 || silence.at(-1).t - silence[0].t < 0.3)) {
       const before = shown();
       const shot = grab();
       const after = shown();
-      if (after >= before && inside(before, parts.speech) && inside(after, parts.speech) && speech.length < 4
-          && (!speech.length || before - speech.at(-1).t > 0.15)) speech.push({ t: before, ...shot });
+      if (after >= before && inside(before, parts.speech) && inside(after, parts.speech) && speech.length < 6
+          && (!speech.length || before - speech.at(-1).t > 0.2)) speech.push({ t: before, ...shot });
       else if (after >= before && inside(before, parts.silence) && inside(after, parts.silence)) silence.push({ t: before, ...shot });
       await new Promise((r) => setTimeout(r, 30));
     }
