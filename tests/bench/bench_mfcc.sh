@@ -5,7 +5,7 @@
 #
 #   tests/bench/bench_mfcc.sh [IN.wav]
 #     IN       default ../shared/peers/data/digits_es_11025_10min_unique.wav (600 s)
-#     REPEAT   inner-loop repeats per program, best reported (default 3)
+#     REPEAT   inner-loop repeats per program, best reported (default 5: the machine is noisy)
 #     ESSENTIA_REPEAT  the same for essentia.js (default 1: one repeat takes 40-130 s)
 #     PEERS_WORK  the peers' work folder (default /tmp/avhmm-peers); needs
 #                 PEERS_WORK=... ../shared/peers/setup.sh once (npm packages of the node peers)
@@ -17,7 +17,7 @@ cd "$(dirname "$0")/../.."
 IN=${1:-../shared/peers/data/digits_es_11025_10min_unique.wav}
 PEERS=../shared/peers
 export PEERS_WORK=${PEERS_WORK:-/tmp/avhmm-peers}
-export REPEAT=${REPEAT:-3}
+export REPEAT=${REPEAT:-5}
 NATIVE=build/native/tests/bench/avhmm_mfcc_bench
 [ -f "$IN" ] || { echo "bench_mfcc.sh: no $IN" >&2; exit 2; }
 [ -x "$NATIVE" ] || { echo "bench_mfcc.sh: build $NATIVE first (cmake --build build/native)" >&2; exit 2; }
