@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "avhmm/hmm/baum_welch.h"
 #include "hmm_peer_support.h"
@@ -67,10 +68,13 @@ TEST_P(NumpyPeer, PerIterationLogLikelihoodMatchesFor10Iterations) {
     auto report = baum_welch(sequences, options, &m);
     ASSERT_TRUE(report.ok()) << report.message();
     ASSERT_EQ(report->iterations.size(), 10u);
+    double previous = -std::numeric_limits<double>::infinity();
     for (int k = 0; k <= 10; ++k) {
       const double ours = k < 10 ? report->iterations[k].log_likelihood : report->final_log_likelihood;
       EXPECT_NEAR(ours, expected[k], 1e-6 * std::abs(expected[k]))
           << c.name << " iteration " << k << (kind == ForwardBackwardKind::kLog ? " (log)" : " (scaled)");
+      EXPECT_GE(ours, previous - 1e-9 * std::abs(previous)) << "LL dropped at iteration " << k;
+      previous = ours;
     }
   }
 }
