@@ -53,7 +53,8 @@ Result<EspeakSpeech> espeak_synthesize(const std::string& text, const EspeakVoic
   g_collector = &collector;
   const espeak_ERROR err = espeak_Synth(text.c_str(), text.size() + 1, 0, POS_CHARACTER, 0, espeakCHARS_UTF8,
                                         nullptr, nullptr);
-  espeak_Synchronize();
+  // AUDIO_OUTPUT_SYNCHRONOUS: espeak_Synth returns when all audio went through the callback.
+  // No espeak_Synchronize(): in espeak-ng 1.51 it can wait forever on the event thread.
   g_collector = nullptr;
   if (err != EE_OK) return Status::Error("espeak-ng: synthesis of \"" + text + "\" failed");
   if (collector.pcm.empty()) return Status::Error("espeak-ng: no audio for \"" + text + "\"");
