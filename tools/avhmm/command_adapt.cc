@@ -43,6 +43,9 @@ void add_adapt_command(CLI::App& app) {
     AdaptationOptions options;
     options.training = flags->baum_welch.options;
     options.training.parallel_for = io::make_parallel_for(flags->baum_welch.threads);
+    // Other speakers' audio can be very improbable under a one-speaker model at first (seen:
+    // the scaled recursions underflow on frame 0), so stage 2 runs in the log domain.
+    options.training.forward_backward = ForwardBackwardKind::kLog;
     options.feedback = flags->feedback == "paper" ? FeedbackRule::kPaper : FeedbackRule::kConditional;
     if (!flags->quiet) {
       options.training.progress = [](const IterationReport& r) {
