@@ -4,7 +4,7 @@ PORT ?= 8080
 # Debian's emscripten needs acorn & co. from Debian's node modules when it links.
 EMSDK_ENV := NODE_PATH=/usr/share/nodejs
 
-.PHONY: demo test setup build native wasm face clean
+.PHONY: demo test setup build native wasm face model reproduce bench clean
 
 demo: build
 	node tools/serve.mjs --port $(PORT)
@@ -30,6 +30,14 @@ FACE_MESH := build/face/canonical_face_mesh.json
 face: setup $(FACE_MESH)
 $(FACE_MESH): tools/face/extract_face_mesh.mjs package-lock.json
 	node tools/face/extract_face_mesh.mjs --out $@
+
+# The shipped default model, rebuilt byte for byte from sources (tools/make_model.sh).
+model: native
+	tools/make_model.sh
+
+# docs/reproduction.md and its figures (tools/reproduce.sh; REPRODUCE_FULL=1 for the full grid).
+reproduce: native
+	tools/reproduce.sh
 
 clean:
 	rm -rf build test-artifacts

@@ -28,7 +28,9 @@ struct StreamingInversionOptions {
   // the posteriors almost alone, so a short lag suffices; 2 frames keep a margin for state
   // changes at little latency (tc dominates it).
   int lag_frames = 2;
-  int history_frames = 30;   // H: decided frames kept in the window as context
+  // H: decided frames kept in the window as context. 10 and 30 gave the same GRID ACC
+  // (README, "Streaming"); each frame of H costs EM work on every new frame.
+  int history_frames = 10;
   InversionOptions em;       // EM options for every window (init applies to batch-equivalent runs)
 };
 
