@@ -31,7 +31,8 @@ void add_eval_command(CLI::App& app) {
   command->add_option("--init", flags->init, "HMMI start: audio (MMSE) or random (the paper)")
       ->check(CLI::IsMember({"audio", "random"}))
       ->capture_default_str();
-  command->add_option("--iterations", flags->options.em.max_iterations, "EM iterations at most")->capture_default_str();
+  CLI::Option* iterations = command->add_option("--iterations", flags->options.em.max_iterations,
+                                                "EM iterations at most (streaming: per window, default 5)");
   command->add_flag("--streaming", flags->options.streaming, "Fixed-lag streaming inversion, as live input gets");
   command->add_option("--lag", flags->options.stream.lag_frames, "Streaming lag L in frames")->capture_default_str();
   command->add_option("--history", flags->options.stream.history_frames, "Streaming history H in frames")
@@ -40,10 +41,13 @@ void add_eval_command(CLI::App& app) {
   command->add_option("--dump", flags->dump, "Write DIR/ID.csv per utterance: t_s,true_v1..K,est_v1..K");
   flags->selection.add(command, "all");
 
-  command->callback([flags] {
+  command->callback([flags, iterations] {
     const pipeline::UtteranceSelection selection = flags->selection.resolve();
     flags->options.method = check(parse_inversion_method(flags->method));
     flags->options.em.init = flags->init == "random" ? InversionInit::kRandom : InversionInit::kAudio;
+    // Streaming keeps the engine's own EM defaults (what the page runs) unless told otherwise.
+    flags->options.stream.em.init = flags->options.em.init;
+    if (iterations->count() > 0) flags->options.stream.em.max_iterations = flags->options.em.max_iterations;
     const Model model = check(io::read_model_file(flags->model));
     const auto test = check(pipeline::load_corpus(flags->corpus, selection, model.mfcc, &model.basis.head));
     const auto result = check(pipeline::evaluate(model, test, flags->options));

@@ -61,17 +61,21 @@ void add_invert_command(CLI::App& app) {
       ->check(CLI::IsMember({"audio", "random"}))
       ->capture_default_str();
   command->add_option("--seed", flags->options.em.seed, "Seed of --init random")->capture_default_str();
-  command->add_option("--iterations", flags->options.em.max_iterations, "EM iterations at most")->capture_default_str();
+  CLI::Option* iterations = command->add_option("--iterations", flags->options.em.max_iterations,
+                                                "EM iterations at most (streaming: per window, default 5)");
   command->add_flag("--streaming", flags->options.streaming, "Fixed-lag streaming inversion (the live engine)");
   command->add_option("--lag", flags->options.stream.lag_frames, "Streaming lag L in frames")->capture_default_str();
   command->add_option("--history", flags->options.stream.history_frames, "Streaming history H in frames")
       ->capture_default_str();
 
-  command->callback([flags] {
+  command->callback([flags, iterations] {
     pipeline::EvaluationOptions options = flags->options;
     options.method = check(parse_inversion_method(flags->method));
     options.em.init = flags->init == "random" ? InversionInit::kRandom : InversionInit::kAudio;
-    options.stream.em = options.em;
+    // Streaming keeps the engine's own EM defaults (what the page runs) unless told otherwise.
+    options.stream.em.init = options.em.init;
+    options.stream.em.seed = options.em.seed;
+    if (iterations->count() > 0) options.stream.em.max_iterations = options.em.max_iterations;
     const Model model = check(io::read_model_file(flags->model));
     if (!flags->fap.empty() && !model.fap) {
       throw CommandFailure{flags->model + " has no FAP mapping (its corpus had no lip feature points), so --fap cannot be written"};

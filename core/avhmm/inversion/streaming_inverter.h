@@ -31,7 +31,15 @@ struct StreamingInversionOptions {
   // H: decided frames kept in the window as context. 10 and 30 gave the same GRID ACC
   // (README, "Streaming"); each frame of H costs EM work on every new frame.
   int history_frames = 10;
-  InversionOptions em;       // EM options for every window (init applies to batch-equivalent runs)
+  // EM options for every window (init applies to batch-equivalent runs). Warm-started
+  // windows move little, so 5 iterations suffice (GRID: same ACC as 30 to 4 decimals).
+  InversionOptions em = streaming_em_defaults();
+
+  static InversionOptions streaming_em_defaults() {
+    InversionOptions options;
+    options.max_iterations = 5;
+    return options;
+  }
 };
 
 class StreamingInverter {

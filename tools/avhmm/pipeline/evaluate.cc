@@ -18,9 +18,7 @@ Result<Eigen::MatrixXd> estimate_track(const Model& model, const ConditionalMode
   if (options.method != InversionMethod::kHmmi) {
     return Status::Error(std::string("streaming is implemented for hmmi only, not ") + inversion_method_name(options.method));
   }
-  StreamingInversionOptions stream = options.stream;
-  stream.em = options.em;
-  auto inverter = StreamingInverter::Create(conditional, stream);
+  auto inverter = StreamingInverter::Create(conditional, options.stream);
   if (!inverter.ok()) return inverter.status();
   Eigen::MatrixXd out(observations->rows(), conditional.visual_dim);
   Eigen::Index taken = 0;

@@ -18,9 +18,9 @@ namespace avhmm::pipeline {
 
 struct EvaluationOptions {
   InversionMethod method = InversionMethod::kHmmi;
-  InversionOptions em;
+  InversionOptions em;     // batch inversion
   bool streaming = false;  // fixed-lag streaming inversion (hmmi only)
-  StreamingInversionOptions stream;
+  StreamingInversionOptions stream;  // its own EM options: stream.em
 };
 
 struct UtteranceEvaluation {

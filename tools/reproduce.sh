@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Reproduces the paper's experiment (Terissi & Gómez 2008) and writes docs/reproduction.md
+# with its figures in docs/figures/ (`make reproduce`). Every number in the report is read
+# from a file this script writes under build/reproduce/.
+#   - synthetic Spanish digits (always) and GRID speaker s1 (when ../shared/data/grid_s1 exists):
+#     AMSE/ACC over N × M for full and diagonal covariance (Fig. 3), HMMI vs the Viterbi and
+#     MMSE baselines, the paper's two headline configurations;
+#   - true vs estimated trajectories (Fig. 4); streaming vs batch; stage-2 feedback rules on
+#     held-out voices.
+# Default: a reduced grid (N ∈ {2,4,8}, M ∈ {1,2,3}, tc = 5; minutes on 2 cores).
+# REPRODUCE_FULL=1: the paper's grid N 3..20, M 2..19, tc 2..5 (2592 trainings: a cluster job,
+# see README "Reproducing the paper").
+set -euo pipefail
+cd "$(dirname "$0")/.."
+CLI=${CLI:-build/native/tools/avhmm}
+W=build/reproduce
+SHARED=../shared
+mkdir -p "$W" docs/figures
+started=$(date +%s)
+export SOURCE_DATE_EPOCH=${SOURCE_DATE_EPOCH:-1765584000}
+if [ "${REPRODUCE_FULL:-0}" = 1 ]; then
+  GRID_ARGS=(--states 3:20 --mixtures 2:19 --context 2:5)
+else
+  GRID_ARGS=(--states 2,4,8 --mixtures 1,2,3 --context 5)
+fi
+log() { printf '[%4ds] %s\n' $(( $(date +%s) - started )) "$*" >&2; }
+
+# --- synthetic corpus: one voice, train/test split by utterance -----------------------------
+log "synthetic corpora"
+"$CLI" corpus synth -o "$W/synth" --seed 1 --utterances 250 --force > /dev/null
+"$CLI" corpus synth -o "$W/synth_voices" --seed 3 --utterances 40 --speakers 8 --force > /dev/null
+"$CLI" corpus synth -o "$W/synth_speech" --seed 2 --utterances 250 --speakers 25 --audio-only --force > /dev/null
+log "synthetic sweep"
+"$CLI" sweep "$W/synth" "$W/synth" "${GRID_ARGS[@]}" --covariance full,diagonal \
+  --train-part train --test-part test -o "$W/synth_results.csv"
+"$CLI" sweep "$W/synth" "$W/synth" --states 4 --mixtures 2 --context 5 --covariance full \
+  --train-part train --test-part test -o "$W/synth_results.csv"
+"$CLI" sweep "$W/synth" "$W/synth" --states 19 --mixtures 3 --context 5 --covariance diagonal \
+  --train-part train --test-part test -o "$W/synth_results.csv"
+
+log "stage 2 on held-out voices"
+"$CLI" train "$W/synth" -o "$W/synth_stage1.json" --part train --quiet > /dev/null
+for rule in paper conditional; do
+  "$CLI" adapt "$W/synth_stage1.json" "$W/synth_speech" -o "$W/synth_$rule.json" --feedback "$rule" --quiet > "$W/adapt_$rule.txt"
+done
+for m in stage1 paper conditional; do
+  "$CLI" eval "$W/synth_$m.json" "$W/synth_voices" --json > "$W/voices_$m.json"
+done
+
+# --- GRID ----------------------------------------------------------------------------------
+if [ -d "$SHARED/data/grid_s1" ]; then
+  log "GRID import"
+  "$CLI" corpus import grid "$SHARED/data/grid_s1" -o "$W/grid" --force > /dev/null
+  log "GRID sweep"
+  "$CLI" sweep "$W/grid" "$W/grid" "${GRID_ARGS[@]}" --covariance full,diagonal \
+    --train-part train --test-part test -o "$W/grid_results.csv"
+  "$CLI" sweep "$W/grid" "$W/grid" --states 4 --mixtures 2 --context 5 --covariance full \
+    --train-part train --test-part test -o "$W/grid_results.csv"
+  "$CLI" sweep "$W/grid" "$W/grid" --states 19 --mixtures 3 --context 5 --covariance diagonal \
+    --train-part train --test-part test -o "$W/grid_results.csv"
+  log "GRID headline model, baselines, streaming, trajectories"
+  "$CLI" train "$W/grid" -o "$W/grid_n4m2.json" --part train --quiet > /dev/null
+  for method in hmmi mmse viterbi; do
+    "$CLI" eval "$W/grid_n4m2.json" "$W/grid" --part test --method "$method" --json > "$W/grid_eval_$method.json"
+  done
+  "$CLI" eval "$W/grid_n4m2.json" "$W/grid" --part test --init random --json > "$W/grid_eval_random.json"
+  for lag in 0 2 6; do
+    "$CLI" eval "$W/grid_n4m2.json" "$W/grid" --part test --streaming --lag "$lag" --json > "$W/grid_stream_L$lag.json"
+  done
+  rm -rf "$W/grid_tracks"
+  "$CLI" eval "$W/grid_n4m2.json" "$W/grid" --part test --dump "$W/grid_tracks" > /dev/null
+  first_track=$(ls "$W/grid_tracks" | head -1)
+  "$CLI" plot "$W/grid_results.csv" -o "$W/figures_grid" --trajectory "$W/grid_tracks/$first_track" > /dev/null
+else
+  log "GRID: $SHARED/data/grid_s1 is absent, skipped"
+fi
+"$CLI" plot "$W/synth_results.csv" -o "$W/figures_synth" > /dev/null
+
+ended=$(date +%s)
+printf '%s\n' "$(( ended - started ))" > "$W/elapsed_s.txt"
+/usr/bin/python3 tools/plot/write_report.py "$W" docs/reproduction.md docs/figures
+log "wrote docs/reproduction.md"
