@@ -8,6 +8,7 @@
 
 #include "avhmm/hmm/baum_welch.h"
 #include "avhmm/pipeline/dataset.h"
+#include "avhmm/pipeline/evaluate.h"
 #include "commands.h"
 
 namespace avhmm::cli {
@@ -44,6 +45,40 @@ struct BaumWelchFlags {
     command->add_option("--variance-floor", options.variance_floor, "Variance floor, × the data's global variance")
         ->capture_default_str();
     command->add_option("--threads", threads, "Threads for training (0 = all cores)")->capture_default_str();
+  }
+};
+
+// How to estimate the visual track: method, EM start and iterations, batch or streaming.
+struct InversionFlags {
+  std::string method = "hmmi", init = "audio";
+  pipeline::EvaluationOptions options;
+  CLI::Option* iterations = nullptr;
+
+  void add(CLI::App* command) {
+    command->add_option("--method", method, "hmmi, viterbi or mmse")
+        ->check(CLI::IsMember({"hmmi", "viterbi", "mmse"}))
+        ->capture_default_str();
+    command->add_option("--init", init, "HMMI start: audio (MMSE) or random (the paper)")
+        ->check(CLI::IsMember({"audio", "random"}))
+        ->capture_default_str();
+    command->add_option("--seed", options.em.seed, "Seed of --init random")->capture_default_str();
+    iterations = command->add_option("--iterations", options.em.max_iterations,
+                                     "EM iterations at most (streaming: per window, default 5)");
+    command->add_flag("--streaming", options.streaming, "Fixed-lag streaming inversion (the live engine's)");
+    command->add_option("--lag", options.stream.lag_frames, "Streaming lag L in frames")->capture_default_str();
+    command->add_option("--history", options.stream.history_frames, "Streaming history H in frames")
+        ->capture_default_str();
+  }
+  pipeline::EvaluationOptions resolve() const {
+    pipeline::EvaluationOptions out = options;
+    out.method = check(parse_inversion_method(method));
+    out.em.init = init == "random" ? InversionInit::kRandom : InversionInit::kAudio;
+    // Streaming keeps the engine's own EM defaults (what the page runs) unless told otherwise.
+    out.stream.em.init = out.em.init;
+    out.stream.em.seed = out.em.seed;
+    if (iterations && iterations->count() > 0) out.stream.em.max_iterations = out.em.max_iterations;
+    if (out.streaming && out.method != InversionMethod::kHmmi) throw CommandFailure{"--streaming works with --method hmmi only"};
+    return out;
   }
 };
 

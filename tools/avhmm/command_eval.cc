@@ -16,8 +16,8 @@ namespace avhmm::cli {
 void add_eval_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand("eval", "Score a model on a test corpus: AMSE (eq. 11) and ACC (eq. 12)");
   struct Flags {
-    std::string model, corpus, method = "hmmi", init = "audio";
-    pipeline::EvaluationOptions options;
+    std::string model, corpus;
+    InversionFlags inversion;
     SelectionFlags selection;
     bool json = false;
     std::string dump;
@@ -25,32 +25,17 @@ void add_eval_command(CLI::App& app) {
   auto flags = std::make_shared<Flags>();
   command->add_option("model", flags->model, "Model file NAME.json")->required();
   command->add_option("corpus", flags->corpus, "Test corpus folder")->required();
-  command->add_option("--method", flags->method, "hmmi, viterbi or mmse")
-      ->check(CLI::IsMember({"hmmi", "viterbi", "mmse"}))
-      ->capture_default_str();
-  command->add_option("--init", flags->init, "HMMI start: audio (MMSE) or random (the paper)")
-      ->check(CLI::IsMember({"audio", "random"}))
-      ->capture_default_str();
-  CLI::Option* iterations = command->add_option("--iterations", flags->options.em.max_iterations,
-                                                "EM iterations at most (streaming: per window, default 5)");
-  command->add_flag("--streaming", flags->options.streaming, "Fixed-lag streaming inversion, as live input gets");
-  command->add_option("--lag", flags->options.stream.lag_frames, "Streaming lag L in frames")->capture_default_str();
-  command->add_option("--history", flags->options.stream.history_frames, "Streaming history H in frames")
-      ->capture_default_str();
+  flags->inversion.add(command);
   command->add_flag("--json", flags->json, "Print the scores as JSON");
   command->add_option("--dump", flags->dump, "Write DIR/ID.csv per utterance: t_s,true_v1..K,est_v1..K");
   flags->selection.add(command, "all");
 
-  command->callback([flags, iterations] {
+  command->callback([flags] {
     const pipeline::UtteranceSelection selection = flags->selection.resolve();
-    flags->options.method = check(parse_inversion_method(flags->method));
-    flags->options.em.init = flags->init == "random" ? InversionInit::kRandom : InversionInit::kAudio;
-    // Streaming keeps the engine's own EM defaults (what the page runs) unless told otherwise.
-    flags->options.stream.em.init = flags->options.em.init;
-    if (iterations->count() > 0) flags->options.stream.em.max_iterations = flags->options.em.max_iterations;
+    const pipeline::EvaluationOptions options = flags->inversion.resolve();
     const Model model = check(io::read_model_file(flags->model));
     const auto test = check(pipeline::load_corpus(flags->corpus, selection, model.mfcc, &model.basis.head));
-    const auto result = check(pipeline::evaluate(model, test, flags->options));
+    const auto result = check(pipeline::evaluate(model, test, options));
     if (!flags->dump.empty()) {
       std::filesystem::create_directories(flags->dump);
       for (const auto& u : result.utterances) {
@@ -68,8 +53,8 @@ void add_eval_command(CLI::App& app) {
     }
     if (flags->json) {
       nlohmann::json out = {{"amse", result.pooled.amse}, {"acc", result.pooled.acc}, {"frames", result.frames},
-                            {"method", flags->method}, {"streaming", flags->options.streaming}};
-      if (flags->options.streaming) out["lag_frames"] = flags->options.stream.lag_frames;
+                            {"method", flags->inversion.method}, {"streaming", options.streaming}};
+      if (options.streaming) out["lag_frames"] = options.stream.lag_frames;
       out["utterances"] = nlohmann::json::array();
       for (const auto& u : result.utterances) {
         nlohmann::json entry = {{"id", u.id}, {"frames", u.frames}};
@@ -88,7 +73,7 @@ void add_eval_command(CLI::App& app) {
       sum_amse += u.scores.amse;
       ++scored;
     }
-    std::printf("%s on %s: %zu utterances, %d frames\n", flags->method.c_str(), flags->corpus.c_str(),
+    std::printf("%s on %s: %zu utterances, %d frames\n", flags->inversion.method.c_str(), flags->corpus.c_str(),
                 result.utterances.size(), result.frames);
     std::printf("pooled          AMSE %.4f  ACC %.4f\n", result.pooled.amse, result.pooled.acc);
     if (scored > 0) {

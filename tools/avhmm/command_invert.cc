@@ -11,6 +11,7 @@
 #include "avhmm/io/model_file.h"
 #include "avhmm/pipeline/audio_features.h"
 #include "avhmm/pipeline/evaluate.h"
+#include "cli_options.h"
 #include "commands.h"
 
 namespace avhmm::cli {
@@ -45,8 +46,8 @@ Eigen::MatrixXd invert_streaming(const Model& model, const io::Audio& audio, con
 void add_invert_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand("invert", "Estimate the visual track of a recording from its audio");
   struct Flags {
-    std::string model, input, output, marks, fap, method = "hmmi", init = "audio";
-    pipeline::EvaluationOptions options;
+    std::string model, input, output, marks, fap;
+    InversionFlags inversion;
   };
   auto flags = std::make_shared<Flags>();
   command->add_option("model", flags->model, "Model file NAME.json")->required();
@@ -54,28 +55,10 @@ void add_invert_command(CLI::App& app) {
   command->add_option("-o,--output", flags->output, "Visual parameters CSV: t_s,v1..vK")->required();
   command->add_option("--marks", flags->marks, "Also write the marks f_0 + U o (corpus marks CSV layout)");
   command->add_option("--fap", flags->fap, "Also write an MPEG-4 .fap stream (needs the model's FAP mapping)");
-  command->add_option("--method", flags->method, "hmmi, viterbi or mmse")
-      ->check(CLI::IsMember({"hmmi", "viterbi", "mmse"}))
-      ->capture_default_str();
-  command->add_option("--init", flags->init, "HMMI start: audio (MMSE) or random (the paper)")
-      ->check(CLI::IsMember({"audio", "random"}))
-      ->capture_default_str();
-  command->add_option("--seed", flags->options.em.seed, "Seed of --init random")->capture_default_str();
-  CLI::Option* iterations = command->add_option("--iterations", flags->options.em.max_iterations,
-                                                "EM iterations at most (streaming: per window, default 5)");
-  command->add_flag("--streaming", flags->options.streaming, "Fixed-lag streaming inversion (the live engine)");
-  command->add_option("--lag", flags->options.stream.lag_frames, "Streaming lag L in frames")->capture_default_str();
-  command->add_option("--history", flags->options.stream.history_frames, "Streaming history H in frames")
-      ->capture_default_str();
+  flags->inversion.add(command);
 
-  command->callback([flags, iterations] {
-    pipeline::EvaluationOptions options = flags->options;
-    options.method = check(parse_inversion_method(flags->method));
-    options.em.init = flags->init == "random" ? InversionInit::kRandom : InversionInit::kAudio;
-    // Streaming keeps the engine's own EM defaults (what the page runs) unless told otherwise.
-    options.stream.em.init = options.em.init;
-    options.stream.em.seed = options.em.seed;
-    if (iterations->count() > 0) options.stream.em.max_iterations = options.em.max_iterations;
+  command->callback([flags] {
+    const pipeline::EvaluationOptions options = flags->inversion.resolve();
     const Model model = check(io::read_model_file(flags->model));
     if (!flags->fap.empty() && !model.fap) {
       throw CommandFailure{flags->model + " has no FAP mapping (its corpus had no lip feature points), so --fap cannot be written"};
@@ -83,7 +66,6 @@ void add_invert_command(CLI::App& app) {
     const io::Audio audio = check(io::read_audio(flags->input));
     Eigen::MatrixXd visual;
     if (options.streaming) {
-      if (options.method != InversionMethod::kHmmi) throw CommandFailure{"--streaming works with --method hmmi only"};
       double latency_s = 0;
       visual = invert_streaming(model, audio, options.stream, &latency_s);
       std::fprintf(stderr, "streaming: lag %d frames, algorithmic latency %.0f ms\n", options.stream.lag_frames,
@@ -110,7 +92,7 @@ void add_invert_command(CLI::App& app) {
       check(io::write_file_atomic(flags->fap, text));
     }
     std::printf("wrote %s: %ld frames at %g fps (%s%s)\n", flags->output.c_str(), static_cast<long>(visual.rows()),
-                frame_rate, flags->method.c_str(), options.streaming ? ", streaming" : "");
+                frame_rate, flags->inversion.method.c_str(), options.streaming ? ", streaming" : "");
   });
 }
 

@@ -14,7 +14,7 @@ CommandRun run_cli(const std::string& args) {
   CommandRun run;
   // AVHMM_CLI overrides the built binary (e.g. a copy, while the build tree is relinked).
   const char* cli = std::getenv("AVHMM_CLI");
-  const std::string command = std::string(cli ? cli : AVHMM_CLI_PATH) + " " + args + " 2>&1";
+  const std::string command = std::string(cli && *cli ? cli : AVHMM_CLI_PATH) + " " + args + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return run;
   std::array<char, 4096> buffer;
