@@ -196,6 +196,8 @@ val invert_batch_js(const std::string& json, const val& blob, const val& samples
     const Status s = read_int(options, "iterations", 1, 100000, em.max_iterations);
     if (!s.ok()) return error_to_js(s);
   }
+  // tolerance < 0 runs exactly `iterations` EM updates (benchmarks).
+  if (has_key(options, "tolerance")) em.tolerance = options["tolerance"].as<double>();
   const std::vector<float> x = emscripten::convertJSArrayToNumberVector<float>(samples);
   auto mfcc = mfcc_at_rate(x.data(), x.size(), sample_rate_hz, model->mfcc);
   if (!mfcc.ok()) return error_to_js(mfcc.status());

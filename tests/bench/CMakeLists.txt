@@ -7,3 +7,6 @@ foreach(source ${AVHMM_BENCH_SOURCES})
   add_executable(avhmm_${name}_bench ${source})
   target_link_libraries(avhmm_${name}_bench PRIVATE avhmm::core avhmm_tools_io)
 endforeach()
+# The inversion benchmark times the literal eq. (7) oracle of the unit tests in the same run.
+target_sources(avhmm_inversion_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/inversion/literal_inversion_support.cc)
+target_include_directories(avhmm_inversion_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)

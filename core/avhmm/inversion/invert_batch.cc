@@ -49,6 +49,14 @@ Status precision_weighted_update(const ConditionalModel& model, const AudioTerms
   return Status::Ok();
 }
 
+// The scaled recursions are several times faster; the log-domain ones cannot underflow.
+Result<ForwardBackward> posteriors_of(const Eigen::MatrixXd& state_ll, const Eigen::VectorXd& prior,
+                                      const Eigen::MatrixXd& transition) {
+  auto scaled = forward_backward_scaled(state_ll, prior, transition);
+  if (scaled.ok()) return scaled;
+  return forward_backward_log(state_ll, prior, transition);
+}
+
 }  // namespace
 
 void joint_log_densities(const ConditionalModel& model, const AudioTerms& terms, int begin, int end,
@@ -57,12 +65,13 @@ void joint_log_densities(const ConditionalModel& model, const AudioTerms& terms,
   const int k = model.visual_dim;
   const int num_components = static_cast<int>(model.components.size());
   component_log_density = terms.weighted_audio_log_density.middleRows(begin, end - begin);
-  Eigen::VectorXd residual(k);
+  Eigen::VectorXd residual(k), weighted(k);  // scratch: no allocation in the loop
   for (int t = 0; t < end - begin; ++t) {
     for (int c = 0; c < num_components; ++c) {
       const ConditionalGaussian& g = model.components[c];
       residual = visual.row(t).transpose() - terms.conditional_means.row(begin + t).segment(c * k, k).transpose();
-      component_log_density(t, c) += g.visual_log_normalizer - 0.5 * residual.dot(g.visual_precision * residual);
+      weighted.noalias() = g.visual_precision * residual;
+      component_log_density(t, c) += g.visual_log_normalizer - 0.5 * residual.dot(weighted);
     }
   }
   state_log_likelihood = state_log_sum(model, component_log_density);
@@ -71,7 +80,7 @@ void joint_log_densities(const ConditionalModel& model, const AudioTerms& terms,
 Result<Eigen::MatrixXd> mmse_from_audio(const ConditionalModel& model, const AudioTerms& terms, double* log_likelihood) {
   const Eigen::MatrixXd& component = terms.weighted_audio_log_density;
   const Eigen::MatrixXd state_ll = state_log_sum(model, component);
-  auto fb = forward_backward_log(state_ll, model.initial, model.transition);
+  auto fb = posteriors_of(state_ll, model.initial, model.transition);
   if (!fb.ok()) return fb.status();
   if (log_likelihood) *log_likelihood = fb->log_likelihood;
   const Eigen::MatrixXd posteriors = component_posteriors(fb->state_posteriors, component, state_ll, model.num_mixtures);
@@ -112,7 +121,7 @@ Result<InversionResult> invert_window(const ConditionalModel& model, const Audio
   Eigen::MatrixXd component, state_ll;
   for (int iteration = 0;; ++iteration) {
     joint_log_densities(model, terms, begin, end, visual, component, state_ll);
-    auto fb = forward_backward_log(state_ll, prior, model.transition);
+    auto fb = posteriors_of(state_ll, prior, model.transition);
     if (!fb.ok()) return fb.status();
     result.log_likelihoods.push_back(fb->log_likelihood);
     if (iteration == options.max_iterations || result.converged) break;

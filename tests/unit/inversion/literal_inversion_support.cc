@@ -40,7 +40,8 @@ LiteralInversion invert_literally(const AvHmm& model, const Eigen::MatrixXd& aud
                           log_gaussian(o, hmm.means.row(c).transpose(), hmm.covariances[c]);
       }
       for (int j = 0; j < n; ++j) {
-        state(t, j) = std::log(component.row(t).segment(j * m, m).array().exp().sum());
+        const Eigen::VectorXd block = component.row(t).segment(j * m, m).transpose();
+        state(t, j) = block.maxCoeff() + std::log((block.array() - block.maxCoeff()).exp().sum());
       }
     }
     auto fb = forward_backward_log(state, hmm.initial, hmm.transition);
