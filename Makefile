@@ -39,5 +39,9 @@ model: native
 reproduce: native
 	tools/reproduce.sh
 
+# Every benchmark beside its peers (tests/bench/run_all.sh; needs ../shared).
+bench: build
+	tests/bench/run_all.sh
+
 clean:
 	rm -rf build test-artifacts
