@@ -86,7 +86,8 @@ function play() {
   const { frameRateHz, frames } = player.stream;
   const tick = (now) => {
     if (!player.playing) return;
-    const index = Math.floor(((now - start) / 1000) * frameRateHz);
+    // rAF's timestamp is the frame's start, which can precede performance.now() at play().
+    const index = Math.max(0, Math.floor(((now - start) / 1000) * frameRateHz));
     if (index >= frames.length) { showFrame(frames.length - 1); stop(); return; }
     showFrame(index);
     requestAnimationFrame(tick);
