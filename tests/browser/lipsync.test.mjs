@@ -258,7 +258,10 @@ test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth mo
     assert.ok(c.visual >= 0.95, `visual correlation ${c.visual}`);
     assert.ok(c.fapMean >= 0.95, `FAP correlations ${JSON.stringify(c.faps)}`);
     assert.ok(mouth.moving > 0.01, `mouth changed ${mouth.moving} during speech`);
-    assert.ok(mouth.still < 0.002, `mouth changed ${mouth.still} during silence`);
+    // Silence is not perfectly still: GRID's background noise moves the estimate a little
+    // (0.000–0.38 % of mouth pixels seen on clean checkouts); speech moves it far more.
+    assert.ok(mouth.still < 0.006, `mouth changed ${mouth.still} during silence`);
+    assert.ok(mouth.moving > 3 * mouth.still, `mouth moved ${mouth.moving} in speech, ${mouth.still} in silence`);
     assert.deepEqual(page.errors, []);
   } finally {
     await browser.close();
@@ -294,7 +297,10 @@ test('file mode: streamed frames equal the engine on the file; offline render eq
     assert.ok(worst < 1e-6, `streamed frames differ from the CLI by ${worst}`);
     assert.ok(worstBatch <= 1e-6, `offline render differs from the CLI batch by ${worstBatch}`);
     assert.ok(mouth.moving > 0.01, `mouth changed ${mouth.moving} during speech`);
-    assert.ok(mouth.still < 0.002, `mouth changed ${mouth.still} during silence`);
+    // Silence is not perfectly still: GRID's background noise moves the estimate a little
+    // (0.000–0.38 % of mouth pixels seen on clean checkouts); speech moves it far more.
+    assert.ok(mouth.still < 0.006, `mouth changed ${mouth.still} during silence`);
+    assert.ok(mouth.moving > 3 * mouth.still, `mouth moved ${mouth.moving} in speech, ${mouth.still} in silence`);
     // The embeddable JS API (web/engine.js) on the page's decoded samples, pushed in odd blocks.
     const api = await page.evaluate(async () => {
       const { createEngine } = await import('/engine.js');
