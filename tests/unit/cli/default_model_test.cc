@@ -11,7 +11,7 @@
 
 #include "avhmm/io/audio_file.h"
 #include "avhmm/io/csv_table.h"
-#include "cli/cli_support.h"
+#include "cli_runner.h"
 
 namespace avhmm {
 namespace {
@@ -49,7 +49,7 @@ TEST(DefaultModel, RebuildsByteForByteFromSources) {
 }
 
 // Inverts `samples` at 11025 Hz with the default model; returns the exit code and output.
-test::CommandRun invert_samples(const std::string& dir, const std::string& name, std::vector<float> samples) {
+test::CliRun invert_samples(const std::string& dir, const std::string& name, std::vector<float> samples) {
   io::Audio audio;
   audio.sample_rate_hz = 11025;
   audio.samples = std::move(samples);

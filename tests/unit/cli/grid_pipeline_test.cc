@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/cli_support.h"
+#include "cli_runner.h"
 #include "test_support.h"
 
 namespace avhmm {

@@ -7,6 +7,7 @@
 #include <map>
 #include <string>
 
+#include "cli_runner.h"
 #include "avhmm/io/atomic_file.h"
 
 namespace avhmm::test {
@@ -42,12 +43,9 @@ inline std::map<std::string, std::string> snapshot(const std::string& dir) {
 
 // Runs the CLI with `args`; returns the exit status, stdout+stderr in *output.
 inline int run_cli(const std::string& args, std::string* output) {
-  const std::string log = std::filesystem::temp_directory_path() / ("avhmm_cli_" + std::to_string(::getpid()) + ".log");
-  const int status = std::system((std::string(AVHMM_CLI_PATH) + " " + args + " > " + log + " 2>&1").c_str());
-  auto text = io::read_file(log);
-  if (output) *output = text.ok() ? *text : "";
-  std::filesystem::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const CliRun run = run_cli(args);
+  if (output) *output = run.output;
+  return run.exit_code;
 }
 
 }  // namespace avhmm::test

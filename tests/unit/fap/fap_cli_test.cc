@@ -3,15 +3,14 @@
 // clear message and a non-zero exit code.
 #include <gtest/gtest.h>
 
-#include <array>
 #include <cstdio>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "cli_runner.h"
 #include "avhmm/fap/fap_stream.h"
 #include "test_support.h"
 
@@ -20,22 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code = 0;
-  std::string output;  // stdout + stderr
-};
 
-CliRun run_cli(const std::string& arguments) {
-  const std::string command = std::string(AVHMM_CLI_PATH) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  CliRun run;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) run.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+using test::CliRun;
+using test::run_cli;
 
 class FapCli : public ::testing::Test {
  protected:

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 
+#include "cli_runner.h"
 #include "avhmm/frontend/context.h"
 #include "avhmm/frontend/mfcc.h"
 #include "avhmm/io/audio_file.h"
@@ -18,20 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code;
-  std::string output;  // stdout + stderr
-};
 
-CliRun run_cli(const std::string& args) {
-  const std::string command = std::string("'") + AVHMM_CLI_PATH + "' " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
-  char buffer[512];
-  while (pipe && fgets(buffer, sizeof(buffer), pipe)) out += buffer;
-  const int status = pipe ? pclose(pipe) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using test::CliRun;
+using test::run_cli;
 
 class MfccCli : public ::testing::Test {
  protected:

@@ -3,10 +3,8 @@
 // matches a forward recursion in plain probabilities computed here, independently of the
 // hmm area's log-domain code.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +14,7 @@
 #include <Eigen/LU>
 #include <nlohmann/json.hpp>
 
+#include "cli_runner.h"
 #include "avhmm/io/model_file.h"
 #include "random_model.h"
 
@@ -24,22 +23,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string output;
-};
 
-CliRun run_cli(const std::string& arguments) {
-  const std::string command = std::string(AVHMM_CLI_PATH) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  CliRun run;
-  std::array<char, 4096> buffer;
-  std::size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) run.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+using test::CliRun;
+using test::run_cli;
 
 // log P(O | λ) by the forward recursion in probabilities (fine for a few frames).
 double naive_log_likelihood(const GmmHmm& hmm, const Eigen::MatrixXd& x) {

@@ -3,13 +3,13 @@
 // corpus made from generated videos that `avhmm train` turns into a model.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
+#include "cli_runner.h"
 #include "avhmm/corpus/corpus.h"
 #include "avhmm/io/audio_file.h"
 #include "avhmm/io/csv_table.h"
@@ -20,20 +20,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code;
-  std::string output;  // stdout + stderr
-};
 
-CliRun run_cli(const std::string& args) {
-  const std::string command = std::string("'") + AVHMM_CLI_PATH + "' " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
-  char buffer[512];
-  while (pipe && fgets(buffer, sizeof(buffer), pipe)) out += buffer;
-  const int status = pipe ? pclose(pipe) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using test::CliRun;
+using test::run_cli;
 
 class TrackCli : public ::testing::Test {
  protected:
