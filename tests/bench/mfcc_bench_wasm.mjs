@@ -3,10 +3,10 @@
 // Prints TIMING lines like the shared peers (best of REPEAT, default 3, and the first run).
 //
 //   node tests/bench/mfcc_bench_wasm.mjs IN.wav
-import { readFileSync } from 'node:fs';
 import { performance } from 'node:perf_hooks';
 
 import { importAvhmm } from '../support/paths.mjs';
+import { readWav16 } from '../support/test_model.mjs';
 
 const file = process.argv[2];
 if (!file) {
@@ -16,21 +16,8 @@ if (!file) {
 const repeat = Math.max(1, Number(process.env.REPEAT || 3));
 
 // 16-bit PCM WAV, channels averaged, /32768 (as libsndfile does for the native bench).
-const b = readFileSync(file);
-let pos = 12, channels = 1, rate = 0, data = null;
-while (pos + 8 <= b.length) {
-  const id = b.toString('ascii', pos, pos + 4), size = b.readUInt32LE(pos + 4);
-  if (id === 'fmt ') { channels = b.readUInt16LE(pos + 10); rate = b.readUInt32LE(pos + 12); }
-  if (id === 'data') data = b.subarray(pos + 8, pos + 8 + size);
-  pos += 8 + size + (size & 1);
-}
-const n = data.length / (2 * channels);
-const x = new Float32Array(n);
-for (let i = 0; i < n; ++i) {
-  let s = 0;
-  for (let c = 0; c < channels; ++c) s += data.readInt16LE(2 * (i * channels + c)) / 32768;
-  x[i] = s / channels;
-}
+const { sampleRateHz: rate, samples: x } = readWav16(file);
+const n = x.length;
 const audioS = n / rate;
 
 const { loadAvhmm } = await importAvhmm();

@@ -9,38 +9,13 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 
 import { cliPath, importAvhmm, needsShared, sharedDir } from '../support/paths.mjs';
+import { readWav16 } from '../support/test_model.mjs';
 
 const { loadAvhmm } = await importAvhmm();
 const avhmm = await loadAvhmm();
 
 const wavRelative = 'peers/data/digits_es_11025.wav';
 
-/** 16-bit PCM WAV → {sampleRateHz, samples: Float32Array} (channels averaged, /32768 as libsndfile). */
-function readWav16(file) {
-  const b = readFileSync(file);
-  assert.equal(b.toString('ascii', 0, 4), 'RIFF');
-  let pos = 12, channels = 0, rate = 0, bits = 0, data = null;
-  while (pos + 8 <= b.length) {
-    const id = b.toString('ascii', pos, pos + 4), size = b.readUInt32LE(pos + 4);
-    if (id === 'fmt ') {
-      channels = b.readUInt16LE(pos + 10);
-      rate = b.readUInt32LE(pos + 12);
-      bits = b.readUInt16LE(pos + 22);
-    } else if (id === 'data') {
-      data = b.subarray(pos + 8, pos + 8 + size);
-    }
-    pos += 8 + size + (size & 1);
-  }
-  assert.equal(bits, 16);
-  const frames = data.length / (2 * channels);
-  const samples = new Float32Array(frames);
-  for (let i = 0; i < frames; ++i) {
-    let sum = 0;
-    for (let c = 0; c < channels; ++c) sum += data.readInt16LE(2 * (i * channels + c)) / 32768;
-    samples[i] = sum / channels;
-  }
-  return { sampleRateHz: rate, samples };
-}
 
 function streamAll(options, samples, nextBlock) {
   const fe = avhmm.createFrontEnd(options);
