@@ -24,6 +24,15 @@ else
   GRID_ARGS=(--states 2,4,8 --mixtures 1,2,3 --context 5)
 fi
 log() { printf '[%4ds] %s\n' $(( $(date +%s) - started )) "$*" >&2; }
+# The grid plus the paper's two headline configurations on corpus $W/NAME (train/test split
+# inside it), appended to $W/NAME_results.csv (finished tasks are skipped on a rerun).
+sweep_corpus() {
+  local corpus="$W/$1" results="$W/$1_results.csv"
+  local split=(--train-part train --test-part test -o "$results")
+  "$CLI" sweep "$corpus" "$corpus" "${GRID_ARGS[@]}" --covariance full,diagonal "${split[@]}"
+  "$CLI" sweep "$corpus" "$corpus" --states 4 --mixtures 2 --context 5 --covariance full "${split[@]}"
+  "$CLI" sweep "$corpus" "$corpus" --states 19 --mixtures 3 --context 5 --covariance diagonal "${split[@]}"
+}
 
 # --- synthetic corpus: one voice, train/test split by utterance -----------------------------
 log "synthetic corpora"
@@ -31,12 +40,7 @@ log "synthetic corpora"
 "$CLI" corpus synth -o "$W/synth_voices" --seed 3 --utterances 40 --speakers 8 --force > /dev/null
 "$CLI" corpus synth -o "$W/synth_speech" --seed 2 --utterances 250 --speakers 25 --audio-only --force > /dev/null
 log "synthetic sweep"
-"$CLI" sweep "$W/synth" "$W/synth" "${GRID_ARGS[@]}" --covariance full,diagonal \
-  --train-part train --test-part test -o "$W/synth_results.csv"
-"$CLI" sweep "$W/synth" "$W/synth" --states 4 --mixtures 2 --context 5 --covariance full \
-  --train-part train --test-part test -o "$W/synth_results.csv"
-"$CLI" sweep "$W/synth" "$W/synth" --states 19 --mixtures 3 --context 5 --covariance diagonal \
-  --train-part train --test-part test -o "$W/synth_results.csv"
+sweep_corpus synth
 
 log "stage 2 on held-out voices"
 "$CLI" train "$W/synth" -o "$W/synth_stage1.json" --part train --quiet > /dev/null
@@ -52,12 +56,7 @@ if [ -d "$SHARED/data/grid_s1" ]; then
   log "GRID import"
   "$CLI" corpus import grid "$SHARED/data/grid_s1" -o "$W/grid" --force > /dev/null
   log "GRID sweep"
-  "$CLI" sweep "$W/grid" "$W/grid" "${GRID_ARGS[@]}" --covariance full,diagonal \
-    --train-part train --test-part test -o "$W/grid_results.csv"
-  "$CLI" sweep "$W/grid" "$W/grid" --states 4 --mixtures 2 --context 5 --covariance full \
-    --train-part train --test-part test -o "$W/grid_results.csv"
-  "$CLI" sweep "$W/grid" "$W/grid" --states 19 --mixtures 3 --context 5 --covariance diagonal \
-    --train-part train --test-part test -o "$W/grid_results.csv"
+  sweep_corpus grid
   log "GRID headline model, baselines, streaming, trajectories"
   "$CLI" train "$W/grid" -o "$W/grid_n4m2.json" --part train --quiet > /dev/null
   for method in hmmi mmse viterbi; do
