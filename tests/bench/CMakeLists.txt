@@ -10,3 +10,9 @@ endforeach()
 # The inversion benchmark times the literal eq. (7) oracle of the unit tests in the same run.
 target_sources(avhmm_inversion_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/inversion/literal_inversion_support.cc)
 target_include_directories(avhmm_inversion_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)
+# The Baum-Welch benchmark reads the peers' files with the peer-comparison tests' readers.
+find_package(GTest REQUIRED)
+target_sources(avhmm_hmm_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/hmm/hmm_peer_support.cc)
+target_include_directories(avhmm_hmm_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)
+target_compile_definitions(avhmm_hmm_bench PRIVATE AVHMM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(avhmm_hmm_bench PRIVATE GTest::gtest)

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "hmm/hmm_peer_support.h"
 #include "avhmm/hmm/baum_welch.h"
 
 namespace {
@@ -28,79 +29,6 @@ using avhmm::GmmHmm;
 [[noreturn]] void fail(const std::string& message) {
   std::fprintf(stderr, "avhmm_hmm_bench: %s\n", message.c_str());
   std::exit(1);
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) fail("cannot read " + path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// hmm_common.py's JSON initial model.
-GmmHmm read_model(const std::string& path) {
-  const nlohmann::json j = nlohmann::json::parse(slurp(path), nullptr, false);
-  if (j.is_discarded()) fail(path + " is not JSON");
-  const int N = j["N"], M = j["M"], D = j["D"];
-  GmmHmm m;
-  m.covariance_type = j["cov_type"] == "full" ? CovarianceType::kFull : CovarianceType::kDiagonal;
-  m.initial.resize(N);
-  m.transition.resize(N, N);
-  m.weights.resize(N, M);
-  m.means.resize(N * M, D);
-  for (int a = 0; a < N; ++a) {
-    m.initial[a] = j["start"][a];
-    for (int b = 0; b < N; ++b) m.transition(a, b) = j["trans"][a][b];
-    for (int c = 0; c < M; ++c) {
-      const auto& st = j["states"][a];
-      m.weights(a, c) = st["weights"][c];
-      Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(D, D);
-      for (int d = 0; d < D; ++d) {
-        m.means(a * M + c, d) = st["means"][c][d];
-        if (m.covariance_type == CovarianceType::kFull) {
-          for (int e = 0; e < D; ++e) cov(d, e) = st["covs"][c][d][e];
-        } else {
-          cov(d, d) = st["covs"][c][d];
-        }
-      }
-      m.covariances.push_back(cov);
-    }
-  }
-  return m;
-}
-
-Eigen::MatrixXd read_csv(const std::string& path) {
-  std::vector<double> values;
-  long rows = 0;
-  std::istringstream in(slurp(path));
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    const char* p = line.c_str();
-    char* end;
-    while (*p) {
-      values.push_back(std::strtod(p, &end));
-      if (end == p) fail(path + ": not a number");
-      p = *end == ',' ? end + 1 : end;
-    }
-    ++rows;
-  }
-  const long cols = rows ? static_cast<long>(values.size()) / rows : 0;
-  return Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(values.data(), rows, cols);
-}
-
-std::vector<Eigen::MatrixXd> read_sequences(const std::string& dir) {
-  std::vector<std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("seq_", 0) == 0 && e.path().extension() == ".csv") files.push_back(e.path().string());
-  }
-  std::sort(files.begin(), files.end());
-  std::vector<Eigen::MatrixXd> out;
-  for (const auto& f : files) out.push_back(read_csv(f));
-  if (out.empty()) fail("no seq_*.csv in " + dir);
-  return out;
 }
 
 // Best of several n×n×n products: this build's Eigen GEMM rate (GFLOP/s, 2n³ per product).
@@ -129,8 +57,12 @@ int main(int argc, char** argv) {
     else fail("unknown option " + a);
   }
   if (init.empty() || dir.empty()) fail("usage: avhmm_hmm_bench --init INIT.json --sequences DIR [--iterations I]");
-  GmmHmm model = read_model(init);
-  const auto sequences = read_sequences(dir);
+  // The peers' formats, read by the same code as the peer-comparison tests.
+  const std::optional<GmmHmm> initial = avhmm::test::read_peer_model(init);
+  if (!initial) fail("cannot read the peers' initial model " + init);
+  GmmHmm model = *initial;
+  const auto sequences = avhmm::test::read_peer_sequences(dir);
+  if (sequences.empty()) fail("no seq_*.csv in " + dir);
   long T = 0;
   for (const auto& s : sequences) T += s.rows();
   const int N = model.num_states(), M = model.num_mixtures(), D = model.dim(), K = N * M;
