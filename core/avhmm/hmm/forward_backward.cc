@@ -105,40 +105,72 @@ Result<ForwardBackward> forward_backward_log(const Eigen::Ref<const Eigen::Matri
   return out;
 }
 
+namespace {
+
+Status underflow_at(Eigen::Index t, double c) {
+  return Status::Error("forward_backward_scaled: scale factor underflowed at frame " + std::to_string(t) +
+                       " (c_t = " + std::to_string(c) +
+                       "): the sequence is too improbable for scaled recursions; use "
+                       "forward_backward_log (log-domain) instead");
+}
+
+// The forward pass of both scaled versions: α̂_t = α_t / Π_{s<=t} c_s, Σ_j α̂_t(j) = 1, on
+// emissions b_j(o_t) = shape(j,t) · exp(offset(j,t)). Each frame is made linear relative to
+// m_t = max_j offset(j,t) into linear [N, T] (what the backward pass then uses). Where that
+// underflows — the states the frame favours are ruled out by the transitions — the frame is
+// redone relative to max_j offset(j,t) + log p_t(j), p_t the predicted distribution, which
+// makes c_t ≥ the shape of that state (≥ 1 for a max-shifted mixture). Every buffer must be sized; m [T] receives the m_t used.
+Status scaled_forward(const Eigen::Ref<const Eigen::MatrixXd>& shape, const Eigen::Ref<const Eigen::MatrixXd>& offset,
+                      const Eigen::VectorXd& initial, const Eigen::MatrixXd& at, Eigen::MatrixXd& linear,
+                      Eigen::MatrixXd& alpha, Eigen::VectorXd& scale, Eigen::VectorXd& m, Eigen::VectorXd& predicted) {
+  for (Eigen::Index t = 0; t < shape.cols(); ++t) {
+    m[t] = offset.col(t).maxCoeff();
+    if (m[t] == kLogZero) {
+      return Status::Error("forward_backward_scaled: frame " + std::to_string(t) +
+                           " has zero likelihood in every state (the sequence has zero probability)");
+    }
+    if (t == 0) predicted = initial;
+    else predicted.noalias() = at * alpha.col(t - 1);
+    linear.col(t) = (offset.col(t).array() - m[t]).exp() * shape.col(t).array();
+    alpha.col(t) = predicted.cwiseProduct(linear.col(t));
+    scale[t] = alpha.col(t).sum();
+    if (!(scale[t] >= std::numeric_limits<double>::min()) && std::isfinite(scale[t])) {
+      double rescue = kLogZero;
+      for (Eigen::Index j = 0; j < shape.rows(); ++j) {
+        if (predicted[j] > 0 && shape(j, t) > 0) rescue = std::max(rescue, offset(j, t) + std::log(predicted[j]));
+      }
+      if (rescue == kLogZero) {
+        return Status::Error("forward_backward_scaled: frame " + std::to_string(t) +
+                             " has zero likelihood in every state the transitions allow (the sequence has zero probability)");
+      }
+      // Then linear_j ≤ shape_j / p_j; states the transitions rule out (p_j = 0) get 0,
+      // which changes no posterior: no state with α̂_{t-1} > 0 leads to them.
+      m[t] = rescue;
+      for (Eigen::Index j = 0; j < shape.rows(); ++j) {
+        linear(j, t) = predicted[j] > 0 ? std::exp(offset(j, t) - m[t]) * shape(j, t) : 0.0;
+      }
+      alpha.col(t) = predicted.cwiseProduct(linear.col(t));
+      scale[t] = alpha.col(t).sum();
+    }
+    if (!(scale[t] >= std::numeric_limits<double>::min()) || !std::isfinite(scale[t])) return underflow_at(t, scale[t]);
+    alpha.col(t) /= scale[t];
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission,
                                                 const Eigen::VectorXd& initial,
                                                 const Eigen::MatrixXd& transition) {
   AVHMM_RETURN_IF_ERROR(check_inputs("forward_backward_scaled", log_emission, initial, transition));
   const Eigen::Index T = log_emission.rows(), N = initial.size();
-  // b_j(o_t) / max_j b_j(o_t): every frame has an emission of 1, so only the transitions
-  // can make a scale factor underflow.
-  Eigen::MatrixXd b = log_emission.transpose();  // [N, T]
-  Eigen::VectorXd frame_max(T);
-  for (Eigen::Index t = 0; t < T; ++t) {
-    frame_max[t] = b.col(t).maxCoeff();
-    if (frame_max[t] == kLogZero)
-      return Status::Error("forward_backward_scaled: frame " + std::to_string(t) +
-                           " has zero likelihood in every state (the sequence has zero probability)");
-    b.col(t) = (b.col(t).array() - frame_max[t]).exp();
-  }
-  auto underflow = [](Eigen::Index t, double c) {
-    return Status::Error("forward_backward_scaled: scale factor underflowed at frame " +
-                         std::to_string(t) + " (c_t = " + std::to_string(c) +
-                         "): the sequence is too improbable for scaled recursions; use "
-                         "forward_backward_log (log-domain) instead");
-  };
+  const Eigen::MatrixXd offset = log_emission.transpose();  // [N, T]
+  const Eigen::MatrixXd shape = (offset.array() > kLogZero).cast<double>();
   const Eigen::MatrixXd at = transition.transpose();
-  Eigen::MatrixXd alpha(N, T), beta(N, T);
-  Eigen::VectorXd scale(T);
-  // Forward with α̂_t = α_t / Π_{s<=t} c_s, Σ_j α̂_t(j) = 1.
-  alpha.col(0) = initial.cwiseProduct(b.col(0));
-  for (Eigen::Index t = 0; t < T; ++t) {
-    if (t > 0) alpha.col(t).noalias() = (at * alpha.col(t - 1)).cwiseProduct(b.col(t));
-    scale[t] = alpha.col(t).sum();
-    if (!(scale[t] >= std::numeric_limits<double>::min()) || !std::isfinite(scale[t]))
-      return underflow(t, scale[t]);
-    alpha.col(t) /= scale[t];
-  }
+  Eigen::MatrixXd b(N, T), alpha(N, T), beta(N, T);  // b: b_j(o_t) / exp(m_t)
+  Eigen::VectorXd scale(T), frame_offset(T), predicted(N);
+  AVHMM_RETURN_IF_ERROR(scaled_forward(shape, offset, initial, at, b, alpha, scale, frame_offset, predicted));
   // Backward with the same scale factors: β̂_t = A (b_{t+1} ∘ β̂_{t+1}) / c_{t+1}.
   beta.col(T - 1).setOnes();
   Eigen::MatrixXd weighted(N, T);  // b_t ∘ β̂_t / c_t, reused for ξ
@@ -151,7 +183,7 @@ Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::Ma
   Eigen::MatrixXd gamma = alpha.cwiseProduct(beta);
   for (Eigen::Index t = 0; t < T; ++t) {
     const double s = gamma.col(t).sum();
-    if (!(s > 0) || !std::isfinite(s)) return underflow(t, s);
+    if (!(s > 0) || !std::isfinite(s)) return underflow_at(t, s);
     gamma.col(t) /= s;
   }
   out.state_posteriors = gamma.transpose();
@@ -161,9 +193,73 @@ Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::Ma
         transition.cwiseProduct(alpha.leftCols(T - 1) * weighted.rightCols(T - 1).transpose());
   else
     out.transition_counts = Eigen::MatrixXd::Zero(N, N);
-  if (!out.transition_counts.allFinite()) return underflow(T - 1, 0.0);
-  out.log_likelihood = scale.array().log().sum() + frame_max.sum();
+  if (!out.transition_counts.allFinite()) return underflow_at(T - 1, 0.0);
+  out.log_likelihood = scale.array().log().sum() + frame_offset.sum();
   return out;
+}
+
+Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>& shape,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& offset,
+                                         const Eigen::VectorXd& initial, const Eigen::MatrixXd& transition,
+                                         ScaledRecursions& out) {
+  const Eigen::Index T = shape.cols(), N = shape.rows();
+  if (T == 0 || N != initial.size() || transition.rows() != N || transition.cols() != N || offset.rows() != N ||
+      offset.cols() != T) {
+    return Status::Error("forward_backward_scaled: emissions are " + std::to_string(N) + "x" + std::to_string(T) +
+                         " with " + std::to_string(offset.rows()) + "x" + std::to_string(offset.cols()) +
+                         " offsets, expected N = " + std::to_string(initial.size()) +
+                         " rows (N from initial, transition N x N) and T >= 1");
+  }
+  out.linear.resize(N, T);
+  out.alpha.resize(N, T);
+  out.scale.resize(T);
+  out.frame_offset.resize(T);
+  out.beta.resize(N);
+  out.beta_next.resize(N);
+  out.next.resize(N);
+  out.state_posteriors.resize(N, T);
+  out.transition_transposed = transition.transpose();
+  AVHMM_RETURN_IF_ERROR(scaled_forward(shape, offset, initial, out.transition_transposed, out.linear, out.alpha,
+                                       out.scale, out.frame_offset, out.next));
+  // Backward normalised by its own sum: β̂_t ∝ A (b_{t+1} ∘ β̂_{t+1}). With the forward
+  // factors instead (forward_backward_scaled) β̂ overflows for a state the forward pass made
+  // nearly impossible and the future makes likely; γ only needs β up to a factor per frame.
+  auto gamma_of = [&](Eigen::Index t) -> Status {
+    auto gamma = out.state_posteriors.col(t);
+    gamma = out.alpha.col(t).cwiseProduct(out.beta);
+    const double s = gamma.sum();
+    if (!(s > 0) || !std::isfinite(s)) return underflow_at(t, s);
+    gamma /= s;
+    return Status::Ok();
+  };
+  out.beta.setConstant(1.0 / static_cast<double>(N));
+  AVHMM_RETURN_IF_ERROR(gamma_of(T - 1));
+  for (Eigen::Index t = T - 2; t >= 0; --t) {
+    out.next = out.linear.col(t + 1).cwiseProduct(out.beta);
+    out.beta_next = out.beta;
+    out.beta.noalias() = transition * out.next;
+    double s = out.beta.sum();
+    if (!(s >= std::numeric_limits<double>::min()) && std::isfinite(s)) {
+      // The mirror image of the forward rescue: the future favours states the frame t+1
+      // makes unlikely. Re-shift frame t+1 by max_j offset + log β̂_{t+1}(j) (any per-frame
+      // factor cancels in the normalisation), so the largest term is its shape.
+      double rescue = kLogZero;
+      for (Eigen::Index j = 0; j < N; ++j) {
+        if (out.beta_next[j] > 0 && shape(j, t + 1) > 0) rescue = std::max(rescue, offset(j, t + 1) + std::log(out.beta_next[j]));
+      }
+      for (Eigen::Index j = 0; j < N && rescue > kLogZero; ++j) {
+        const bool possible = out.beta_next[j] > 0 && shape(j, t + 1) > 0;
+        out.next[j] = possible ? std::exp(offset(j, t + 1) + std::log(out.beta_next[j]) - rescue) * shape(j, t + 1) : 0.0;
+      }
+      out.beta.noalias() = transition * out.next;
+      s = out.beta.sum();
+    }
+    if (!(s >= std::numeric_limits<double>::min()) || !std::isfinite(s)) return underflow_at(t, s);
+    out.beta /= s;
+    AVHMM_RETURN_IF_ERROR(gamma_of(t));
+  }
+  out.log_likelihood = out.scale.array().log().sum() + out.frame_offset.sum();
+  return Status::Ok();
 }
 
 }  // namespace avhmm

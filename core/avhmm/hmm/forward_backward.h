@@ -6,8 +6,9 @@
 //                            cannot underflow; O(T·N²) exp/log.
 //   forward_backward_scaled  per-frame max-shifted emissions and normalised α (scale c_t),
 //                            β scaled by the same c_t; matrix products, several times faster.
-//                            Fails, naming the frame and pointing to the log version, when a
-//                            scale factor underflows (possible with near-zero transitions).
+//                            A frame whose favoured states the transitions rule out is
+//                            re-shifted by the predicted state distribution; what still
+//                            underflows fails, naming the frame and pointing to the log version.
 // Both give γ [T, N], Σ_t ξ_t [N, N] and log P(O | λ).
 #pragma once
 
@@ -35,5 +36,30 @@ Result<ForwardBackward> forward_backward_log(const Eigen::Ref<const Eigen::Matri
 Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission,
                                                 const Eigen::VectorXd& initial,
                                                 const Eigen::MatrixXd& transition);
+
+// Scratch and results of forward_backward_scaled_emissions, kept by the caller so that
+// repeated E-steps (HMM inversion's EM, streaming windows) allocate nothing once sizes settle.
+struct ScaledRecursions {
+  Eigen::MatrixXd linear;                 // b_j(o_t) / exp(m_t) [N, T], as the recursions used it
+  Eigen::VectorXd frame_offset;           // m_t [T]
+  Eigen::MatrixXd alpha;                  // α̂ [N, T], columns sum to 1
+  Eigen::VectorXd scale;                  // c_t [T]
+  Eigen::VectorXd beta, beta_next, next;  // scratch [N]
+  Eigen::MatrixXd transition_transposed;  // Aᵀ [N, N] (a plain GEMV in the forward pass)
+  Eigen::MatrixXd state_posteriors;       // γ [N, T]: frames are columns here
+  double log_likelihood = 0;              // log P(O | λ)
+};
+
+// The scaled recursions for γ and log P(O | λ) only (no ξ), on emissions given as
+// b_j(o_t) = shape(j, t) · exp(offset(j, t)), both [N, T], shape ≥ 0 (0 where offset is
+// −∞): a state's mixture sum relative to its best component, as HMM inversion has them. The
+// backward pass is normalised per frame by its own sum, so it cannot overflow, and either
+// pass re-shifts a frame whose favoured states the other side rules out. Fails, naming the
+// frame, on a frame or sequence of zero probability, or when α̂_t and β̂_t have no common
+// support in double precision (then use forward_backward_log).
+Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>& shape,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& offset,
+                                         const Eigen::VectorXd& initial, const Eigen::MatrixXd& transition,
+                                         ScaledRecursions& out);
 
 }  // namespace avhmm

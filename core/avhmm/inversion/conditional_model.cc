@@ -40,6 +40,8 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
   out.transition = hmm.transition;
   out.log_weights = hmm.weights.array().log().matrix();
   out.state_visual_means = Eigen::MatrixXd::Zero(out.num_states, k);
+  out.visual_precisions.resize(k, static_cast<Eigen::Index>(hmm.num_components()) * k);
+  out.visual_log_normalizers.resize(hmm.num_components());
   const bool diagonal = hmm.covariance_type == CovarianceType::kDiagonal;
 
   for (int c = 0; c < hmm.num_components(); ++c) {
@@ -75,8 +77,9 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
                            " has a joint covariance that is not positive definite (visual residual Σ^v|a)");
     }
     const Eigen::MatrixXd residual_l = residual_llt.matrixL();
-    g.visual_log_normalizer = -0.5 * (k * kLog2Pi + 2.0 * residual_l.diagonal().array().log().sum());
-    g.visual_precision = residual_llt.solve(Eigen::MatrixXd::Identity(k, k));
+    out.visual_log_normalizers[c] = -0.5 * (k * kLog2Pi + 2.0 * residual_l.diagonal().array().log().sum());
+    out.visual_precisions.middleCols(static_cast<Eigen::Index>(c) * k, k) =
+        residual_llt.solve(Eigen::MatrixXd::Identity(k, k));
     const int state = c / out.num_mixtures;
     out.state_visual_means.row(state) += hmm.weights(state, c % out.num_mixtures) * g.visual_mean.transpose();
     out.components.push_back(std::move(g));
@@ -84,9 +87,11 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
   return out;
 }
 
-Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio) {
+Status compute_audio_terms_at(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio,
+                              AudioTerms& terms, Eigen::Index first_frame) {
   const int da = model.audio_dim;
   const int k = model.visual_dim;
+  const int num_components = model.num_components();
   if (audio.cols() != da) {
     return Status::Error("inversion: audio features have " + std::to_string(audio.cols()) +
                          " dimensions, the model expects " + std::to_string(da));
@@ -98,35 +103,45 @@ Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eige
     }
   }
   const Eigen::Index num_frames = audio.rows();
-  const int num_components = static_cast<int>(model.components.size());
-  AudioTerms terms;
-  terms.weighted_audio_log_density.resize(num_frames, num_components);
-  terms.conditional_means.resize(num_frames, static_cast<Eigen::Index>(num_components) * k);
+  assert(terms.weighted_audio_log_density.rows() == num_components &&
+         terms.conditional_means.rows() == static_cast<Eigen::Index>(num_components) * k);
+  assert(first_frame >= 0 && first_frame + num_frames <= terms.num_frames() &&
+         terms.conditional_means.cols() == terms.weighted_audio_log_density.cols());
   const bool diagonal = model.covariance_type == CovarianceType::kDiagonal;
+  Eigen::MatrixXd centred(da, num_frames);  // o_at − μ^a, one frame per column
   for (int c = 0; c < num_components; ++c) {
     const ConditionalGaussian& g = model.components[c];
     const double log_weight = model.log_weights(c / model.num_mixtures, c % model.num_mixtures);
-    // centred: [Da, T], one frame per column.
-    Eigen::MatrixXd centred = (audio.rowwise() - g.audio_mean.transpose()).transpose();
+    centred = audio.transpose().colwise() - g.audio_mean;
+    auto means = terms.conditional_means.block(static_cast<Eigen::Index>(c) * k, first_frame, k, num_frames);
+    means.colwise() = g.visual_mean;
     if (diagonal) {
       centred.array().colwise() /= g.audio_cholesky.col(0).array();
     } else {
+      // Coefficient-wise (one dot product per value), so a frame's result does not depend
+      // on how many frames come with it: streaming equals batch bit for bit.
+      means.noalias() += g.regression.lazyProduct(centred);
       g.audio_cholesky.triangularView<Eigen::Lower>().solveInPlace(centred);
     }
-    terms.weighted_audio_log_density.col(c) =
-        (log_weight + g.audio_log_normalizer - 0.5 * centred.colwise().squaredNorm().array()).transpose();
-    auto means = terms.conditional_means.middleCols(static_cast<Eigen::Index>(c) * k, k);
-    means.rowwise() = g.visual_mean.transpose();
-    if (!diagonal) means.noalias() += (audio.rowwise() - g.audio_mean.transpose()) * g.regression.transpose();
+    terms.weighted_audio_log_density.row(c).segment(first_frame, num_frames) =
+        (log_weight + g.audio_log_normalizer - 0.5 * centred.colwise().squaredNorm().array()).matrix();
   }
+  return Status::Ok();
+}
+
+Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio) {
+  AudioTerms terms;
+  terms.weighted_audio_log_density.resize(model.num_components(), audio.rows());
+  terms.conditional_means.resize(static_cast<Eigen::Index>(model.num_components()) * model.visual_dim, audio.rows());
+  AVHMM_RETURN_IF_ERROR(compute_audio_terms_at(model, audio, terms, 0));
   return terms;
 }
 
 Eigen::MatrixXd state_log_sum(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& component) {
-  Eigen::MatrixXd out(component.rows(), model.num_states);
-  for (Eigen::Index t = 0; t < component.rows(); ++t) {
+  Eigen::MatrixXd out(component.cols(), model.num_states);
+  for (Eigen::Index t = 0; t < component.cols(); ++t) {
     for (int j = 0; j < model.num_states; ++j) {
-      const auto block = component.row(t).segment(static_cast<Eigen::Index>(j) * model.num_mixtures, model.num_mixtures);
+      const auto block = component.col(t).segment(static_cast<Eigen::Index>(j) * model.num_mixtures, model.num_mixtures);
       const double peak = block.maxCoeff();
       out(t, j) = peak == -std::numeric_limits<double>::infinity() ? peak
                                                                     : peak + std::log((block.array() - peak).exp().sum());

@@ -24,8 +24,6 @@ struct ConditionalGaussian {
   double audio_log_normalizer = 0;     // −½ (Da log 2π + log |Σ^a|)
   Eigen::VectorXd visual_mean;         // μ^v [K]
   Eigen::MatrixXd regression;          // B [K, Da]; empty for diagonal models (B = 0)
-  Eigen::MatrixXd visual_precision;    // Φ^v = (Σ^v|a)^-1 [K, K]
-  double visual_log_normalizer = 0;    // −½ (K log 2π + log |Σ^v|a|)
 };
 
 struct ConditionalModel {
@@ -38,29 +36,42 @@ struct ConditionalModel {
   Eigen::MatrixXd transition;      // A [N, N]
   Eigen::MatrixXd log_weights;     // log c [N, M]
   std::vector<ConditionalGaussian> components;  // [N*M], component (j, m) at j*M + m
+  // The visual residual of every component side by side, as the EM loops read them per
+  // frame: Φ^v = (Σ^v|a)^-1 of component c in columns [c*K, (c+1)*K) [K, N*M*K], and
+  // −½ (K log 2π + log |Σ^v|a|) [N*M].
+  Eigen::MatrixXd visual_precisions;
+  Eigen::VectorXd visual_log_normalizers;
   // Mixture-weighted visual mean of each state, Σ_m c_jm μ^v_jm [N, K] (Viterbi baseline).
   Eigen::MatrixXd state_visual_means;
+  int num_components() const { return static_cast<int>(components.size()); }
 };
 
 // Fails when a joint covariance (or its audio block / visual residual) is not positive
 // definite, naming the component, or when the audio/visual split is out of range.
 Result<ConditionalModel> make_conditional_model(const AvHmm& model);
 
-// What the audio of one utterance fixes for inversion.
+// What the audio of one utterance fixes for inversion. Frames are columns, so that one
+// frame's values for every Gaussian are contiguous for the EM loops.
 struct AudioTerms {
-  // log c_jm + log N(o_at; μ^a_jm, Σ^a_jm) [T, N*M]
+  // log c_jm + log N(o_at; μ^a_jm, Σ^a_jm) [N*M, T]
   Eigen::MatrixXd weighted_audio_log_density;
-  // E[o_v | o_at, j, m] for component c in columns [c*K, (c+1)*K) [T, N*M*K]
+  // E[o_v | o_at, j, m], component c in rows [c*K, (c+1)*K) [N*M*K, T]
   Eigen::MatrixXd conditional_means;
-  int num_frames() const { return static_cast<int>(weighted_audio_log_density.rows()); }
+  int num_frames() const { return static_cast<int>(weighted_audio_log_density.cols()); }
 };
 
 // audio: [T, Da] stacked (and normalised) audio features. Fails on a dimension mismatch or
 // a non-finite value, naming the frame.
 Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio);
 
-// log Σ_m exp(x_{t,jm}) over each state's M columns: component log densities (weights
-// included) [T, N*M] → state log-likelihoods log b_j(o_t) [T, N].
+// The same into frames [first_frame, first_frame + T) of `terms`, which must have the
+// model's row counts and room for them (streaming inversion's window; no allocation there
+// beyond one [Da, T] scratch).
+Status compute_audio_terms_at(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio,
+                              AudioTerms& terms, Eigen::Index first_frame);
+
+// log Σ_m exp(x_{jm,t}) over each state's M rows: component log densities (weights
+// included) [N*M, T] → state log-likelihoods log b_j(o_t) [T, N].
 Eigen::MatrixXd state_log_sum(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& component);
 
 }  // namespace avhmm

@@ -14,6 +14,7 @@
 
 #include "avhmm/common/result.h"
 #include "avhmm/inversion/conditional_model.h"
+#include "avhmm/inversion/expectation.h"
 
 namespace avhmm {
 
@@ -57,10 +58,17 @@ Result<InversionResult> invert_window(const ConditionalModel& model, const Audio
                                       const Eigen::VectorXd& prior, Eigen::MatrixXd visual,
                                       const InversionOptions& options);
 
-// Per-frame log b_j(o_t) [T, N] and the component log densities log c_jm N(o_t) [T, N*M] of
-// the joint observations [o_at; o'_vt] on frames [begin, end).
-void joint_log_densities(const ConditionalModel& model, const AudioTerms& terms, int begin, int end,
-                         const Eigen::Ref<const Eigen::MatrixXd>& visual, Eigen::MatrixXd& component_log_density,
-                         Eigen::MatrixXd& state_log_likelihood);
+// Scratch of the EM loop, kept by a caller that runs it again and again (streaming
+// inversion, once per frame) so that it allocates nothing once the window size settles.
+struct EmScratch {
+  Expectation expectation;
+  Eigen::MatrixXd updated;  // [K, W]
+};
+
+// invert_window's loop on estimates laid out [K, W] (one frame per column), updated in place.
+// `trace`, when given, receives the log-likelihoods, iterations and convergence (not visual).
+Status run_em(const ConditionalModel& model, const AudioTerms& terms, int begin, int end, const Eigen::VectorXd& prior,
+              Eigen::Ref<Eigen::MatrixXd> visual, const InversionOptions& options, EmScratch& scratch,
+              InversionResult* trace = nullptr);
 
 }  // namespace avhmm

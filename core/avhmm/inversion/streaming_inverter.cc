@@ -1,23 +1,14 @@
 #include "avhmm/inversion/streaming_inverter.h"
 
+#include <algorithm>
 #include <string>
 
 namespace avhmm {
 namespace {
 
-// Appends one frame's audio terms below the window's.
-void append_rows(AudioTerms& window, const AudioTerms& frame) {
-  const Eigen::Index rows = window.weighted_audio_log_density.rows();
-  window.weighted_audio_log_density.conservativeResize(rows + 1, frame.weighted_audio_log_density.cols());
-  window.weighted_audio_log_density.row(rows) = frame.weighted_audio_log_density.row(0);
-  window.conditional_means.conservativeResize(rows + 1, frame.conditional_means.cols());
-  window.conditional_means.row(rows) = frame.conditional_means.row(0);
-}
-
-void remove_first_row(Eigen::MatrixXd& m) {
-  const Eigen::Index rows = m.rows() - 1;
-  m.topRows(rows) = m.bottomRows(rows).eval();
-  m.conservativeResize(rows, Eigen::NoChange);
+// Moves columns [1, used) of m to [0, used − 1).
+void drop_first_column(Eigen::MatrixXd& m, int used) {
+  std::copy(m.data() + m.rows(), m.data() + m.rows() * used, m.data());
 }
 
 }  // namespace
@@ -26,31 +17,45 @@ Result<StreamingInverter> StreamingInverter::Create(ConditionalModel model, cons
   if (options.lag_frames < 0) return Status::Error("streaming inversion: lag_frames must be >= 0");
   if (options.history_frames < 0) return Status::Error("streaming inversion: history_frames must be >= 0");
   StreamingInverter inverter(std::move(model), options);
+  const Eigen::Index components = inverter.model_.num_components();
+  inverter.window_terms_.weighted_audio_log_density.resize(components, 0);
+  inverter.window_terms_.conditional_means.resize(components * inverter.model_.visual_dim, 0);
+  inverter.window_visual_.resize(inverter.model_.visual_dim, 0);
   inverter.reset();
   return inverter;
 }
 
 void StreamingInverter::reset() {
-  const Eigen::Index components = static_cast<Eigen::Index>(model_.components.size());
-  window_terms_.weighted_audio_log_density.resize(0, components);
-  window_terms_.conditional_means.resize(0, components * model_.visual_dim);
-  window_visual_.resize(0, model_.visual_dim);
+  window_size_ = 0;
   prior_ = model_.initial;
   window_start_ = frames_accepted_ = frames_emitted_ = 0;
   ready_.clear();
 }
 
+void StreamingInverter::reserve_frame() {
+  const Eigen::Index capacity = window_visual_.cols();
+  if (window_size_ < capacity) return;
+  const Eigen::Index grown = std::max<Eigen::Index>(2 * capacity, options_.history_frames + options_.lag_frames + 2);
+  window_terms_.weighted_audio_log_density.conservativeResize(Eigen::NoChange, grown);
+  window_terms_.conditional_means.conservativeResize(Eigen::NoChange, grown);
+  window_visual_.conservativeResize(Eigen::NoChange, grown);
+}
+
 Status StreamingInverter::accept(const Eigen::Ref<const Eigen::VectorXd>& audio_frame) {
-  auto frame_terms = compute_audio_terms(model_, audio_frame.transpose());
-  if (!frame_terms.ok()) {
-    return Status::Error(frame_terms.message() + " (streaming frame " + std::to_string(frames_accepted_) + ")");
+  reserve_frame();
+  const Status terms = compute_audio_terms_at(model_, audio_frame.transpose(), window_terms_, window_size_);
+  if (!terms.ok()) {
+    return Status::Error(terms.message() + " (streaming frame " + std::to_string(frames_accepted_) + ")");
   }
-  append_rows(window_terms_, *frame_terms);
   // Warm start for the new frame: its MMSE estimate under the per-frame mixture posterior.
-  auto start = mmse_from_audio(model_, *frame_terms);
-  if (!start.ok()) return start.status();
-  window_visual_.conservativeResize(window_visual_.rows() + 1, Eigen::NoChange);
-  window_visual_.row(window_visual_.rows() - 1) = start->row(0);
+  const Eigen::MatrixXd no_visual(model_.visual_dim, 0);
+  const Status start =
+      expectation_step(model_, window_terms_, window_size_, window_size_ + 1, no_visual, model_.initial, frame_expectation_);
+  if (!start.ok()) {
+    return Status::Error(start.message() + " (streaming frame " + std::to_string(frames_accepted_) + ")");
+  }
+  posterior_mean(model_, window_terms_, window_size_, frame_expectation_, window_visual_.col(window_size_));
+  ++window_size_;
   ++frames_accepted_;
   const int decidable = frames_accepted_ - 1 - options_.lag_frames;
   if (decidable >= frames_emitted_) return decide(decidable);
@@ -61,10 +66,13 @@ Status StreamingInverter::finish() {
   if (frames_accepted_ == frames_emitted_) return Status::Ok();
   if (frames_emitted_ == 0 && window_start_ == 0) {
     // Nothing decided yet: the window is the whole utterance, so run exactly batch inversion.
-    auto batch = invert_batch(model_, window_terms_, options_.em);
+    AudioTerms whole;
+    whole.weighted_audio_log_density = window_terms_.weighted_audio_log_density.leftCols(window_size_);
+    whole.conditional_means = window_terms_.conditional_means.leftCols(window_size_);
+    auto batch = invert_batch(model_, whole, options_.em);
     if (!batch.ok()) return batch.status();
-    window_visual_ = batch->visual;
-    for (Eigen::Index t = 0; t < window_visual_.rows(); ++t) ready_.push_back(window_visual_.row(t).transpose());
+    for (Eigen::Index t = 0; t < batch->visual.rows(); ++t) ready_.push_back(batch->visual.row(t).transpose());
+    window_visual_.leftCols(window_size_) = batch->visual.transpose();
     frames_emitted_ = frames_accepted_;
     return Status::Ok();
   }
@@ -74,28 +82,25 @@ Status StreamingInverter::finish() {
 Status StreamingInverter::decide(int through_frame) {
   // Keep at most H decided frames before the first undecided one.
   while (window_start_ < frames_emitted_ - options_.history_frames) drop_oldest();
-  const int length = frames_accepted_ - window_start_;
-  auto result = invert_window(model_, window_terms_, 0, length, prior_, window_visual_, options_.em);
-  if (!result.ok()) return result.status();
-  window_visual_ = std::move(result->visual);
-  for (int t = frames_emitted_; t <= through_frame; ++t) {
-    ready_.push_back(window_visual_.row(t - window_start_).transpose());
-  }
+  AVHMM_RETURN_IF_ERROR(run_em(model_, window_terms_, 0, window_size_, prior_, window_visual_.leftCols(window_size_),
+                               options_.em, em_scratch_));
+  for (int t = frames_emitted_; t <= through_frame; ++t) ready_.push_back(window_visual_.col(t - window_start_));
   frames_emitted_ = through_frame + 1;
   return Status::Ok();
 }
 
 void StreamingInverter::drop_oldest() {
-  // Forward step on the dropped frame's final estimate: prior' ∝ (prior ∘ b(o_s))ᵀ A.
-  Eigen::MatrixXd component, state_ll;
-  joint_log_densities(model_, window_terms_, 0, 1, window_visual_.topRows(1), component, state_ll);
-  Eigen::VectorXd filtered = prior_.array() * (state_ll.row(0).array() - state_ll.row(0).maxCoeff()).exp().transpose();
-  const double total = filtered.sum();
-  filtered = total > 0 ? Eigen::VectorXd(filtered / total) : prior_;
-  prior_ = model_.transition.transpose() * filtered;
-  remove_first_row(window_terms_.weighted_audio_log_density);
-  remove_first_row(window_terms_.conditional_means);
-  remove_first_row(window_visual_);
+  // Forward step on the dropped frame's final estimate: prior' ∝ (prior ∘ b(o_s))ᵀ A. The
+  // one-frame E-step's posterior is prior ∘ b(o_s), normalised; a frame impossible under
+  // the prior (it cannot be: it was decided) would leave the prior as it is.
+  const bool filtered =
+      expectation_step(model_, window_terms_, 0, 1, window_visual_.leftCols(1), prior_, frame_expectation_).ok();
+  if (filtered) prior_ = model_.transition.transpose() * frame_expectation_.recursions.state_posteriors.col(0);
+  else prior_ = model_.transition.transpose() * prior_;
+  drop_first_column(window_terms_.weighted_audio_log_density, window_size_);
+  drop_first_column(window_terms_.conditional_means, window_size_);
+  drop_first_column(window_visual_, window_size_);
+  --window_size_;
   ++window_start_;
 }
 

@@ -65,16 +65,22 @@ class StreamingInverter {
       : model_(std::move(model)), options_(options) {}
   Status decide(int through_frame);  // EM over the window, then emit frames up to through_frame
   void drop_oldest();                // fold the window's first frame into the prior
+  void reserve_frame();              // room for one more window frame
 
   ConditionalModel model_;
   StreamingInversionOptions options_;
-  AudioTerms window_terms_;       // rows = window frames [window_start_, frames_accepted_)
-  Eigen::MatrixXd window_visual_;  // current estimates for the window's frames [W, K]
+  // The window's frames [window_start_, frames_accepted_) are columns [0, window_size_) of
+  // these buffers; they grow to H + L + 2 columns and are then reused.
+  AudioTerms window_terms_;        // [N*M, capacity] and [N*M*K, capacity]
+  Eigen::MatrixXd window_visual_;  // current estimates [K, capacity]
+  int window_size_ = 0;
   Eigen::VectorXd prior_;          // state distribution at window_start_
   int window_start_ = 0;
   int frames_accepted_ = 0;
   int frames_emitted_ = 0;
   std::deque<Eigen::VectorXd> ready_;
+  EmScratch em_scratch_;
+  Expectation frame_expectation_;  // one-frame E-steps: warm starts and dropped frames
 };
 
 }  // namespace avhmm
