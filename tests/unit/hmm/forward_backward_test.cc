@@ -135,5 +135,59 @@ TEST(ForwardBackward, SingleFrameGivesNormalisedPriorTimesEmission) {
   }
 }
 
+// The audio favours, by e^1000, states the transitions rule out (A has zeros, as trained
+// models do): shifted by the frame's best state, the forward pass underflows there; the
+// re-shifted frames must match the log domain.
+TEST(ForwardBackward, ScaledEmissionsSurviveFramesThatFavourUnreachableStates) {
+  Problem p;
+  p.initial = Eigen::Vector3d(1.0, 0.0, 0.0);
+  p.transition.resize(3, 3);
+  p.transition << 0.9, 0.1, 0.0,  //
+      0.0, 0.9, 0.1,              //
+      0.1, 0.0, 0.9;
+  const double far = -1000.0;
+  p.log_emission.resize(8, 3);
+  p.log_emission << 0, -2, -3,  //
+      far, far, 0,              // state 2: unreachable from state 0 in one step
+      -1, 0, -2,                //
+      0, far, far,              // only state 0: reachable from 2 but not from 1 in one step
+      -2, -1, 0,                //
+      -1, 0, far,               //
+      far, 0, far,              //
+      0, -1, -2;
+  auto lg = forward_backward_log(p.log_emission, p.initial, p.transition);
+  ASSERT_TRUE(lg.ok()) << lg.message();
+  const Eigen::MatrixXd offset = p.log_emission.transpose();
+  const Eigen::MatrixXd shape = Eigen::MatrixXd::Ones(3, 8);
+  ScaledRecursions sc;
+  const Status status = forward_backward_scaled_emissions(shape, offset, p.initial, p.transition, sc);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_NEAR(sc.log_likelihood, lg->log_likelihood, 1e-9 * std::abs(lg->log_likelihood));
+  EXPECT_LT((sc.state_posteriors.transpose() - lg->state_posteriors).cwiseAbs().maxCoeff(), 1e-12);
+  // Shape and offset split b_j = shape · e^offset any way: halving the shape, adding log 2.
+  ScaledRecursions split;
+  ASSERT_TRUE(forward_backward_scaled_emissions(0.5 * shape, offset.array() + std::log(2.0), p.initial,
+                                                p.transition, split).ok());
+  EXPECT_NEAR(split.log_likelihood, lg->log_likelihood, 1e-9 * std::abs(lg->log_likelihood));
+  EXPECT_LT((split.state_posteriors - sc.state_posteriors).cwiseAbs().maxCoeff(), 1e-12);
+  // Baum-Welch's version shares the forward pass.
+  auto textbook = forward_backward_scaled(p.log_emission, p.initial, p.transition);
+  ASSERT_TRUE(textbook.ok()) << textbook.message();
+  EXPECT_LT((textbook->state_posteriors - lg->state_posteriors).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((textbook->transition_counts - lg->transition_counts).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(ForwardBackward, ScaledEmissionsMatchPathEnumeration) {
+  const Problem p = random_problem(6, 3, 17);
+  double likelihood;
+  Eigen::MatrixXd gamma, xi;
+  brute_force(p, &likelihood, &gamma, &xi);
+  ScaledRecursions sc;
+  const Eigen::MatrixXd offset = p.log_emission.transpose();
+  ASSERT_TRUE(forward_backward_scaled_emissions(Eigen::MatrixXd::Ones(3, 6), offset, p.initial, p.transition, sc).ok());
+  EXPECT_NEAR(sc.log_likelihood, std::log(likelihood), 1e-12);
+  EXPECT_LT((sc.state_posteriors.transpose() - gamma).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 }  // namespace
 }  // namespace avhmm
