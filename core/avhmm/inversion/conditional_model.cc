@@ -108,23 +108,37 @@ Status compute_audio_terms_at(const ConditionalModel& model, const Eigen::Ref<co
   assert(first_frame >= 0 && first_frame + num_frames <= terms.num_frames() &&
          terms.conditional_means.cols() == terms.weighted_audio_log_density.cols());
   const bool diagonal = model.covariance_type == CovarianceType::kDiagonal;
-  Eigen::MatrixXd centred(da, num_frames);  // o_at − μ^a, one frame per column
+  const Eigen::MatrixXd frames = audio.transpose();  // o_at, one frame per column [Da, T]
+  Eigen::MatrixXd centred(da, diagonal ? 0 : num_frames);  // o_at − μ^a
+  Eigen::ArrayXd inverse_sd(diagonal ? da : 0);
   for (int c = 0; c < num_components; ++c) {
     const ConditionalGaussian& g = model.components[c];
     const double log_weight = model.log_weights(c / model.num_mixtures, c % model.num_mixtures);
-    centred = audio.transpose().colwise() - g.audio_mean;
     auto means = terms.conditional_means.block(static_cast<Eigen::Index>(c) * k, first_frame, k, num_frames);
     means.colwise() = g.visual_mean;
+    auto log_density = terms.weighted_audio_log_density.row(c).segment(first_frame, num_frames);
     if (diagonal) {
-      centred.array().colwise() /= g.audio_cholesky.col(0).array();
+      // One pass: Σ_d ((o_d − μ_d) / σ_d)² per frame, B = 0.
+      inverse_sd = g.audio_cholesky.col(0).array().inverse();
+      log_density = (log_weight + g.audio_log_normalizer -
+                     0.5 * ((frames.colwise() - g.audio_mean).array().colwise() * inverse_sd)
+                               .matrix()
+                               .colwise()
+                               .squaredNorm()
+                               .array())
+                        .matrix();
+      continue;
+    }
+    centred = frames.colwise() - g.audio_mean;
+    if (num_frames == 1) {
+      // One frame (streaming): the vector solve; the matrix one would repack L every call.
+      means.col(0).noalias() += g.regression * centred.col(0);
+      g.audio_cholesky.triangularView<Eigen::Lower>().solveInPlace(centred.col(0));
     } else {
-      // Coefficient-wise (one dot product per value), so a frame's result does not depend
-      // on how many frames come with it: streaming equals batch bit for bit.
-      means.noalias() += g.regression.lazyProduct(centred);
+      means.noalias() += g.regression * centred;
       g.audio_cholesky.triangularView<Eigen::Lower>().solveInPlace(centred);
     }
-    terms.weighted_audio_log_density.row(c).segment(first_frame, num_frames) =
-        (log_weight + g.audio_log_normalizer - 0.5 * centred.colwise().squaredNorm().array()).matrix();
+    log_density = (log_weight + g.audio_log_normalizer - 0.5 * centred.colwise().squaredNorm().array()).matrix();
   }
   return Status::Ok();
 }

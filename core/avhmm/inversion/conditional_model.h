@@ -66,7 +66,8 @@ Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eige
 
 // The same into frames [first_frame, first_frame + T) of `terms`, which must have the
 // model's row counts and room for them (streaming inversion's window; no allocation there
-// beyond one [Da, T] scratch).
+// beyond one [Da, T] scratch). A single frame takes the vector kernels, which round
+// differently from the blocked matrix ones (by ~1e-16 relative).
 Status compute_audio_terms_at(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio,
                               AudioTerms& terms, Eigen::Index first_frame);
 

@@ -107,19 +107,25 @@ Status expectation_step(const ConditionalModel& model, const AudioTerms& terms, 
   out.emission.resize(model.num_states, width);
   out.state_offset.resize(model.num_states, width);
   out.component_offset.resize(num_components);
+  constexpr double kLogZero = -std::numeric_limits<double>::infinity();
   for (int t = 0; t < width; ++t) {
-    const auto x = out.log_density.col(t);
+    // Plain loops over each state's M values: Eigen's reductions cost more than the work here.
+    const double* x = out.log_density.col(t).data();
+    double* shift = out.component_offset.data();
     for (int j = 0; j < model.num_states; ++j) {
-      const auto block = x.segment(static_cast<Eigen::Index>(j) * num_mixtures, num_mixtures);
-      out.state_offset(j, t) = block.maxCoeff();
-      out.component_offset.segment(static_cast<Eigen::Index>(j) * num_mixtures, num_mixtures).setConstant(out.state_offset(j, t));
+      const double* xj = x + j * num_mixtures;
+      double peak = xj[0];
+      for (int m = 1; m < num_mixtures; ++m) peak = std::max(peak, xj[m]);
+      out.state_offset(j, t) = peak;
+      // An impossible state (every component −∞) is shifted by 0: its exps give 0, not NaN.
+      for (int m = 0; m < num_mixtures; ++m) shift[j * num_mixtures + m] = peak == kLogZero ? 0.0 : peak;
     }
-    // A state whose components all have zero density gets −∞ − (−∞) = NaN here: zeroed.
-    out.scaled_density.col(t) = (x - out.component_offset).array().exp();
+    out.scaled_density.col(t) = (out.log_density.col(t) - out.component_offset).array().exp();
+    const double* e = out.scaled_density.col(t).data();
     for (int j = 0; j < model.num_states; ++j) {
-      auto block = out.scaled_density.col(t).segment(static_cast<Eigen::Index>(j) * num_mixtures, num_mixtures);
-      if (out.state_offset(j, t) == -std::numeric_limits<double>::infinity()) block.setZero();
-      out.emission(j, t) = block.sum();
+      double sum = 0;
+      for (int m = 0; m < num_mixtures; ++m) sum += e[j * num_mixtures + m];
+      out.emission(j, t) = sum;
     }
   }
   if (forward_backward_scaled_emissions(out.emission, out.state_offset, prior, model.transition, out.recursions).ok()) {

@@ -21,6 +21,7 @@ Result<StreamingInverter> StreamingInverter::Create(ConditionalModel model, cons
   inverter.window_terms_.weighted_audio_log_density.resize(components, 0);
   inverter.window_terms_.conditional_means.resize(components * inverter.model_.visual_dim, 0);
   inverter.window_visual_.resize(inverter.model_.visual_dim, 0);
+  inverter.window_audio_.resize(inverter.model_.audio_dim, 0);
   inverter.reset();
   return inverter;
 }
@@ -39,10 +40,12 @@ void StreamingInverter::reserve_frame() {
   window_terms_.weighted_audio_log_density.conservativeResize(Eigen::NoChange, grown);
   window_terms_.conditional_means.conservativeResize(Eigen::NoChange, grown);
   window_visual_.conservativeResize(Eigen::NoChange, grown);
+  window_audio_.conservativeResize(Eigen::NoChange, grown);
 }
 
 Status StreamingInverter::accept(const Eigen::Ref<const Eigen::VectorXd>& audio_frame) {
   reserve_frame();
+  if (audio_frame.size() == window_audio_.rows()) window_audio_.col(window_size_) = audio_frame;
   const Status terms = compute_audio_terms_at(model_, audio_frame.transpose(), window_terms_, window_size_);
   if (!terms.ok()) {
     return Status::Error(terms.message() + " (streaming frame " + std::to_string(frames_accepted_) + ")");
@@ -66,10 +69,9 @@ Status StreamingInverter::finish() {
   if (frames_accepted_ == frames_emitted_) return Status::Ok();
   if (frames_emitted_ == 0 && window_start_ == 0) {
     // Nothing decided yet: the window is the whole utterance, so run exactly batch inversion.
-    AudioTerms whole;
-    whole.weighted_audio_log_density = window_terms_.weighted_audio_log_density.leftCols(window_size_);
-    whole.conditional_means = window_terms_.conditional_means.leftCols(window_size_);
-    auto batch = invert_batch(model_, whole, options_.em);
+    auto whole = compute_audio_terms(model_, window_audio_.leftCols(window_size_).transpose());
+    if (!whole.ok()) return whole.status();
+    auto batch = invert_batch(model_, *whole, options_.em);
     if (!batch.ok()) return batch.status();
     for (Eigen::Index t = 0; t < batch->visual.rows(); ++t) ready_.push_back(batch->visual.row(t).transpose());
     window_visual_.leftCols(window_size_) = batch->visual.transpose();
@@ -100,6 +102,7 @@ void StreamingInverter::drop_oldest() {
   drop_first_column(window_terms_.weighted_audio_log_density, window_size_);
   drop_first_column(window_terms_.conditional_means, window_size_);
   drop_first_column(window_visual_, window_size_);
+  drop_first_column(window_audio_, window_size_);
   --window_size_;
   ++window_start_;
 }

@@ -8,7 +8,8 @@
 // always sees the whole past through that prior.
 //
 // With L ≥ the utterance length nothing is decided before finish(), which then runs batch
-// inversion (invert_batch, same options) over everything: the result equals the batch one.
+// inversion (compute_audio_terms and invert_batch, same options) on the audio frames it
+// kept: the result equals the batch one bit for bit.
 #pragma once
 
 #include <deque>
@@ -71,6 +72,7 @@ class StreamingInverter {
   StreamingInversionOptions options_;
   // The window's frames [window_start_, frames_accepted_) are columns [0, window_size_) of
   // these buffers; they grow to H + L + 2 columns and are then reused.
+  Eigen::MatrixXd window_audio_;   // the stacked audio frames o_at [Da, capacity]
   AudioTerms window_terms_;        // [N*M, capacity] and [N*M*K, capacity]
   Eigen::MatrixXd window_visual_;  // current estimates [K, capacity]
   int window_size_ = 0;
