@@ -1,7 +1,8 @@
 #!/usr/bin/env node
 // Benchmark (not a test): the lip-sync engine in the page (headless Chromium, wasm).
 //   1. engine CPU time per second of audio, through the page's JS API (createEngine/push in
-//      128-sample blocks at 48 kHz), for the GRID model and for an N=19 M=3 diagonal one;
+//      128-sample blocks at 48 kHz), for the GRID model and for an N=19 M=3 diagonal one
+//      (after a warm-up pass, the fastest of three);
 //   2. algorithmic latency and measured end-to-end latency (audio clock at the moment a frame
 //      reaches the page minus the frame's time) with the fake microphone, real time;
 //   3. a bounded soak: SOAK_MINUTES (default 10) of audio pushed at full speed through the
@@ -37,16 +38,28 @@ async function cpuPerSecond(page, name) {
     const signal = new Float32Array(48000 * seconds);
     for (let i = 0; i < signal.length; i++) signal[i] = one[i % one.length];
     const block = new Float32Array(128);
+    // A warm-up pass (V8 tiers the wasm up from its baseline compiler), then `runs` timed
+    // passes over the same signal: the fastest and the median count (other load only adds).
+    const runs = [];
     let frames = 0, worst = 0;
-    const start = performance.now();
-    for (let i = 0; i + 128 <= signal.length; i += 128) {
-      block.set(signal.subarray(i, i + 128));
-      const t = performance.now();
-      frames += engine.push(block, 48000).length;
-      worst = Math.max(worst, performance.now() - t);
+    for (let run = 0; run <= 3; run++) {
+      engine.reset();
+      let count = 0, slowest = 0;
+      const start = performance.now();
+      for (let i = 0; i + 128 <= signal.length; i += 128) {
+        block.set(signal.subarray(i, i + 128));
+        const t = performance.now();
+        count += engine.push(block, 48000).length;
+        slowest = Math.max(slowest, performance.now() - t);
+      }
+      if (run === 0) continue;
+      runs.push((performance.now() - start) / seconds);
+      frames = count;
+      worst = Math.max(worst, slowest);
     }
-    const ms = performance.now() - start;
-    const result = { name, info: engine.info, msPerSecond: ms / seconds, worstBlockMs: worst, frames, latencyMs: 1000 * engine.latencySeconds };
+    runs.sort((a, b) => a - b);
+    const result = { name, info: engine.info, msPerSecond: runs[0], medianMsPerSecond: runs[1], worstBlockMs: worst, frames,
+      latencyMs: 1000 * engine.latencySeconds };
     engine.dispose();
     return result;
   }, { name, wavUrl: `/bench-audio/${path.basename(wav)}` });
@@ -58,7 +71,8 @@ try {
   for (const name of ['bench_grid', 'bench_n19_m3_diag']) {
     const r = await cpuPerSecond(page, name);
     console.log(`engine CPU, ${name} (N=${r.info.numStates} M=${r.info.numMixtures} ${r.info.covariance} tc=${r.info.context} K=${r.info.visualDim}): ` +
-      `${r.msPerSecond.toFixed(2)} ms per s of audio (${(r.msPerSecond / 10).toFixed(2)} % of a core), worst 128-sample push ${r.worstBlockMs.toFixed(1)} ms, ` +
+      `${r.msPerSecond.toFixed(2)} ms per s of audio (${(r.msPerSecond / 10).toFixed(2)} % of a core; fastest of 3 warm passes, median ${r.medianMsPerSecond.toFixed(2)}), ` +
+      `worst 128-sample push ${r.worstBlockMs.toFixed(1)} ms, ` +
       `algorithmic latency ${r.latencyMs.toFixed(0)} ms`);
   }
 
