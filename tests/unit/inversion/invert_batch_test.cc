@@ -188,5 +188,40 @@ TEST(Inversion, NonPositiveDefiniteJointCovarianceIsNamed) {
   EXPECT_NE(model.message().find("component (state 1, mixture 0)"), std::string::npos) << model.message();
 }
 
+TEST(Inversion, AudioThatTheTransitionsRuleOutStillMatchesTheOracle) {
+  // Trained models have exact zeros in A. Here the audio walks 0 → 2 → 1 → 0, each step
+  // ruled out by a cyclic A (0 → 1 → 2 → 0 only), with covariances shrunk so that the
+  // densities of the states differ by e^1000 and more: the scaled recursions must re-shift
+  // those frames (or fall back to the log domain) and still give the literal eq. (7).
+  AvHmm av = test::random_av_hmm(3, 2, 6, 2, CovarianceType::kFull, 131);
+  for (Eigen::MatrixXd& sigma : av.hmm.covariances) sigma *= 1e-3;
+  av.hmm.transition << 0.8, 0.2, 0.0,  //
+      0.0, 0.8, 0.2,                   //
+      0.2, 0.0, 0.8;
+  av.hmm.initial = Eigen::Vector3d(1.0, 0.0, 0.0);
+  const int walk[] = {0, 0, 2, 2, 1, 1, 0, 0, 2, 1};
+  Eigen::MatrixXd audio(10, 6);
+  for (int t = 0; t < 10; ++t) audio.row(t) = av.hmm.means.row(walk[t] * 2).head(6);
+  const ConditionalModel model = conditional(av);
+  auto terms = compute_audio_terms(model, audio);
+  ASSERT_TRUE(terms.ok()) << terms.message();
+  InversionOptions options;
+  options.init = InversionInit::kRandom;
+  options.seed = 3;
+  options.max_iterations = 4;
+  options.tolerance = -1;
+  auto initial = initial_visual_estimate(model, *terms, options);
+  ASSERT_TRUE(initial.ok());
+  auto ours = invert_window(model, *terms, 0, 10, model.initial, *initial, options);
+  ASSERT_TRUE(ours.ok()) << ours.message();
+  const test::LiteralInversion oracle = test::invert_literally(av, audio, *initial, options.max_iterations);
+  EXPECT_LT((ours->visual - oracle.visual).cwiseAbs().maxCoeff(), 1e-9);
+  ASSERT_EQ(ours->log_likelihoods.size(), oracle.log_likelihoods.size());
+  for (size_t i = 0; i < oracle.log_likelihoods.size(); ++i) {
+    EXPECT_NEAR(ours->log_likelihoods[i], oracle.log_likelihoods[i], 1e-9 * std::abs(oracle.log_likelihoods[i]));
+  }
+  EXPECT_TRUE(ours->visual.allFinite());
+}
+
 }  // namespace
 }  // namespace avhmm
