@@ -43,6 +43,11 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
   out.visual_precisions.resize(k, static_cast<Eigen::Index>(hmm.num_components()) * k);
   out.visual_log_normalizers.resize(hmm.num_components());
   const bool diagonal = hmm.covariance_type == CovarianceType::kDiagonal;
+  if (diagonal) {
+    out.audio_inverse_variances.resize(hmm.num_components(), da);
+    out.audio_scaled_means.resize(hmm.num_components(), da);
+    out.audio_constants.resize(hmm.num_components());
+  }
 
   for (int c = 0; c < hmm.num_components(); ++c) {
     const Eigen::MatrixXd& sigma = hmm.covariances[c];
@@ -57,6 +62,11 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
       }
       g.audio_cholesky = variance.head(da).cwiseSqrt();
       g.audio_log_normalizer = -0.5 * (da * kLog2Pi + variance.head(da).array().log().sum());
+      const Eigen::ArrayXd inverse = variance.head(da).array().inverse();
+      out.audio_inverse_variances.row(c) = inverse.matrix().transpose();
+      out.audio_scaled_means.row(c) = (g.audio_mean.array() * inverse).matrix().transpose();
+      out.audio_constants[c] = out.log_weights(c / out.num_mixtures, c % out.num_mixtures) + g.audio_log_normalizer -
+                               0.5 * (g.audio_mean.array().square() * inverse).sum();
       residual = variance.tail(k).asDiagonal();
     } else {
       Eigen::LLT<Eigen::MatrixXd> audio_llt(sigma.topLeftCorner(da, da));
@@ -109,26 +119,25 @@ Status compute_audio_terms_at(const ConditionalModel& model, const Eigen::Ref<co
          terms.conditional_means.cols() == terms.weighted_audio_log_density.cols());
   const bool diagonal = model.covariance_type == CovarianceType::kDiagonal;
   const Eigen::MatrixXd frames = audio.transpose();  // o_at, one frame per column [Da, T]
-  Eigen::MatrixXd centred(da, diagonal ? 0 : num_frames);  // o_at − μ^a
-  Eigen::ArrayXd inverse_sd(diagonal ? da : 0);
+  if (diagonal) {
+    // All components at once (B = 0, so the conditional means are the μ^v).
+    auto log_density = terms.weighted_audio_log_density.middleCols(first_frame, num_frames);
+    log_density.noalias() = model.audio_scaled_means * frames;
+    log_density.noalias() -= 0.5 * model.audio_inverse_variances * frames.array().square().matrix();
+    log_density.colwise() += model.audio_constants;
+    for (int c = 0; c < num_components; ++c) {
+      terms.conditional_means.block(static_cast<Eigen::Index>(c) * k, first_frame, k, num_frames).colwise() =
+          model.components[c].visual_mean;
+    }
+    return Status::Ok();
+  }
+  Eigen::MatrixXd centred(da, num_frames);  // o_at − μ^a
   for (int c = 0; c < num_components; ++c) {
     const ConditionalGaussian& g = model.components[c];
     const double log_weight = model.log_weights(c / model.num_mixtures, c % model.num_mixtures);
     auto means = terms.conditional_means.block(static_cast<Eigen::Index>(c) * k, first_frame, k, num_frames);
     means.colwise() = g.visual_mean;
     auto log_density = terms.weighted_audio_log_density.row(c).segment(first_frame, num_frames);
-    if (diagonal) {
-      // One pass: Σ_d ((o_d − μ_d) / σ_d)² per frame, B = 0.
-      inverse_sd = g.audio_cholesky.col(0).array().inverse();
-      log_density = (log_weight + g.audio_log_normalizer -
-                     0.5 * ((frames.colwise() - g.audio_mean).array().colwise() * inverse_sd)
-                               .matrix()
-                               .colwise()
-                               .squaredNorm()
-                               .array())
-                        .matrix();
-      continue;
-    }
     centred = frames.colwise() - g.audio_mean;
     if (num_frames == 1) {
       // One frame (streaming): the vector solve; the matrix one would repack L every call.

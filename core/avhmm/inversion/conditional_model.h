@@ -41,6 +41,12 @@ struct ConditionalModel {
   // −½ (K log 2π + log |Σ^v|a|) [N*M].
   Eigen::MatrixXd visual_precisions;
   Eigen::VectorXd visual_log_normalizers;
+  // Diagonal models only: log c + log N(o_a; μ^a, Σ^a) of every component as one quadratic in
+  // o_a, −½ Σ_d o_d² / σ_d² + Σ_d o_d μ_d / σ_d² + constant, so that the audio terms of an
+  // utterance are two matrix products: 1/σ² and μ/σ² [N*M, Da], the constants [N*M].
+  Eigen::MatrixXd audio_inverse_variances;
+  Eigen::MatrixXd audio_scaled_means;
+  Eigen::VectorXd audio_constants;
   // Mixture-weighted visual mean of each state, Σ_m c_jm μ^v_jm [N, K] (Viterbi baseline).
   Eigen::MatrixXd state_visual_means;
   int num_components() const { return static_cast<int>(components.size()); }
