@@ -124,9 +124,9 @@ async function startMicrophone() {
     checkSupport();
     if (!app.model) throw new Error('No model is loaded.');
     const stream = await openMicrophone();
+    showMessage('');  // before the context: it may leave a notice (suspended audio) that must stay
     await audioContext(params.has('rate') ? Number(params.get('rate')) : undefined);
     await startStreaming(stream, 'mic');
-    showMessage('');
   } catch (error) {
     showMessage(error.message);
     setMode('idle');
@@ -139,6 +139,7 @@ async function openAudio(bytes, name) {
     checkSupport();
     if (!app.model) throw new Error('No model is loaded.');
     stopInput();
+    showMessage('');  // before the context: it may leave a notice (suspended audio) that must stay
     const context = await audioContext(wavSampleRate(bytes) || undefined);
     let buffer = decodePcm16Wav(bytes);
     try {
@@ -150,7 +151,6 @@ async function openAudio(bytes, name) {
     app.offlineFrames = null;
     await startStreaming(buffer, 'file');
     $('mode').textContent = `file ${name} (${buffer.duration.toFixed(2)} s, ${buffer.sampleRate} Hz)`;
-    showMessage('');
   } catch (error) {
     showMessage(error.message);
     setMode('idle');
