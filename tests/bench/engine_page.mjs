@@ -10,11 +10,11 @@
 //      (default 60) seconds of real-time fake-microphone input through the whole page.
 //
 //   node tests/bench/engine_page.mjs        (needs ../shared/data/grid_s1; trains the models once)
-import { readFileSync } from 'node:fs';
 import path from 'node:path';
 
 import { launchBrowser, openPage, serveForTest } from '../support/browser.mjs';
-import { ensureGridModel, gridWav, readWav16 } from '../support/test_model.mjs';
+import { acceleratedSoak, framesDue, liveState, soakBrowserArgs } from '../support/soak.mjs';
+import { ensureGridModel, gridWav } from '../support/test_model.mjs';
 
 const soakMinutes = Number(process.env.SOAK_MINUTES || 10);
 const soakLiveS = Number(process.env.SOAK_LIVE_S || 60);
@@ -65,7 +65,7 @@ async function cpuPerSecond(page, name) {
   }, { name, wavUrl: `/bench-audio/${path.basename(wav)}` });
 }
 
-const browser = await launchBrowser({ fakeAudio: wav });
+const browser = await launchBrowser({ fakeAudio: wav, extraArgs: soakBrowserArgs });
 try {
   const page = await openPage(browser, `${site.url}player.html`);
   for (const name of ['bench_grid', 'bench_n19_m3_diag']) {
@@ -77,51 +77,22 @@ try {
   }
 
   // Soak through the JS API at full speed.
-  const soak = await page.evaluate(async ({ minutes, wavUrl }) => {
-    const { createEngine, getAvhmm } = await import('/engine.js');
-    const avhmm = await getAvhmm();
-    const engine = await createEngine({ model: '/bench-models/bench_grid.json' });
-    const context = new OfflineAudioContext(1, 48000, 48000);
-    const one = (await context.decodeAudioData(await (await fetch(wavUrl)).arrayBuffer())).getChannelData(0);
-    const block = new Float32Array(128);
-    let frames = 0, pos = 0;
-    const rows = [];
-    for (let minute = 1; minute <= minutes; minute++) {
-      for (let i = 0; i < 60 * 48000 / 128; i++) {
-        for (let j = 0; j < 128; j++) block[j] = one[(pos + j) % one.length];
-        pos += 128;
-        frames += engine.push(block, 48000).length;
-      }
-      const expected = Math.floor(pos / 1920) - Math.ceil(engine.latencyFrames) ;  // hop 1920 at 48 kHz, 25 fps
-      rows.push({ minute, frames, drift: frames - expected, wasmHeapMB: avhmm.raw.HEAP8.buffer.byteLength / 2 ** 20,
-        jsHeapMB: (performance.memory?.usedJSHeapSize ?? 0) / 2 ** 20 });
-    }
-    engine.dispose();
-    return rows;
-  }, { minutes: soakMinutes, wavUrl: `/bench-audio/${path.basename(wav)}` });
-  for (const r of soak) {
-    console.log(`soak (accelerated) minute ${r.minute}: ${r.frames} frames (drift vs samples/hop − latency: ${r.drift}), ` +
-      `wasm heap ${r.wasmHeapMB.toFixed(1)} MB, JS heap ${r.jsHeapMB.toFixed(1)} MB`);
-  }
+  await acceleratedSoak(page, {
+    modelUrl: '/bench-models/bench_grid.json', audioUrl: `/bench-audio/${path.basename(wav)}`, minutes: soakMinutes,
+    onMinute: (r) => console.log(`soak (accelerated) minute ${r.minute}: ${r.frames} frames ` +
+      `(drift vs the latency contract: ${r.frames - framesDue(r.samples, r.hop, r.latencyFrames)}), ` +
+      `wasm heap ${(r.wasmHeapBytes / 2 ** 20).toFixed(1)} MB, JS heap ${(r.jsHeapBytes / 2 ** 20).toFixed(2)} MB (after gc), ${r.seconds.toFixed(1)} s`),
+  });
   await page.close();
 
   // Real time through the whole page: fake microphone → worklet → ring → worker → page.
   const live = await openPage(browser, `${site.url}?model=/bench-models/bench_grid.json&input=mic`);
   await live.waitForFunction(() => window.avhmmApp?.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 60000 });
   const t0 = Date.now();
-  const samples = [];
   while (Date.now() - t0 < 1000 * soakLiveS) {
     await live.waitForTimeout(Math.min(10000, 1000 * soakLiveS));
-    samples.push(await live.evaluate(() => {
-      const app = window.avhmmApp, s = app.session;
-      const e2e = app.endToEnd.slice();
-      return { audioS: app.context.currentTime - s.startTime, frames: app.framesTotal, stats: s.stats,
-        e2eMeanMs: 1000 * e2e.reduce((a, b) => a + b, 0) / e2e.length, e2eMaxMs: 1000 * Math.max(...e2e),
-        latencyMs: 1000 * s.latencySeconds, rate: app.context.sampleRate,
-        jsHeapMB: (performance.memory?.usedJSHeapSize ?? 0) / 2 ** 20 };
-    }));
-    const r = samples.at(-1);
-    console.log(`live ${r.audioS.toFixed(0)} s at ${r.rate} Hz: ${r.frames} frames (expected ≈ ${Math.floor(25 * r.audioS - r.latencyMs / 40)}), ` +
+    const r = await liveState(live);
+    console.log(`live ${r.audioS.toFixed(0)} s at ${r.rate} Hz: ${r.frames} frames (due by the latency contract ${r.due}), ` +
       `engine ${r.stats.msPerSecond.toFixed(2)} ms/s, overruns ${r.stats.overruns}, latency ${r.latencyMs.toFixed(0)} ms algorithmic, ` +
       `end to end mean ${r.e2eMeanMs.toFixed(0)} ms (max ${r.e2eMaxMs.toFixed(0)} ms over the last 100 frames), page JS heap ${r.jsHeapMB.toFixed(1)} MB`);
   }

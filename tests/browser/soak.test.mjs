@@ -1,0 +1,83 @@
+// The bounded soak (the hour-long one is tests/bench/engine_page.mjs): in headless Chromium,
+// 20 minutes of audio pushed through the page's JS API at full speed — the frame count is
+// what the engine's latency contract says at every minute, the wasm heap does not grow after
+// the first minute, the JS heap hardly does — then 25 s of real-time fake-microphone input
+// through the whole page: frames keep up with the audio clock and the ring never overruns.
+// Needs no ../shared: the shipped default model and synthetic audio.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+
+import { launchBrowser, openPage, serveForTest } from '../support/browser.mjs';
+import { acceleratedSoak, framesDue, liveState, soakBrowserArgs } from '../support/soak.mjs';
+import { wav16 } from '../support/test_model.mjs';
+
+const MINUTES = 20;
+const LIVE_S = 25;
+let work, wav, site, browser;
+
+before(async () => {
+  work = mkdtempSync(path.join(tmpdir(), 'avhmm-soak-'));
+  // The fake microphone's file: 6 s at 16 kHz, syllables of a 120 Hz harmonic series and a pause.
+  const rate = 16000, samples = new Float32Array(6 * rate);
+  for (let i = 0; i < samples.length; i++) {
+    const t = i / rate;
+    let v = 0;
+    for (let h = 1; h <= 20; h++) v += Math.sin(2 * Math.PI * 120 * h * t) / h;
+    samples[i] = t < 4.5 ? 0.15 * v * Math.max(0, Math.sin(2 * Math.PI * 2 * t)) : 0.0005 * Math.sin(i);
+  }
+  wav = path.join(work, 'syllables.wav');
+  writeFileSync(wav, wav16(samples, rate));
+  site = await serveForTest();
+  browser = await launchBrowser({ fakeAudio: wav, extraArgs: soakBrowserArgs });
+});
+
+after(async () => {
+  await browser?.close();
+  await site?.close();
+  if (work) rmSync(work, { recursive: true, force: true });
+});
+
+test(`accelerated: ${MINUTES} min of 48 kHz audio through createEngine/push: exact frame count every minute, no heap growth`, async () => {
+  const page = await openPage(browser, `${site.url}player.html`);
+  const started = Date.now();
+  const rows = await acceleratedSoak(page, {
+    modelUrl: '/models/default.json', minutes: MINUTES,
+    onMinute: (r) => console.log(`minute ${r.minute}: ${r.frames} frames, wasm heap ${(r.wasmHeapBytes / 2 ** 20).toFixed(1)} MB, ` +
+      `JS heap ${(r.jsHeapBytes / 2 ** 20).toFixed(2)} MB, ${r.seconds.toFixed(2)} s wall`),
+  });
+  const wall = (Date.now() - started) / 1000;
+  for (const r of rows) {
+    assert.equal(r.samples, r.minute * 60 * 48000);
+    assert.equal(r.frames, framesDue(r.samples, r.hop, r.latencyFrames), `frame count drifted at minute ${r.minute}`);
+    assert.equal(r.wasmHeapBytes, rows[0].wasmHeapBytes, `the wasm heap grew by minute ${r.minute}`);
+  }
+  assert.ok(rows[0].jsHeapBytes > 0, 'no JS heap figure (performance.memory)');
+  const jsGrowth = Math.max(...rows.map((r) => r.jsHeapBytes)) - rows[0].jsHeapBytes;
+  console.log(`${MINUTES} min of audio in ${wall.toFixed(1)} s; JS heap grew at most ${(jsGrowth / 1024).toFixed(0)} kB after minute 1`);
+  // 1 MB: per-push frame objects are garbage; anything kept per frame would be ≥ 36000 × ~100 B.
+  assert.ok(jsGrowth < 2 ** 20, `the JS heap grew by ${jsGrowth} bytes`);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test(`real time: ${LIVE_S} s of fake microphone through the page: frames keep up with the audio clock (±2), no ring overrun`, async () => {
+  const page = await openPage(browser, `${site.url}?input=mic`);
+  await page.waitForFunction(() => window.avhmmApp?.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 45000 });
+  const samples = [];
+  const end = Date.now() + 1000 * LIVE_S;
+  while (Date.now() < end) {
+    await page.waitForTimeout(5000);
+    const r = await liveState(page);
+    samples.push(r);
+    console.log(`live ${r.audioS.toFixed(1)} s at ${r.rate} Hz: ${r.frames} frames (due ${r.due}), overruns ${r.stats.overruns}, ` +
+      `end to end mean ${r.e2eMeanMs.toFixed(0)} ms (max ${r.e2eMaxMs.toFixed(0)}), engine ${r.stats.msPerSecond.toFixed(2)} ms per s of audio`);
+  }
+  for (const r of samples) assert.ok(Math.abs(r.frames - r.due) <= 2, `${r.frames} frames at ${r.audioS} s of audio, ${r.due} due`);
+  assert.ok(samples.at(-1).audioS > LIVE_S - 1);
+  assert.equal(samples.at(-1).stats.overruns, 0);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
