@@ -226,6 +226,7 @@ function animate() {
   const t = app.display.time();
   const faps = Number.isFinite(t) ? fapsAt(frames, t) : null;
   if (!faps) return;
+  app.faceTime = t;  // the signal time the face shows (tests: rAF may lag the audio clock)
   clampForFace(faps);
   const key = JSON.stringify(faps);
   if (key === lastFapsKey) return;  // a still face is not re-rendered

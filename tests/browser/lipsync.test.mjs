@@ -12,7 +12,7 @@ import path from 'node:path';
 
 import { launchBrowser, openPage, serveForTest, artifactPath } from '../support/browser.mjs';
 import { importAvhmm, needsShared } from '../support/paths.mjs';
-import { cliInvert, ensureGridModel, gridWav, readWav16, wav16 } from '../support/test_model.mjs';
+import { cliInvert, ensureGridModel, gridWav, readWav16, wav16, wavFloat32 } from '../support/test_model.mjs';
 import { ensureCanonicalFaceMesh } from '../../tools/face/extract_face_mesh.mjs';
 
 const skip = needsShared('data/grid_s1');
@@ -38,11 +38,11 @@ before(async () => {
   // The file-mode reference FAPs: the same engine in Node on the same samples (the wasm test
   // pins its visual output to the CLI's; checked again here).
   const modelParts = { json: readFileSync(model.json, 'utf8'), blob: new Uint8Array(readFileSync(model.bin)) };
-  nodeEngineFrames = (samples) => {
-    const engine = avhmm.createLipSyncEngine(modelParts, audio.sampleRateHz);
+  nodeEngineFrames = (samples, rate = audio.sampleRateHz, { finish = true } = {}) => {
+    const engine = avhmm.createLipSyncEngine(modelParts, rate);
     const out = [];
     for (let i = 0; i < samples.length; i += 128) out.push(...engine.push(samples.subarray(i, i + 128)));
-    out.push(...engine.finish());
+    if (finish) out.push(...engine.finish());
     engine.dispose();
     return out;
   };
@@ -95,17 +95,18 @@ function correlations(frames, reference, k) {
 /**
  * Grabs the mouth region of the rendered face over and over (in the page: render, then copy
  * the WebGL canvas's mouth box, cheaper than a screenshot on a loaded machine), keeping the
- * grabs whose shown file time (the page's signal time + offset, modulo the loop) lies in the
- * speech or in the silence part; returns the largest change between successive speech grabs
- * and the change across the silence grabs (≥ 0.3 s apart), as fractions of pixels whose max
- * channel |Δ| > 24. The first grab of each part is kept in test-artifacts/.
+ * grabs whose shown file time (avhmmApp.faceTime, the signal time of the FAPs on the face,
+ * + offset, modulo the loop) lies in the speech or in the silence part; returns the largest
+ * change between successive speech grabs and the change across the silence grabs (≥ 0.3 s
+ * apart), as fractions of pixels whose max channel |Δ| > 24. The first grab of each part is kept in test-artifacts/.
  */
 async function checkMouth(page, loop, prefix, seconds, offset = 0) {
   const length = audio.samples.length / audio.sampleRateHz;
   const parts = { speech: [0.6, audio.speechEnd - 0.4], silence: [audio.speechEnd + 0.9, length - 0.1] };
   const result = await page.evaluate(async ({ loop, offset, parts, seconds }) => {
     const app = window.avhmmApp, canvas = document.getElementById('face');
-    const shown = () => { const t = app.display?.time() + offset; return ((t % loop) + loop) % loop; };
+    // The signal time of the FAPs on the face (set on animation frames, which lag on a loaded machine).
+    const shown = () => { const t = app.faceTime + offset; return ((t % loop) + loop) % loop; };
     const p = Object.fromEntries(['9.15', '8.3', '8.4', '2.1'].map((n) => [n, app.face.featurePointOnScreen(n)]));
     const w = p['8.3'].x - p['8.4'].x;
     const box = { x: Math.round(p['8.4'].x - 0.6 * w), y: Math.round(p['9.15'].y), w: Math.round(2.2 * w), h: Math.round(p['2.1'].y - p['9.15'].y + 0.6 * w) };
@@ -148,62 +149,93 @@ async function checkMouth(page, loop, prefix, seconds, offset = 0) {
 }
 
 /**
- * Where sample 0 of `got` (at `rate` Hz) lies in the looped file `x` (at `fileRate`), in file
- * seconds: the lag of best correlation of a loud window, against the file linearly
- * interpolated to `rate` (plenty for a lag; the engine's numbers never see this).
+ * What Chromium's fake microphone delivered, as the looped file plus inserted silence: it
+ * plays the file from wherever it was when capture began, gives exact zeros until its first
+ * buffer arrives, pads every loop with 3.06 ms (147 samples of its 48 kHz stream), and, when
+ * a 10 ms capture buffer is late, inserts 10 ms of exact zeros (measured: 441 zeros at 44.1
+ * kHz, on a 128-sample boundary, in about one run in four; none of it in our code: the
+ * engine's frames equal the engine in Node on the tapped samples bit for bit).
+ * Tracks the lag of 50 ms windows of `got` (at `rate` Hz) every 0.1 s against the file `x`
+ * (at `fileRate`, linearly interpolated: plenty for a lag; the engine's numbers never see
+ * this); every lag step of more than 1 ms must be an insertion, mostly exact zeros, between
+ * the two windows. Returns {offsetS (file time of got[0]), leadingZeros, gaps: [{at, length}]
+ * (samples of got), windows, minR, unexplainedS (capture time of the first step that is
+ * not such a run, Infinity when none)}.
  */
-function loopOffset(got, rate, x, fileRate) {
-  const W = Math.round(0.12 * rate), L = Math.floor((x.length * rate) / fileRate);
-  const at = (p) => { const q = ((p * fileRate) / rate) % x.length, i = Math.floor(q), w = q - i; return x[i] * (1 - w) + x[(i + 1) % x.length] * w; };
-  const y = new Float32Array(L);
-  for (let p = 0; p < L; p++) y[p] = at(p);
-  let start = 0, loudest = 0;
-  for (let w = 0; w + W <= Math.min(got.length, L); w += 500) {
-    let e = 0;
-    for (let i = 0; i < W; i += 4) e += got[w + i] ** 2;
-    if (e > loudest) { loudest = e; start = w; }
+function fakeDeviceModel(got, rate, x, fileRate) {
+  const W = Math.round(0.05 * rate), step = Math.round(0.1 * rate), span = Math.round(0.025 * rate);
+  const L = Math.floor((x.length * rate) / fileRate), pad = 2 * span;
+  const at = (p) => { const q = ((((p * fileRate) / rate) % x.length) + x.length) % x.length, i = Math.floor(q), w = q - i; return x[i] * (1 - w) + x[(i + 1) % x.length] * w; };
+  const y = new Float32Array(2 * L + got.length + 2 * pad + W);  // y[p + pad] = the looped file at context sample p
+  for (let p = 0; p < y.length; p++) y[p] = at(p - pad);
+  const match = (w, centre, half, stride) => {
+    let best = { d: 0, r: -Infinity }, aa = 0;
+    for (let i = 0; i < W; i += stride) aa += got[w + i] ** 2;
+    for (let d = -half; d <= half; d++) {
+      let ab = 0, bb = 0;
+      for (let i = 0; i < W; i += stride) { const b = y[pad + centre + d + i]; ab += got[w + i] * b; bb += b * b; }
+      const r = ab / Math.sqrt(aa * bb + 1e-30);
+      if (r > best.r) best = { d, r };
+    }
+    return best;
+  };
+  const loud = (w) => { let e = 0; for (let i = 0; i < W; i++) e += got[w + i] ** 2; return e / W > 1e-6; };
+  let leadingZeros = 0;
+  while (leadingZeros < got.length && got[leadingZeros] === 0) leadingZeros++;
+  // Where the capture is in the loop: the first clean window after the leading zeros, searched over the whole loop.
+  let first = leadingZeros, offset = -1;
+  for (; first + W <= got.length; first += step) {
+    if (!loud(first)) continue;
+    const m = match(first, L / 2 | 0, L / 2 | 0, 2);
+    if (m.r > 0.99) { offset = (((L / 2 | 0) + m.d - first) % L + L) % L; break; }  // of got[0]
   }
-  let best = { lag: 0, r: -1 };
-  for (let lag = 0; lag < L; lag++) {
-    let ab = 0, bb = 0;
-    for (let i = 0; i < W; i += 2) { const b = y[(lag + start + i) % L]; ab += got[start + i] * b; bb += b * b; }
-    const r = ab / Math.sqrt(bb + 1e-30);
-    if (r > best.r) best = { lag, r };
+  assert.ok(offset >= 0, 'no window of the capture matches the file');
+  let shift = 0, lastEnd = first, minR = 1, windows = 0, unexplainedS = Infinity, unexplained = null;
+  const gaps = [];
+  for (let w = first; w + W <= got.length; w += step) {
+    if (!loud(w)) continue;
+    const m = match(w, offset + w - shift, span, 1);
+    if (m.r < 0.99) continue;  // straddles a gap (or too noisy to place)
+    windows++;
+    minR = Math.min(minR, m.r);
+    if (Math.abs(m.d) > Math.max(1, 0.001 * rate)) {  // smaller steps are followed, not modelled: they can only lower the correlation
+      // The longest run of exact zeros since the last clean window must hold the inserted samples.
+      let run = { start: 0, length: 0 };
+      for (let i = Math.max(0, lastEnd - W), z = 0; i < w + W; i++) {
+        z = got[i] === 0 ? z + 1 : 0;
+        if (z > run.length) run = { start: i - z + 1, length: z };
+      }
+      // Most of it: at 48 kHz the inserted 480 samples held 412 exact zeros, the rest the edges' ringing.
+      if (m.d > 0 || run.length < -0.8 * m.d) { unexplainedS = lastEnd / rate; unexplained = { atS: w / rate, lag: -m.d, r: m.r, zeros: run.length }; break; }
+      gaps.push({ at: run.start + Math.round((run.length + m.d) / 2), length: -m.d });
+    }
+    shift -= m.d;
+    lastEnd = w + W;
   }
-  return { seconds: best.lag / rate, r: best.r / Math.sqrt(got.subarray(start, start + W).reduce((a, v, i) => (i % 2 ? a : a + v * v), 0)) };
+  return { offsetS: offset / rate, leadingZeros, gaps, windows, minR, unexplainedS, unexplained };
 }
 
-/**
- * The first capture time (s) where the fake device skipped or repeated audio: the lag of
- * loud 0.1 s windows, searched ±20 ms around where `offsetS` puts them, moves by > 0.5 ms.
- * Infinity when it never does within `got`.
- */
-function firstCaptureGlitch(got, rate, x, fileRate, offsetS, loop) {
-  const W = Math.round(0.1 * rate), step = Math.round(0.25 * rate), span = Math.round(0.02 * rate);
-  const at = (p) => { const q = ((((p * fileRate) / rate) % x.length) + x.length) % x.length, i = Math.floor(q), w = q - i; return x[i] * (1 - w) + x[(i + 1) % x.length] * w; };
-  for (let w = 0; w + W + span < got.length; w += step) {
-    let e = 0;
-    for (let i = 0; i < W; i += 4) e += got[w + i] ** 2;
-    if (e / (W / 4) < 1e-4) continue;  // too quiet to place
-    const expected = Math.round(offsetS * rate) + w;
-    let best = { lag: 0, r: -Infinity };
-    for (let d = -span; d <= span; d++) {
-      let ab = 0, bb = 0;
-      for (let i = 0; i < W; i += 3) { const b = at(expected + d + i); ab += got[w + i] * b; bb += b * b; }
-      const r = ab / Math.sqrt(bb + 1e-30);
-      if (r > best.r) best = { lag: d, r };
-    }
-    if (Math.abs(best.lag) > 0.0005 * rate) return w / rate;
+/** The fake device's output at the file's rate over `seconds`: the file looped from offsetS, with the device's zeros. */
+function fakeDeviceOutput(x, fileRate, rate, device, seconds) {
+  const ratio = fileRate / rate, out = new Float32Array(Math.round(seconds * fileRate));
+  const lead = Math.round(device.leadingZeros * ratio);
+  const gaps = device.gaps.map((g) => ({ at: Math.round(g.at * ratio), end: Math.round(g.at * ratio) + Math.round(g.length * ratio) }));
+  let pos = ((Math.round(device.offsetS * fileRate) % x.length) + x.length) % x.length, g = 0;
+  for (let i = 0; i < out.length; i++) {
+    while (g < gaps.length && i >= gaps[g].end) g++;
+    if (g < gaps.length && i >= gaps[g].at) continue;  // inserted: the file does not advance
+    out[i] = i < lead ? 0 : x[pos % x.length];
+    pos++;
   }
-  return Infinity;
+  return out;
 }
 
 test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth moves in speech, still in silence', { skip }, async () => {
   const browser = await launchBrowser({ fakeAudio: wav });
   try {
-    const loop = audio.samples.length / audio.sampleRateHz;
-    // ?tap keeps the samples the engine got, to find where in the loop the capture began.
-    const page = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=mic&rate=${audio.sampleRateHz}&tap=${loop}`,
+    const loop = audio.samples.length / audio.sampleRateHz, tapSeconds = loop + 0.5;
+    // At the context's native rate (44.1/48 kHz); ?tap keeps the samples the engine got.
+    const page = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=mic&tap=${tapSeconds}`,
       { viewport: { width: 1280, height: 900 } });
     await page.waitForSelector('body[data-app]', { timeout: 30000 });
     await page.waitForFunction(() => window.avhmmApp.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 45000 })
@@ -225,35 +257,59 @@ test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth mo
     assert.equal(overruns, 0, 'the engine worker fell a whole ring behind');
     assert.ok(captured.length > 0);
     assert.deepEqual(captured, frames.slice(captured[0].index, captured[0].index + captured.length));
-    // The fake device loops the file from wherever it was when capture began (and drifts by a
-    // few ms per loop): the CLI's reference is the WAV rotated to that sample, over one loop.
-    // The context runs at the file's rate (?rate): at the device's 44.1 kHz the correlation
-    // measured 0.94–0.9996 from run to run (the fake device's resampling; the CLI on a
-    // sox-resampled 44.1 kHz copy gives 0.9993), at 16 kHz 0.989–0.9997.
-    const offsetS = loopOffset(Float32Array.from(tapped), info.rate, audio.samples, audio.sampleRateHz);
-    const offset = Math.round(offsetS.seconds * audio.sampleRateHz);
-    console.log(`capture start found at ${offsetS.seconds.toFixed(5)} s of the file (waveform r ${offsetS.r.toFixed(4)})`);
-    const rotated = new Float32Array(audio.samples.length);
-    for (let i = 0; i < rotated.length; i++) rotated[i] = audio.samples[(offset + i) % rotated.length];
-    const rotatedWav = path.join(work, 'rotated.wav');
-    writeFileSync(rotatedWav, wav16(rotated, audio.sampleRateHz));
-    const cli = cliInvert(model.json, rotatedWav, path.join(work, 'rotated.csv'), ['--streaming']);
-    // FAP reference: the same engine in Node on the rotated WAV (its visual output is the CLI's, checked).
-    const rotatedFrames = nodeEngineFrames(rotated);
-    rotatedFrames.forEach((f, t) => f.visual.forEach((v, k) => assert.ok(Math.abs(v - cli.visual[t][k]) < 1e-6)));
+    // Nothing lost between the worklet and the engine: the page's frames are the engine's in
+    // Node on the samples the engine got, bit for bit (any block lost, repeated or reordered in
+    // the worklet → ring → worker path, or a block-size dependence, would show here).
+    assert.equal(tapped.length, Math.round(tapSeconds * info.rate), 'the tap is not full');
+    const fromTap = nodeEngineFrames(Float32Array.from(tapped), info.rate, { finish: false });
+    assert.ok(fromTap.length >= T);
+    let tapWorst = 0;
+    fromTap.forEach((f, t) => {
+      assert.equal(frames[t].index, f.index);
+      f.visual.forEach((v, k) => { tapWorst = Math.max(tapWorst, Math.abs(v - frames[t].visual[k])); });
+      for (const id in f.faps) tapWorst = Math.max(tapWorst, Math.abs(f.faps[id] - frames[t].faps[id]));
+    });
+    assert.equal(tapWorst, 0, 'the page\'s frames differ from the engine on the samples it got');
+    // The samples the engine got, for a look when a comparison fails (Float32, info.rate Hz).
+    writeFileSync(artifactPath('mic-tapped.f32'), Buffer.from(Float32Array.from(tapped).buffer));
+    // The engine got the GRID utterance: the tap is the WAV looped from where capture began,
+    // as Chromium's fake device plays it (its resampling and inserted zeros, fakeDeviceModel),
+    // every loud 50 ms window matching the file at r ≥ 0.99 over the whole tap.
+    const device = fakeDeviceModel(Float32Array.from(tapped), info.rate, audio.samples, audio.sampleRateHz);
+    const offset = Math.round(device.offsetS * audio.sampleRateHz);
+    console.log(`capture began at ${device.offsetS.toFixed(5)} s of the file; the device gave ${device.leadingZeros} leading zeros and inserted ` +
+      `${JSON.stringify(device.gaps.map((g) => `${g.length} zeros at ${(g.at / info.rate).toFixed(3)} s`))}; ` +
+      `${device.windows} windows placed, waveform r ≥ ${device.minR.toFixed(5)}`);
+    assert.equal(device.unexplainedS, Infinity, `the capture is not the file after ${device.unexplainedS} s: ${JSON.stringify(device.unexplained)} (test-artifacts/mic-tapped.f32)`);
+    assert.ok(device.windows >= 25, `only ${device.windows} windows of the capture placed in the file`);
+    // The reference: `avhmm invert --streaming` on those samples (a float WAV at the context's
+    // rate, so the CLI reads exactly what the engine got). Not the WAV as the device played it,
+    // at 16 kHz or resampled by sox: the method turns −45 dB differences (Chromium's resampler
+    // against sox's, or the rate) into a state change one frame earlier or later now and then,
+    // e.g. v2 3.82 for −0.16 at the onset of a jump to 3.5 (native CLI, batch as well as
+    // streaming); one such frame took r to 0.93 (0.93–1.0000 over 24 captures). The
+    // correlation with the WAV as played, at 16 kHz, is printed for the record.
+    const tappedWav = path.join(work, 'tapped.wav');
+    writeFileSync(tappedWav, wavFloat32(Float32Array.from(tapped), info.rate));
+    const cli = cliInvert(model.json, tappedWav, path.join(work, 'tapped.csv'), ['--streaming']);
+    let cliWorst = 0;
+    fromTap.forEach((f, t) => f.visual.forEach((v, k) => { cliWorst = Math.max(cliWorst, Math.abs(v - cli.visual[t][k])); }));
+    assert.ok(cliWorst < 1e-6, `the page's frames differ from avhmm invert --streaming on the samples it got by ${cliWorst}`);
     const fileTime = (t) => (t + offset / audio.sampleRateHz) % loop;
-    const reference = { frames: cli.visual.map((visual, t) => ({ visual, faps: rotatedFrames[t].faps })),
-      speech: cli.visual.map((_, t) => fileTime(t / 25) > 0.3 && fileTime(t / 25) < audio.speechEnd) };
-    // Frames decided before any capture glitch (each needs the audio up to its time + latency).
-    const glitchS = firstCaptureGlitch(Float32Array.from(tapped), info.rate, audio.samples, audio.sampleRateHz, offsetS.seconds, loop);
-    const usable = frames.slice(0, T).filter((f) => f.time + info.latency + 0.1 < glitchS);
-    if (glitchS < Infinity) console.log(`the fake capture skipped audio at ${glitchS.toFixed(2)} s: comparing the ${usable.length} frames before it`);
+    const speech = (frames) => frames.map((_, t) => fileTime(t / 25) > 0.3 && fileTime(t / 25) < audio.speechEnd);
+    const reference = { frames: cli.visual.map((visual, t) => ({ visual, faps: fromTap[t]?.faps })).slice(0, fromTap.length), speech: speech(fromTap) };
+    const usable = frames.slice(0, T);
     const c = correlations(usable, reference, 0);
-    assert.ok(c.frames >= 30, `only ${c.frames} speech frames before the capture glitch at ${glitchS} s`);
+    assert.ok(c.frames >= 30, `only ${c.frames} speech frames`);
+    // For the record: against the CLI on the WAV as the device played it, at the file's rate.
+    const played = fakeDeviceOutput(audio.samples, audio.sampleRateHz, info.rate, device, tapSeconds);
+    const playedFrames = nodeEngineFrames(played);
+    const fromFile = correlations(usable.filter((f) => f.time + info.latency < tapSeconds), { frames: playedFrames, speech: speech(playedFrames) }, 0);
     const mouth = await checkMouth(page, loop, 'mic', 3 * loop, offset / audio.sampleRateHz);
     console.log(`mic: ${frames.length} frames at ${info.rate} Hz; capture began at file sample ${offset}: ` +
       `visual r = ${c.visual.toFixed(4)}, FAP r mean ${c.fapMean.toFixed(4)} (min ${c.fapMin.toFixed(4)}) over ` +
-      `${Object.keys(c.faps).length} FAPs, ${c.frames} speech frames; mouth changed ${(100 * mouth.moving).toFixed(2)} % in speech, ` +
+      `${Object.keys(c.faps).length} FAPs, ${c.frames} speech frames (max |Δ| ${cliWorst.toExponential(1)}); against the file as played at ` +
+      `${audio.sampleRateHz} Hz: visual r ${fromFile.visual.toFixed(4)}, FAP r mean ${fromFile.fapMean.toFixed(4)}; mouth changed ${(100 * mouth.moving).toFixed(2)} % in speech, ` +
       `${(100 * mouth.still).toFixed(3)} % in silence`);
     assert.ok(c.visual >= 0.95, `visual correlation ${c.visual}`);
     assert.ok(c.fapMean >= 0.95, `FAP correlations ${JSON.stringify(c.faps)}`);
