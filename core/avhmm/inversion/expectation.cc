@@ -120,8 +120,13 @@ Status expectation_step(const ConditionalModel& model, const AudioTerms& terms, 
       // An impossible state (every component −∞) is shifted by 0: its exps give 0, not NaN.
       for (int m = 0; m < num_mixtures; ++m) shift[j * num_mixtures + m] = peak == kLogZero ? 0.0 : peak;
     }
-    out.scaled_density.col(t) = (out.log_density.col(t) - out.component_offset).array().exp();
-    const double* e = out.scaled_density.col(t).data();
+    // Scalar std::exp: Eigen's packet exp is several times slower without SSE4.1, and the
+    // many components far below their state's best (exp underflows to 0) skip it.
+    double* e = out.scaled_density.col(t).data();
+    for (int c = 0; c < num_components; ++c) {
+      const double d = x[c] - shift[c];
+      e[c] = d > -746.0 ? std::exp(d) : 0.0;
+    }
     for (int j = 0; j < model.num_states; ++j) {
       double sum = 0;
       for (int m = 0; m < num_mixtures; ++m) sum += e[j * num_mixtures + m];
