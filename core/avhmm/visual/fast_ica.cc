@@ -40,7 +40,10 @@ Result<FastIca> fit_fast_ica(const Eigen::Ref<const Eigen::MatrixXd>& data, cons
   const Eigen::MatrixXd centered = data.rowwise() - ica.mean.transpose();
 
   // Whitening z = Λ^(-1/2) Eᵀ (x − mean), eigenvectors by decreasing eigenvalue with a
-  // positive first entry (the convention of scikit-learn's SVD whitening).
+  // positive first entry (the convention of scikit-learn's SVD whitening) — the first entry
+  // that is not rounding noise: on PCA scores the covariance is diagonal up to rounding, a
+  // first entry of ±1e-17 would flip the sign, and with it the basin a seeded start reaches,
+  // from one machine's libm to another's.
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen((centered.transpose() * centered) / static_cast<double>(rows));
   if (eigen.info() != Eigen::Success) return Status::Error("fast_ica: eigen-decomposition of the covariance failed");
   const Eigen::VectorXd values = eigen.eigenvalues().reverse();
@@ -49,8 +52,12 @@ Result<FastIca> fit_fast_ica(const Eigen::Ref<const Eigen::MatrixXd>& data, cons
                          std::to_string(values(dim - 1)) + "); reduce the data with PCA first");
   }
   Eigen::MatrixXd vectors = eigen.eigenvectors().rowwise().reverse();
-  for (Eigen::Index k = 0; k < dim; ++k)
-    if (vectors(0, k) < 0) vectors.col(k) = -vectors.col(k);
+  for (Eigen::Index k = 0; k < dim; ++k) {
+    const double largest = vectors.col(k).cwiseAbs().maxCoeff();
+    Eigen::Index first = 0;
+    while (std::abs(vectors(first, k)) <= 1e-8 * largest) ++first;
+    if (vectors(first, k) < 0) vectors.col(k) = -vectors.col(k);
+  }
   const Eigen::MatrixXd whitening = values.cwiseSqrt().cwiseInverse().asDiagonal() * vectors.transpose();  // [K, D]
   const Eigen::MatrixXd z = whitening * centered.transpose();                                               // [K, T]
 

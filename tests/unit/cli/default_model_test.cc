@@ -1,13 +1,19 @@
-// The shipped default model: it loads, and tools/make_model.sh rebuilds it byte for byte
-// from sources (issue: a clean clone reproduces models/default.*).
+// The shipped default model: it loads, and tools/make_model.sh rebuilds it from sources
+// (issue: a clean clone reproduces models/default.*): byte for byte on the platform that
+// made it, and to rounding (1e-9 of each array's largest value) where libm or the CPU's
+// code paths round the last bits differently.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 
 #include <cmath>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
 
 #include "avhmm/io/audio_file.h"
 #include "avhmm/io/csv_table.h"
@@ -37,14 +43,74 @@ TEST(DefaultModel, LoadsAndDescribesItself) {
   EXPECT_NE(info.output.find("FAPs:"), std::string::npos) << info.output;
 }
 
-TEST(DefaultModel, RebuildsByteForByteFromSources) {
+// What differs between two models beyond rounding, "" when nothing does: the JSON documents
+// (numbers to 1e-12 relative) and every blob array to 1e-9 of its largest magnitude.
+std::string model_differences(const std::string& built, const std::string& shipped, double* largest_array_diff) {
+  using Json = nlohmann::json;
+  const Json a = Json::parse(read_bytes(built + ".json"), nullptr, false);
+  const Json b = Json::parse(read_bytes(shipped + ".json"), nullptr, false);
+  if (a.is_discarded() || b.is_discarded()) return "a model's JSON does not parse";
+  const std::string blob_a = read_bytes(built + ".bin"), blob_b = read_bytes(shipped + ".bin");
+  if (blob_a.size() != blob_b.size()) return "the blobs have different sizes";
+  std::string out;
+  *largest_array_diff = 0;
+  std::function<void(const Json&, const Json&, const std::string&)> walk = [&](const Json& x, const Json& y,
+                                                                              const std::string& path) {
+    if (x.type() != y.type() && !(x.is_number() && y.is_number())) {
+      out += path + ": different types\n";
+    } else if (x.is_object() && x.contains("offset") && x.contains("byte_length") && x.size() == 3) {
+      if (x != y) {
+        out += path + ": different array layout\n";
+        return;
+      }
+      const size_t offset = x["offset"], count = x["byte_length"].get<size_t>() / 8;
+      std::vector<double> u(count), v(count);
+      std::memcpy(u.data(), blob_a.data() + offset, 8 * count);
+      std::memcpy(v.data(), blob_b.data() + offset, 8 * count);
+      double scale = 0, diff = 0;
+      for (size_t i = 0; i < count; ++i) {
+        scale = std::max(scale, std::abs(v[i]));
+        diff = std::max(diff, std::abs(u[i] - v[i]));
+      }
+      const double relative = scale > 0 ? diff / scale : diff;
+      *largest_array_diff = std::max(*largest_array_diff, relative);
+      if (!(relative <= 1e-9)) out += path + ": arrays differ by " + std::to_string(relative) + " of their scale\n";
+    } else if (x.is_object()) {
+      for (auto it = y.begin(); it != y.end(); ++it)
+        if (!x.contains(it.key())) out += path + "/" + it.key() + ": missing\n";
+      for (auto it = x.begin(); it != x.end(); ++it) {
+        if (!y.contains(it.key())) out += path + "/" + it.key() + ": not in the shipped model\n";
+        else walk(it.value(), y[it.key()], path + "/" + it.key());
+      }
+    } else if (x.is_array()) {
+      if (x.size() != y.size()) out += path + ": different lengths\n";
+      for (size_t i = 0; i < std::min(x.size(), y.size()); ++i) walk(x[i], y[i], path + "[" + std::to_string(i) + "]");
+    } else if (x.is_number_float() || y.is_number_float()) {
+      const double p = x.get<double>(), q = y.get<double>();
+      if (!(std::abs(p - q) <= 1e-12 * std::max(std::abs(p), std::abs(q)))) out += path + ": " + x.dump() + " vs " + y.dump() + "\n";
+    } else if (x != y) {
+      out += path + ": " + x.dump() + " vs " + y.dump() + "\n";
+    }
+  };
+  walk(a, b, "");
+  return out;
+}
+
+TEST(DefaultModel, RebuildsFromSources) {
   const std::string dir = test::make_temp_dir("avhmm-default-model");
   ASSERT_EQ(run_make_model(dir + "/default.json", dir + "/work", ""), 0) << read_bytes(dir + "/work.log");
   const std::string shipped = std::string(AVHMM_SOURCE_DIR) + "/models/default";
-  EXPECT_TRUE(read_bytes(dir + "/default.json") == read_bytes(shipped + ".json"))
-      << "models/default.json differs from what tools/make_model.sh builds: run `make model` and commit";
-  EXPECT_TRUE(read_bytes(dir + "/default.bin") == read_bytes(shipped + ".bin"))
-      << "models/default.bin differs from what tools/make_model.sh builds: run `make model` and commit";
+  const bool identical = read_bytes(dir + "/default.json") == read_bytes(shipped + ".json") &&
+                         read_bytes(dir + "/default.bin") == read_bytes(shipped + ".bin");
+  double largest = 0;
+  const std::string differences = identical ? "" : model_differences(dir + "/default", shipped, &largest);
+  EXPECT_EQ(differences, "") << "models/default.* differ from what tools/make_model.sh builds: run `make model` "
+                                "and commit if the change is meant";
+  if (!identical && differences.empty()) {
+    std::printf("note: the rebuilt model equals models/default.* to rounding (largest array difference %.2g of "
+                "its scale), not byte for byte: this platform rounds differently from the one that made it\n",
+                largest);
+  }
   std::filesystem::remove_all(dir);
 }
 
