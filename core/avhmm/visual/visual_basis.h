@@ -56,7 +56,12 @@ struct VisualBasisOptions {
   // creeps along weakly non-Gaussian directions, and on real marks (GRID, K = 6) a 1e-4
   // stop leaves components that differ between seeds (|corr| down to 0.64), while at 1e-8
   // every seed reaches the same fixed point. A basis is built once, so the cost is moot.
-  FastIcaOptions ica{2000, 1e-8};
+  FastIcaOptions ica = [] {
+    FastIcaOptions o;
+    o.max_iterations = 2000;
+    o.tolerance = 1e-8;
+    return o;
+  }();
 };
 
 // What building measured: for the CLI to print and for tests.
