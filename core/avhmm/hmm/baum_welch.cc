@@ -24,8 +24,12 @@ void run_parallel(const ParallelFor& parallel_for, int count, const std::functio
 
 Result<ForwardBackward> run_forward_backward(ForwardBackwardKind kind, const Eigen::MatrixXd& log_b,
                                              const GmmHmm& model) {
-  return kind == ForwardBackwardKind::kLog ? forward_backward_log(log_b, model.initial, model.transition)
-                                           : forward_backward_scaled(log_b, model.initial, model.transition);
+  if (kind == ForwardBackwardKind::kScaled) {
+    auto scaled = forward_backward_scaled(log_b, model.initial, model.transition);
+    if (scaled.ok()) return scaled;
+    // A sequence that needs probabilities below double's range: the log domain has them.
+  }
+  return forward_backward_log(log_b, model.initial, model.transition);
 }
 
 // What the E-step of one sequence leaves behind besides its rows of the posteriors.

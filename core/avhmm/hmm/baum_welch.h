@@ -27,7 +27,7 @@ namespace avhmm {
 using ParallelFor = std::function<void(int count, const std::function<void(int)>& body)>;
 
 enum class ForwardBackwardKind {
-  kScaled,  // forward_backward_scaled: fast; training fails with a message on underflow
+  kScaled,  // forward_backward_scaled: fast; a sequence it cannot represent goes to the log domain
   kLog,     // forward_backward_log: slower, cannot underflow
 };
 

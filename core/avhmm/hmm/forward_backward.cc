@@ -1,6 +1,8 @@
 #include "avhmm/hmm/forward_backward.h"
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -43,15 +45,19 @@ double log_sum_exp_of_sum(const double* a, const double* b, Eigen::Index n) {
   for (Eigen::Index i = 0; i < n; ++i) mx = std::max(mx, a[i] + b[i]);
   if (mx == kLogZero) return kLogZero;
   double s = 0;
-  for (Eigen::Index i = 0; i < n; ++i) s += std::exp(a[i] + b[i] - mx);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double d = a[i] + b[i] - mx;
+    if (d > -746.0) s += std::exp(d);  // below, exp is 0 (and glibc's underflow path is slow)
+  }
   return mx + std::log(s);
 }
 
 }  // namespace
 
-Result<ForwardBackward> forward_backward_log(const Eigen::Ref<const Eigen::MatrixXd>& log_emission,
-                                             const Eigen::VectorXd& initial,
-                                             const Eigen::MatrixXd& transition) {
+namespace {
+
+Result<ForwardBackward> log_domain(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, const Eigen::VectorXd& initial,
+                                   const Eigen::MatrixXd& transition, bool with_transition_counts) {
   AVHMM_RETURN_IF_ERROR(check_inputs("forward_backward_log", log_emission, initial, transition));
   const Eigen::Index T = log_emission.rows(), N = initial.size();
   // Frames are columns internally so that a frame's N values are contiguous; log_a's
@@ -92,7 +98,7 @@ Result<ForwardBackward> forward_backward_log(const Eigen::Ref<const Eigen::Matri
   // log α + log β - log P(O) would otherwise add up over the frames.
   out.transition_counts = Eigen::MatrixXd::Zero(N, N);
   Eigen::MatrixXd xi_t(N, N);
-  for (Eigen::Index t = 0; t + 1 < T; ++t) {
+  for (Eigen::Index t = 0; with_transition_counts && t + 1 < T; ++t) {
     next = le.col(t + 1) + lb.col(t + 1);
     for (Eigen::Index j = 0; j < N; ++j)
       for (Eigen::Index i = 0; i < N; ++i) {
@@ -105,7 +111,84 @@ Result<ForwardBackward> forward_backward_log(const Eigen::Ref<const Eigen::Matri
   return out;
 }
 
+}  // namespace
+
+Result<ForwardBackward> forward_backward_log(const Eigen::Ref<const Eigen::MatrixXd>& log_emission,
+                                             const Eigen::VectorXd& initial, const Eigen::MatrixXd& transition) {
+  return log_domain(log_emission, initial, transition, true);
+}
+
+Result<ForwardBackward> forward_backward_log_posteriors(const Eigen::Ref<const Eigen::MatrixXd>& log_emission,
+                                                        const Eigen::VectorXd& initial,
+                                                        const Eigen::MatrixXd& transition) {
+  return log_domain(log_emission, initial, transition, false);
+}
+
 namespace {
+
+// out = matrix · v [N], column by column, skipping v's zeros. At N ≈ 2–20 Eigen's general
+// GEMV spends more on blocking than on the products; this loop vectorises over the rows.
+void multiply_by_columns(const Eigen::MatrixXd& matrix, const double* v, double* out) {
+  const Eigen::Index n = matrix.rows();
+  for (Eigen::Index i = 0; i < n; ++i) out[i] = 0;
+  for (Eigen::Index j = 0; j < matrix.cols(); ++j) {
+    const double x = v[j];
+    if (x == 0) continue;
+    const double* column = matrix.data() + j * n;
+    for (Eigen::Index i = 0; i < n; ++i) out[i] += x * column[i];
+  }
+}
+
+// shape · exp(d) for d = offset − m_t ≤ 0: exp(0) is the frame's best state, and below −746
+// exp underflows to 0 anyway (no call to exp for either).
+inline double linear_emission(double d, double shape) {
+  if (d == 0) return shape;
+  return d > -746.0 ? std::exp(d) * shape : 0.0;
+}
+
+// The states that hold probability exactly (not in double precision): forward, S_t = {j :
+// b_j(o_t) > 0 and a_ij > 0 for some i in S_{t-1}}; backward, the mirror image. A rescue
+// gives up the states whose scaled value is 0; that is exact only when they are outside the
+// support (the transitions rule them out), not when they merely underflowed. As bit masks,
+// so N <= 64; beyond that every rescue is refused (the caller then uses the log domain).
+class StateSupport {
+ public:
+  // State i's mask: {j : matrix(j, i) > 0}. Aᵀ gives successors (forward), A predecessors.
+  explicit StateSupport(const Eigen::MatrixXd& matrix) : usable_(matrix.rows() <= 64) {
+    if (!usable_) return;
+    for (Eigen::Index i = 0; i < matrix.cols(); ++i) {
+      std::uint64_t mask = 0;
+      for (Eigen::Index j = 0; j < matrix.rows(); ++j)
+        if (matrix(j, i) > 0) mask |= std::uint64_t{1} << j;
+      neighbours_[static_cast<size_t>(i)] = mask;
+    }
+  }
+  bool usable() const { return usable_; }
+  // The states reachable in one step from `from` (forward) or leading into it (backward).
+  std::uint64_t step(std::uint64_t from) const {
+    std::uint64_t out = 0;
+    for (size_t i = 0; from != 0; ++i, from >>= 1)
+      if (from & 1) out |= neighbours_[i];
+    return out;
+  }
+  // The states whose values are > 0.
+  static std::uint64_t positive(const double* values, Eigen::Index n) {
+    std::uint64_t mask = 0;
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (values[j] > 0) mask |= std::uint64_t{1} << j;
+    return mask;
+  }
+
+ private:
+  bool usable_;
+  std::array<std::uint64_t, 64> neighbours_{};
+};
+
+Status lost_to_underflow(const char* pass, Eigen::Index t) {
+  return Status::Error(std::string("forward_backward_scaled: the ") + pass + " pass at frame " + std::to_string(t) +
+                       " needs states whose scaled probability underflowed to 0 (not ruled out by the transitions); "
+                       "use forward_backward_log (log-domain) instead");
+}
 
 Status underflow_at(Eigen::Index t, double c) {
   return Status::Error("forward_backward_scaled: scale factor underflowed at frame " + std::to_string(t) +
@@ -123,21 +206,41 @@ Status underflow_at(Eigen::Index t, double c) {
 Status scaled_forward(const Eigen::Ref<const Eigen::MatrixXd>& shape, const Eigen::Ref<const Eigen::MatrixXd>& offset,
                       const Eigen::VectorXd& initial, const Eigen::MatrixXd& at, Eigen::MatrixXd& linear,
                       Eigen::MatrixXd& alpha, Eigen::VectorXd& scale, Eigen::VectorXd& m, Eigen::VectorXd& predicted) {
+  const Eigen::Index n = shape.rows();
+  const StateSupport support(at);
+  std::uint64_t reachable = 0;  // S_t
   for (Eigen::Index t = 0; t < shape.cols(); ++t) {
-    m[t] = offset.col(t).maxCoeff();
-    if (m[t] == kLogZero) {
+    const double* o = offset.data() + t * offset.outerStride();
+    const double* h = shape.data() + t * shape.outerStride();
+    if (support.usable()) {
+      reachable = StateSupport::positive(h, n) & (t == 0 ? StateSupport::positive(initial.data(), n) : support.step(reachable));
+    }
+    if (t > 0) multiply_by_columns(at, &alpha(0, t - 1), predicted.data());
+    else predicted = initial;
+    double* b = &linear(0, t);
+    double* a = &alpha(0, t);
+    double mt = kLogZero;
+    for (Eigen::Index j = 0; j < n; ++j) mt = std::max(mt, o[j]);
+    if (mt == kLogZero) {
       return Status::Error("forward_backward_scaled: frame " + std::to_string(t) +
                            " has zero likelihood in every state (the sequence has zero probability)");
     }
-    if (t == 0) predicted = initial;
-    else predicted.noalias() = at * alpha.col(t - 1);
-    linear.col(t) = (offset.col(t).array() - m[t]).exp() * shape.col(t).array();
-    alpha.col(t) = predicted.cwiseProduct(linear.col(t));
-    scale[t] = alpha.col(t).sum();
-    if (!(scale[t] >= std::numeric_limits<double>::min()) && std::isfinite(scale[t])) {
+    double sum = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      b[j] = linear_emission(o[j] - mt, h[j]);
+      a[j] = predicted[j] * b[j];
+      sum += a[j];
+    }
+    if (!(sum >= std::numeric_limits<double>::min()) && std::isfinite(sum)) {
+      // Re-shifting gives up the states that predict 0. Exact if the transitions rule them
+      // out; if they only underflowed, the frame that favours them by more than double's
+      // range says their true value may dominate, and only the log domain has it.
+      if (!support.usable() || (reachable & ~StateSupport::positive(predicted.data(), n)) != 0) {
+        return lost_to_underflow("forward", t);
+      }
       double rescue = kLogZero;
-      for (Eigen::Index j = 0; j < shape.rows(); ++j) {
-        if (predicted[j] > 0 && shape(j, t) > 0) rescue = std::max(rescue, offset(j, t) + std::log(predicted[j]));
+      for (Eigen::Index j = 0; j < n; ++j) {
+        if (predicted[j] > 0 && h[j] > 0) rescue = std::max(rescue, o[j] + std::log(predicted[j]));
       }
       if (rescue == kLogZero) {
         return Status::Error("forward_backward_scaled: frame " + std::to_string(t) +
@@ -145,15 +248,18 @@ Status scaled_forward(const Eigen::Ref<const Eigen::MatrixXd>& shape, const Eige
       }
       // Then linear_j ≤ shape_j / p_j; states the transitions rule out (p_j = 0) get 0,
       // which changes no posterior: no state with α̂_{t-1} > 0 leads to them.
-      m[t] = rescue;
-      for (Eigen::Index j = 0; j < shape.rows(); ++j) {
-        linear(j, t) = predicted[j] > 0 ? std::exp(offset(j, t) - m[t]) * shape(j, t) : 0.0;
+      mt = rescue;
+      sum = 0;
+      for (Eigen::Index j = 0; j < n; ++j) {
+        b[j] = predicted[j] > 0 ? std::exp(o[j] - mt) * h[j] : 0.0;
+        a[j] = predicted[j] * b[j];
+        sum += a[j];
       }
-      alpha.col(t) = predicted.cwiseProduct(linear.col(t));
-      scale[t] = alpha.col(t).sum();
     }
-    if (!(scale[t] >= std::numeric_limits<double>::min()) || !std::isfinite(scale[t])) return underflow_at(t, scale[t]);
-    alpha.col(t) /= scale[t];
+    m[t] = mt;
+    scale[t] = sum;
+    if (!(sum >= std::numeric_limits<double>::min()) || !std::isfinite(sum)) return underflow_at(t, sum);
+    for (Eigen::Index j = 0; j < n; ++j) a[j] /= sum;
   }
   return Status::Ok();
 }
@@ -176,7 +282,7 @@ Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::Ma
   Eigen::MatrixXd weighted(N, T);  // b_t ∘ β̂_t / c_t, reused for ξ
   weighted.col(T - 1) = b.col(T - 1) / scale[T - 1];
   for (Eigen::Index t = T - 2; t >= 0; --t) {
-    beta.col(t).noalias() = transition * weighted.col(t + 1);
+    multiply_by_columns(transition, &weighted(0, t + 1), &beta(0, t));
     weighted.col(t) = b.col(t).cwiseProduct(beta.col(t)) / scale[t];
   }
   ForwardBackward out;
@@ -225,21 +331,33 @@ Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>
   // factors instead (forward_backward_scaled) β̂ overflows for a state the forward pass made
   // nearly impossible and the future makes likely; γ only needs β up to a factor per frame.
   auto gamma_of = [&](Eigen::Index t) -> Status {
-    auto gamma = out.state_posteriors.col(t);
-    gamma = out.alpha.col(t).cwiseProduct(out.beta);
-    const double s = gamma.sum();
+    double* gamma = &out.state_posteriors(0, t);
+    const double* a = &out.alpha(0, t);
+    const double* b = out.beta.data();
+    double s = 0;
+    for (Eigen::Index j = 0; j < N; ++j) {
+      gamma[j] = a[j] * b[j];
+      s += gamma[j];
+    }
     if (!(s > 0) || !std::isfinite(s)) return underflow_at(t, s);
-    gamma /= s;
+    for (Eigen::Index j = 0; j < N; ++j) gamma[j] /= s;
     return Status::Ok();
   };
   out.beta.setConstant(1.0 / static_cast<double>(N));
   AVHMM_RETURN_IF_ERROR(gamma_of(T - 1));
+  const StateSupport support(transition);
+  std::uint64_t continuing = N < 64 ? (std::uint64_t{1} << N) - 1 : ~std::uint64_t{0};  // B_{t+1}
   for (Eigen::Index t = T - 2; t >= 0; --t) {
-    out.next = out.linear.col(t + 1).cwiseProduct(out.beta);
-    out.beta_next = out.beta;
-    out.beta.noalias() = transition * out.next;
+    const double* b = &out.linear(0, t + 1);
+    for (Eigen::Index j = 0; j < N; ++j) out.next[j] = b[j] * out.beta[j];
+    multiply_by_columns(transition, out.next.data(), out.beta_next.data());
+    out.beta.swap(out.beta_next);  // beta_next: β̂_{t+1}, for the rescue
     double s = out.beta.sum();
+    const std::uint64_t emitting = StateSupport::positive(shape.data() + (t + 1) * shape.outerStride(), N);
     if (!(s >= std::numeric_limits<double>::min()) && std::isfinite(s)) {
+      if (!support.usable() || (continuing & emitting & ~StateSupport::positive(out.beta_next.data(), N)) != 0) {
+        return lost_to_underflow("backward", t);  // as in the forward pass
+      }
       // The mirror image of the forward rescue: the future favours states the frame t+1
       // makes unlikely. Re-shift frame t+1 by max_j offset + log β̂_{t+1}(j) (any per-frame
       // factor cancels in the normalisation), so the largest term is its shape.
@@ -251,11 +369,12 @@ Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>
         const bool possible = out.beta_next[j] > 0 && shape(j, t + 1) > 0;
         out.next[j] = possible ? std::exp(offset(j, t + 1) + std::log(out.beta_next[j]) - rescue) * shape(j, t + 1) : 0.0;
       }
-      out.beta.noalias() = transition * out.next;
+      multiply_by_columns(transition, out.next.data(), out.beta.data());
       s = out.beta.sum();
     }
     if (!(s >= std::numeric_limits<double>::min()) || !std::isfinite(s)) return underflow_at(t, s);
-    out.beta /= s;
+    for (Eigen::Index j = 0; j < N; ++j) out.beta[j] /= s;
+    if (support.usable()) continuing = support.step(continuing & emitting);
     AVHMM_RETURN_IF_ERROR(gamma_of(t));
   }
   out.log_likelihood = out.scale.array().log().sum() + out.frame_offset.sum();

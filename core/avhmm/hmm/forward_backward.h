@@ -7,8 +7,11 @@
 //   forward_backward_scaled  per-frame max-shifted emissions and normalised α (scale c_t),
 //                            β scaled by the same c_t; matrix products, several times faster.
 //                            A frame whose favoured states the transitions rule out is
-//                            re-shifted by the predicted state distribution; what still
-//                            underflows fails, naming the frame and pointing to the log version.
+//                            re-shifted by the predicted state distribution when the states
+//                            it favours are ruled out by the transitions; a state whose
+//                            probability underflowed although the transitions allow it (its
+//                            true value may yet dominate), or what still underflows, fails,
+//                            naming the frame and pointing to the log version.
 // Both give γ [T, N], Σ_t ξ_t [N, N] and log P(O | λ).
 #pragma once
 
@@ -30,6 +33,11 @@ struct ForwardBackward {
 Result<ForwardBackward> forward_backward_log(const Eigen::Ref<const Eigen::MatrixXd>& log_emission,
                                              const Eigen::VectorXd& initial,
                                              const Eigen::MatrixXd& transition);
+
+// The same without Σ_t ξ_t (left 0), N² exps per frame fewer: HMM inversion needs only γ.
+Result<ForwardBackward> forward_backward_log_posteriors(const Eigen::Ref<const Eigen::MatrixXd>& log_emission,
+                                                        const Eigen::VectorXd& initial,
+                                                        const Eigen::MatrixXd& transition);
 
 // Scaled recursions (faster); fails loudly, with a message pointing to the log version, on
 // underflow. Same arguments and results as forward_backward_log (equal to rounding).

@@ -177,6 +177,34 @@ TEST(ForwardBackward, ScaledEmissionsSurviveFramesThatFavourUnreachableStates) {
   EXPECT_LT((textbook->transition_counts - lg->transition_counts).cwiseAbs().maxCoeff(), 1e-9);
 }
 
+// The case that looks the same in double precision: the favoured state is reachable, but
+// only from a state whose scaled probability underflowed (e^-1000 behind). Re-shifting would
+// keep the path 0 → 0 (weight e^-2000) and lose 1 → 2 (e^-1000, the true one): both scaled
+// versions must refuse and point to the log domain.
+TEST(ForwardBackward, ScaledRecursionsRefuseStatesLostToUnderflow) {
+  Problem p;
+  p.initial = Eigen::Vector3d(0.5, 0.5, 0.0);
+  p.transition.resize(3, 3);
+  p.transition << 1.0, 0.0, 0.0,  // 0 stays
+      0.0, 0.5, 0.5,              // 1 → 2 allowed
+      0.0, 0.0, 1.0;
+  p.log_emission.resize(2, 3);
+  p.log_emission << 0, -1000, -1,  // state 1 falls e^-1000 behind state 0
+      -2000, -2000, 0;             // state 2 favoured, reachable only through state 1
+  auto lg = forward_backward_log(p.log_emission, p.initial, p.transition);
+  ASSERT_TRUE(lg.ok()) << lg.message();
+  EXPECT_NEAR(lg->state_posteriors(0, 1), 1.0, 1e-12);  // the exact answer: 1 → 2
+  EXPECT_NEAR(lg->state_posteriors(1, 2), 1.0, 1e-12);
+  ScaledRecursions sc;
+  const Status status = forward_backward_scaled_emissions(Eigen::MatrixXd::Ones(3, 2), p.log_emission.transpose(),
+                                                          p.initial, p.transition, sc);
+  ASSERT_FALSE(status.ok()) << "scaled gave gamma_1 = " << sc.state_posteriors.col(1).transpose();
+  EXPECT_NE(status.message().find("forward_backward_log"), std::string::npos) << status.message();
+  auto textbook = forward_backward_scaled(p.log_emission, p.initial, p.transition);
+  ASSERT_FALSE(textbook.ok());
+  EXPECT_NE(textbook.message().find("forward_backward_log"), std::string::npos) << textbook.message();
+}
+
 TEST(ForwardBackward, ScaledEmissionsMatchPathEnumeration) {
   const Problem p = random_problem(6, 3, 17);
   double likelihood;
