@@ -9,6 +9,9 @@
 namespace avhmm {
 namespace {
 
+// log 2^-54: below it a component's share of its state is lost when added to the best's 1.
+constexpr double kNegligibleShare = -37.43;
+
 template <int K>
 using Vector = Eigen::Matrix<double, K, 1>;
 template <int K>
@@ -49,8 +52,9 @@ Status precision_weighted_update(const ConditionalModel& model, const AudioTerms
       const double b = e.emission(j, t);
       const double state_posterior = e.recursions.state_posteriors(j, t);
       if (b == 0 || state_posterior == 0) continue;
+      const double per_share = state_posterior / b;
       for (int c = j * num_mixtures; c < (j + 1) * num_mixtures; ++c) {
-        const double r = state_posterior * e.scaled_density(c, t) / b;
+        const double r = per_share * e.scaled_density(c, t);
         if (r == 0) continue;
         const Eigen::Map<const Matrix<K>> phi(model.visual_precisions.col(static_cast<Eigen::Index>(c) * k).data(), k, k);
         precision.noalias() += r * phi;
@@ -78,7 +82,7 @@ Status log_domain_expectation(const ConditionalModel& model, const Eigen::Vector
       state_ll(t, j) = b > 0 ? out.state_offset(j, t) + std::log(b) : -std::numeric_limits<double>::infinity();
     }
   }
-  auto fb = forward_backward_log(state_ll, prior, model.transition);
+  auto fb = forward_backward_log_posteriors(state_ll, prior, model.transition);
   if (!fb.ok()) return fb.status();
   out.recursions.state_posteriors = fb->state_posteriors.transpose();
   out.log_likelihood = fb->log_likelihood;
@@ -120,12 +124,14 @@ Status expectation_step(const ConditionalModel& model, const AudioTerms& terms, 
       // An impossible state (every component −∞) is shifted by 0: its exps give 0, not NaN.
       for (int m = 0; m < num_mixtures; ++m) shift[j * num_mixtures + m] = peak == kLogZero ? 0.0 : peak;
     }
-    // Scalar std::exp: Eigen's packet exp is several times slower without SSE4.1, and the
-    // many components far below their state's best (exp underflows to 0) skip it.
+    // Scalar std::exp: Eigen's packet exp is several times slower without SSE4.1. Each
+    // state's best component (d = 0, exp 1) skips the call, and so do components whose
+    // share of their state is below 2^-54 (d < −37.43): added to the best's 1 they move the
+    // state's sum by rounding at most, and in the M-step they weigh < 1e-16 of the posterior.
     double* e = out.scaled_density.col(t).data();
     for (int c = 0; c < num_components; ++c) {
       const double d = x[c] - shift[c];
-      e[c] = d > -746.0 ? std::exp(d) : 0.0;
+      e[c] = d == 0 ? 1.0 : d > kNegligibleShare ? std::exp(d) : 0.0;
     }
     for (int j = 0; j < model.num_states; ++j) {
       double sum = 0;
