@@ -42,7 +42,7 @@ Timing timing_of(F&& f) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s MODEL.json IN.wav [EM_ITERATIONS=10] [LITERAL_SECONDS=20]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s MODEL.json IN.wav [EM_ITERATIONS=10] [LITERAL_SECONDS=20, 0 skips] [REPEATS]\n", argv[0]);
     return 2;
   }
   const int iterations = argc > 3 ? std::atoi(argv[3]) : 10;
@@ -76,11 +76,12 @@ int main(int argc, char** argv) {
   const double factorised_s = terms_s + em_s;
 
   // The literal oracle on the first LITERAL_SECONDS of audio, scaled to the whole.
+  // LITERAL_SECONDS = 0 skips it (profiling the factorised path alone).
   const int frames = std::min<int>(terms.num_frames(), static_cast<int>(literal_seconds * model->mfcc.frame_rate_hz));
-  const double literal_part_s = seconds_of([&] {
+  const double literal_part_s = frames < 1 ? 0.0 : seconds_of([&] {
     avhmm::test::invert_literally(model->av, observations.topRows(frames), initial.topRows(frames), iterations);
   });
-  const double literal_s = literal_part_s * terms.num_frames() / frames;
+  const double literal_s = frames < 1 ? 0.0 : literal_part_s * terms.num_frames() / frames;
 
   const auto& hmm = model->av.hmm;
   std::printf("model: N=%d M=%d %s, D=%d (audio %d), tc=%d; audio %.1f s (%d frames); %d EM iterations\n",
@@ -93,8 +94,10 @@ int main(int argc, char** argv) {
   std::printf("inversion (terms + EM):            %8.4f s  RTF %8.0f\n", factorised_s, audio_s / factorised_s);
   std::printf("end to end (front end + inversion):%8.4f s  RTF %8.0f\n", front_s + factorised_s,
               audio_s / (front_s + factorised_s));
-  std::printf("literal eq. (7) (from %d frames):  %8.4f s  => factorised speed-up %.1fx\n", frames, literal_s,
-              literal_s / factorised_s);
+  if (frames > 0) {
+    std::printf("literal eq. (7) (from %d frames):  %8.4f s  => factorised speed-up %.1fx\n", frames, literal_s,
+                literal_s / factorised_s);
+  }
   std::printf("TIMING impl=native audio_s=%.3f inversion_s=%.6f end_to_end_s=%.6f\n", audio_s, factorised_s,
               front_s + factorised_s);
   return 0;
