@@ -199,6 +199,7 @@ function fapsAt(frames, t) {
   if (!a.faps) return null;
   const out = {};
   for (const id in a.faps) out[id] = a.faps[id] + w * ((b.faps?.[id] ?? a.faps[id]) - a.faps[id]);
+  app.faceTime = (first + x) / rate;  // the signal time shown: t, or the last frame's while frames lag
   return out;
 }
 
@@ -226,7 +227,6 @@ function animate() {
   const t = app.display.time();
   const faps = Number.isFinite(t) ? fapsAt(frames, t) : null;
   if (!faps) return;
-  app.faceTime = t;  // the signal time the face shows (tests: rAF may lag the audio clock)
   clampForFace(faps);
   const key = JSON.stringify(faps);
   if (key === lastFapsKey) return;  // a still face is not re-rendered

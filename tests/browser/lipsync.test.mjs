@@ -102,7 +102,9 @@ function correlations(frames, reference, k) {
  */
 async function checkMouth(page, loop, prefix, seconds, offset = 0) {
   const length = audio.samples.length / audio.sampleRateHz;
-  const parts = { speech: [0.6, audio.speechEnd - 0.4], silence: [audio.speechEnd + 0.9, length - 0.1] };
+  // The silence ends a latency before the file does: looped (mic), the last frames' look-ahead
+  // already hears the next loop (the estimate moved from 0.22 s before the end, measured).
+  const parts = { speech: [0.6, audio.speechEnd - 0.4], silence: [audio.speechEnd + 0.9, length - 0.1 - streaming.latencyMs / 1000] };
   const result = await page.evaluate(async ({ loop, offset, parts, seconds }) => {
     const app = window.avhmmApp, canvas = document.getElementById('face');
     // The signal time of the FAPs on the face (set on animation frames, which lag on a loaded machine).
