@@ -12,6 +12,10 @@ namespace avhmm {
 
 constexpr double kLogZero = -std::numeric_limits<double>::infinity();
 
+// Below this, exp(x) rounds to exactly 0 in double (the smallest subnormal is e^-744.4):
+// loops that skip the call there change no result (and avoid glibc's slow underflow path).
+constexpr double kExpUnderflow = -746.0;
+
 // log(exp(a) + exp(b)) without overflow; either argument may be kLogZero.
 inline double log_add(double a, double b) {
   if (a < b) std::swap(a, b);

@@ -47,7 +47,7 @@ double log_sum_exp_of_sum(const double* a, const double* b, Eigen::Index n) {
   double s = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const double d = a[i] + b[i] - mx;
-    if (d > -746.0) s += std::exp(d);  // below, exp is 0 (and glibc's underflow path is slow)
+    if (d > kExpUnderflow) s += std::exp(d);
   }
   return mx + std::log(s);
 }
@@ -139,11 +139,11 @@ void multiply_by_columns(const Eigen::MatrixXd& matrix, const double* v, double*
   }
 }
 
-// shape · exp(d) for d = offset − m_t ≤ 0: exp(0) is the frame's best state, and below −746
-// exp underflows to 0 anyway (no call to exp for either).
+// shape · exp(d) for d = offset − m_t ≤ 0: exp(0) is the frame's best state, and below
+// kExpUnderflow exp is 0 anyway (no call to exp for either).
 inline double linear_emission(double d, double shape) {
   if (d == 0) return shape;
-  return d > -746.0 ? std::exp(d) * shape : 0.0;
+  return d > kExpUnderflow ? std::exp(d) * shape : 0.0;
 }
 
 // The states that hold probability exactly (not in double precision): forward, S_t = {j :

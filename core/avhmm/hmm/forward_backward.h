@@ -53,7 +53,7 @@ struct ScaledRecursions {
   Eigen::MatrixXd alpha;                  // α̂ [N, T], columns sum to 1
   Eigen::VectorXd scale;                  // c_t [T]
   Eigen::VectorXd beta, beta_next, next;  // scratch [N]
-  Eigen::MatrixXd transition_transposed;  // Aᵀ [N, N] (a plain GEMV in the forward pass)
+  Eigen::MatrixXd transition_transposed;  // Aᵀ [N, N]: the forward pass runs down its columns
   Eigen::MatrixXd state_posteriors;       // γ [N, T]: frames are columns here
   double log_likelihood = 0;              // log P(O | λ)
 };

@@ -1,10 +1,11 @@
 #include "avhmm/inversion/expectation.h"
 
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include <Eigen/Cholesky>
+
+#include "avhmm/common/log_math.h"
 
 namespace avhmm {
 namespace {
@@ -79,7 +80,7 @@ Status log_domain_expectation(const ConditionalModel& model, const Eigen::Vector
   for (Eigen::Index t = 0; t < width; ++t) {
     for (int j = 0; j < model.num_states; ++j) {
       const double b = out.emission(j, t);
-      state_ll(t, j) = b > 0 ? out.state_offset(j, t) + std::log(b) : -std::numeric_limits<double>::infinity();
+      state_ll(t, j) = b > 0 ? out.state_offset(j, t) + std::log(b) : kLogZero;
     }
   }
   auto fb = forward_backward_log_posteriors(state_ll, prior, model.transition);
@@ -111,7 +112,6 @@ Status expectation_step(const ConditionalModel& model, const AudioTerms& terms, 
   out.emission.resize(model.num_states, width);
   out.state_offset.resize(model.num_states, width);
   out.component_offset.resize(num_components);
-  constexpr double kLogZero = -std::numeric_limits<double>::infinity();
   for (int t = 0; t < width; ++t) {
     // Plain loops over each state's M values: Eigen's reductions cost more than the work here.
     const double* x = out.log_density.col(t).data();
