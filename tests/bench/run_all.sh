@@ -22,4 +22,7 @@ build/native/tools/avhmm train build/bench/synth -o build/bench/diag19.json -N 1
 build/native/tests/bench/avhmm_inversion_bench build/bench/diag19.json "$wav"
 node tests/bench/inversion_bench_wasm.mjs build/bench/diag19.json "$wav"
 section "In-browser engine"; node tests/bench/engine_page.mjs
+section "Engine in node (no page), 60 s of GRID s1 at 16 kHz, the models engine_page.mjs trained"
+sox $(ls ../shared/data/grid_s1/audio/*.wav | head -20) build/bench/grid60.wav
+for m in bench_grid bench_n19_m3_diag; do node tests/bench/engine_node.mjs build/test-models/$m.json build/bench/grid60.wav; done
 section "Face frame rate"; node tests/bench/face_fps.mjs
