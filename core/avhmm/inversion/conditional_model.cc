@@ -60,7 +60,6 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
       if ((variance.array() <= 0).any() || !variance.allFinite()) {
         return Status::Error("inversion: " + component_name(c, out.num_mixtures) + " has a non-positive variance");
       }
-      g.audio_cholesky = variance.head(da).cwiseSqrt();
       g.audio_log_normalizer = -0.5 * (da * kLog2Pi + variance.head(da).array().log().sum());
       const Eigen::ArrayXd inverse = variance.head(da).array().inverse();
       out.audio_inverse_variances.row(c) = inverse.matrix().transpose();
@@ -74,11 +73,12 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
         return Status::Error("inversion: the audio block of " + component_name(c, out.num_mixtures) +
                              " is not positive definite");
       }
-      g.audio_cholesky = audio_llt.matrixL();
-      g.audio_log_normalizer = -0.5 * (da * kLog2Pi + 2.0 * g.audio_cholesky.diagonal().array().log().sum());
+      const Eigen::MatrixXd cholesky = audio_llt.matrixL();
+      g.audio_log_normalizer = -0.5 * (da * kLog2Pi + 2.0 * cholesky.diagonal().array().log().sum());
       // B = Σ^va (Σ^a)^-1, via B^T = (Σ^a)^-1 Σ^av.
-      g.regression = audio_llt.solve(sigma.topRightCorner(da, k)).transpose();
-      residual = sigma.bottomRightCorner(k, k) - g.regression * sigma.topRightCorner(da, k);
+      const Eigen::MatrixXd regression = audio_llt.solve(sigma.topRightCorner(da, k)).transpose();
+      residual = sigma.bottomRightCorner(k, k) - regression * sigma.topRightCorner(da, k);
+      g.audio_projection = make_audio_projection(cholesky, regression, g.audio_mean);
       residual = 0.5 * (residual + residual.transpose());
     }
     Eigen::LLT<Eigen::MatrixXd> residual_llt(residual);
@@ -98,7 +98,7 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
 }
 
 Status compute_audio_terms_at(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio,
-                              AudioTerms& terms, Eigen::Index first_frame) {
+                              AudioTerms& terms, Eigen::Index first_frame, ProjectionKernel kernel) {
   const int da = model.audio_dim;
   const int k = model.visual_dim;
   const int num_components = model.num_components();
@@ -118,8 +118,8 @@ Status compute_audio_terms_at(const ConditionalModel& model, const Eigen::Ref<co
   assert(first_frame >= 0 && first_frame + num_frames <= terms.num_frames() &&
          terms.conditional_means.cols() == terms.weighted_audio_log_density.cols());
   const bool diagonal = model.covariance_type == CovarianceType::kDiagonal;
-  const Eigen::MatrixXd frames = audio.transpose();  // o_at, one frame per column [Da, T]
   if (diagonal) {
+    const Eigen::MatrixXd frames = audio.transpose();  // o_at, one frame per column [Da, T]
     // All components at once (B = 0, so the conditional means are the μ^v).
     auto log_density = terms.weighted_audio_log_density.middleCols(first_frame, num_frames);
     log_density.noalias() = model.audio_scaled_means * frames;
@@ -131,32 +131,25 @@ Status compute_audio_terms_at(const ConditionalModel& model, const Eigen::Ref<co
     }
     return Status::Ok();
   }
-  Eigen::MatrixXd centred(da, num_frames);  // o_at − μ^a
+  Eigen::VectorXd distances(num_frames);  // ‖L⁻¹(o_at − μ^a)‖²
   for (int c = 0; c < num_components; ++c) {
     const ConditionalGaussian& g = model.components[c];
     const double log_weight = model.log_weights(c / model.num_mixtures, c % model.num_mixtures);
     auto means = terms.conditional_means.block(static_cast<Eigen::Index>(c) * k, first_frame, k, num_frames);
-    means.colwise() = g.visual_mean;
-    auto log_density = terms.weighted_audio_log_density.row(c).segment(first_frame, num_frames);
-    centred = frames.colwise() - g.audio_mean;
-    if (num_frames == 1) {
-      // One frame (streaming): the vector solve; the matrix one would repack L every call.
-      means.col(0).noalias() += g.regression * centred.col(0);
-      g.audio_cholesky.triangularView<Eigen::Lower>().solveInPlace(centred.col(0));
-    } else {
-      means.noalias() += g.regression * centred;
-      g.audio_cholesky.triangularView<Eigen::Lower>().solveInPlace(centred);
-    }
-    log_density = (log_weight + g.audio_log_normalizer - 0.5 * centred.colwise().squaredNorm().array()).matrix();
+    project_audio(g.audio_projection, audio, distances, means, kernel);
+    means.colwise() += g.visual_mean;
+    terms.weighted_audio_log_density.row(c).segment(first_frame, num_frames) =
+        (log_weight + g.audio_log_normalizer - 0.5 * distances.array()).matrix().transpose();
   }
   return Status::Ok();
 }
 
-Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio) {
+Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio,
+                                       ProjectionKernel kernel) {
   AudioTerms terms;
   terms.weighted_audio_log_density.resize(model.num_components(), audio.rows());
   terms.conditional_means.resize(static_cast<Eigen::Index>(model.num_components()) * model.visual_dim, audio.rows());
-  AVHMM_RETURN_IF_ERROR(compute_audio_terms_at(model, audio, terms, 0));
+  AVHMM_RETURN_IF_ERROR(compute_audio_terms_at(model, audio, terms, 0, kernel));
   return terms;
 }
 

@@ -14,16 +14,18 @@
 
 #include "avhmm/common/result.h"
 #include "avhmm/hmm/gmm_hmm.h"
+#include "avhmm/inversion/audio_projection.h"
 
 namespace avhmm {
 
 struct ConditionalGaussian {
-  // Audio marginal: lower Cholesky factor of Σ^a (full) or the standard deviations (diagonal).
-  Eigen::MatrixXd audio_cholesky;      // [Da, Da] (full) or [Da, 1] (diagonal)
   Eigen::VectorXd audio_mean;          // μ^a [Da]
   double audio_log_normalizer = 0;     // −½ (Da log 2π + log |Σ^a|)
   Eigen::VectorXd visual_mean;         // μ^v [K]
-  Eigen::MatrixXd regression;          // B [K, Da]; empty for diagonal models (B = 0)
+  // Full models: [L⁻¹; B] with L the Cholesky factor of Σ^a and B the regression, as the
+  // audio-term kernel reads them (audio_projection.h). Diagonal models (B = 0) use the
+  // ConditionalModel's audio_* matrices instead.
+  AudioProjection audio_projection;
 };
 
 struct ConditionalModel {
@@ -68,14 +70,16 @@ struct AudioTerms {
 
 // audio: [T, Da] stacked (and normalised) audio features. Fails on a dimension mismatch or
 // a non-finite value, naming the frame.
-Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio);
+Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio,
+                                       ProjectionKernel kernel = fastest_projection_kernel());
 
 // The same into frames [first_frame, first_frame + T) of `terms`, which must have the
-// model's row counts and room for them (streaming inversion's window; no allocation there
-// beyond one [Da, T] scratch). A single frame takes the vector kernels, which round
-// differently from the blocked matrix ones (by ~1e-16 relative).
+// model's row counts and room for them (streaming inversion's window). A frame's terms do
+// not depend on how many frames are computed with it. `kernel` (supported by this CPU)
+// chooses the full-covariance audio kernel; the diagonal models' products ignore it.
 Status compute_audio_terms_at(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio,
-                              AudioTerms& terms, Eigen::Index first_frame);
+                              AudioTerms& terms, Eigen::Index first_frame,
+                              ProjectionKernel kernel = fastest_projection_kernel());
 
 // log Σ_m exp(x_{jm,t}) over each state's M rows: component log densities (weights
 // included) [N*M, T] → state log-likelihoods log b_j(o_t) [T, N].

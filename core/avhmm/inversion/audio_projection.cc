@@ -1,0 +1,218 @@
+#include "avhmm/inversion/audio_projection.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cstdint>
+#include <vector>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define AVHMM_AVX2_KERNEL 1
+#include <immintrin.h>
+#else
+#define AVHMM_AVX2_KERNEL 0
+#endif
+
+namespace avhmm {
+namespace {
+
+// Rows of [L⁻¹; B] per block: each block's four accumulators share the loads of x_j.
+constexpr int kRowBlock = 4;
+
+// Raw views of the arguments, so that the AVX2 kernel below touches nothing but memory and
+// intrinsics: an out-of-line helper compiled for AVX2 could otherwise be picked by the
+// linker for callers on CPUs without it.
+struct Views {
+  const double* rows;  // [padded_rows, da] column-major
+  Eigen::Index padded_rows;
+  int da;
+  int k;
+  const double* mean;
+  const double* audio;  // audio(t, j) at audio[j * audio_stride + t]
+  Eigen::Index audio_stride;
+  double* distances;  // [T]
+  double* regressed;  // regressed(k, t) at regressed[t * regressed_stride + k]
+  Eigen::Index regressed_stride;
+};
+
+// F frames from t0: the centred audio (j-major, F per j) then each block of rows. Row i
+// accumulates w_ij x_j over j ascending (w_ij = 0 above the diagonal adds +0 exactly, the
+// inputs being finite); the distance accumulates the squares of rows 0..Da-1 in order.
+template <int F>
+void project_frames_portable(const Views& v, Eigen::Index t0, double* centred) {
+  for (int j = 0; j < v.da; ++j) {
+    const double* in = v.audio + j * v.audio_stride + t0;
+    for (int f = 0; f < F; ++f) centred[j * F + f] = in[f] - v.mean[j];
+  }
+  double distance[F] = {};
+  const int num_rows = v.da + v.k;
+  for (int i0 = 0; i0 < num_rows; i0 += kRowBlock) {
+    const int last = std::min(i0 + kRowBlock - 1, v.da - 1);
+    double acc[kRowBlock][F] = {};
+    for (int j = 0; j <= last; ++j) {
+      const double* w = v.rows + j * v.padded_rows + i0;
+      const double* x = centred + j * F;
+      for (int r = 0; r < kRowBlock; ++r) {
+        for (int f = 0; f < F; ++f) acc[r][f] += w[r] * x[f];
+      }
+    }
+    for (int r = 0; r < kRowBlock; ++r) {
+      const int i = i0 + r;
+      if (i < v.da) {
+        for (int f = 0; f < F; ++f) distance[f] += acc[r][f] * acc[r][f];
+      } else if (i < num_rows) {
+        for (int f = 0; f < F; ++f) v.regressed[(t0 + f) * v.regressed_stride + (i - v.da)] = acc[r][f];
+      }
+    }
+  }
+  for (int f = 0; f < F; ++f) v.distances[t0 + f] = distance[f];
+}
+
+void project_portable(const Views& v, Eigen::Index num_frames) {
+  constexpr int kTile = 4;
+  std::vector<double> centred(static_cast<size_t>(v.da) * kTile);
+  Eigen::Index t = 0;
+  for (; t + kTile <= num_frames; t += kTile) project_frames_portable<kTile>(v, t, centred.data());
+  for (; t < num_frames; ++t) project_frames_portable<1>(v, t, centred.data());
+}
+
+#if AVHMM_AVX2_KERNEL
+
+// Eight frames (two registers) against four rows: eight independent FMA chains, as many
+// as the FMA units' latency × throughput needs.
+__attribute__((target("avx2,fma"))) void project_tile_avx2(const Views& v, Eigen::Index t0, double* centred) {
+  for (int j = 0; j < v.da; ++j) {
+    const double* in = v.audio + j * v.audio_stride + t0;
+    const __m256d mean = _mm256_set1_pd(v.mean[j]);
+    _mm256_store_pd(centred + j * 8, _mm256_sub_pd(_mm256_loadu_pd(in), mean));
+    _mm256_store_pd(centred + j * 8 + 4, _mm256_sub_pd(_mm256_loadu_pd(in + 4), mean));
+  }
+  __m256d distance0 = _mm256_setzero_pd();
+  __m256d distance1 = _mm256_setzero_pd();
+  const int num_rows = v.da + v.k;
+  for (int i0 = 0; i0 < num_rows; i0 += kRowBlock) {
+    const int last = std::min(i0 + kRowBlock - 1, v.da - 1);
+    __m256d acc[kRowBlock][2];
+    for (int r = 0; r < kRowBlock; ++r) acc[r][0] = acc[r][1] = _mm256_setzero_pd();
+    for (int j = 0; j <= last; ++j) {
+      const double* w = v.rows + j * v.padded_rows + i0;
+      const __m256d x0 = _mm256_load_pd(centred + j * 8);
+      const __m256d x1 = _mm256_load_pd(centred + j * 8 + 4);
+      for (int r = 0; r < kRowBlock; ++r) {
+        const __m256d wr = _mm256_broadcast_sd(w + r);
+        acc[r][0] = _mm256_fmadd_pd(wr, x0, acc[r][0]);
+        acc[r][1] = _mm256_fmadd_pd(wr, x1, acc[r][1]);
+      }
+    }
+    for (int r = 0; r < kRowBlock; ++r) {
+      const int i = i0 + r;
+      if (i < v.da) {
+        distance0 = _mm256_fmadd_pd(acc[r][0], acc[r][0], distance0);
+        distance1 = _mm256_fmadd_pd(acc[r][1], acc[r][1], distance1);
+      } else if (i < num_rows) {
+        alignas(32) double out[8];
+        _mm256_store_pd(out, acc[r][0]);
+        _mm256_store_pd(out + 4, acc[r][1]);
+        for (int f = 0; f < 8; ++f) v.regressed[(t0 + f) * v.regressed_stride + (i - v.da)] = out[f];
+      }
+    }
+  }
+  _mm256_storeu_pd(v.distances + t0, distance0);
+  _mm256_storeu_pd(v.distances + t0 + 4, distance1);
+}
+
+// One frame: the four rows of a block in one register, the same FMAs as a tile's lanes.
+__attribute__((target("avx2,fma"))) void project_frame_avx2(const Views& v, Eigen::Index t) {
+  double distance = 0;
+  const int num_rows = v.da + v.k;
+  for (int i0 = 0; i0 < num_rows; i0 += kRowBlock) {
+    const int last = std::min(i0 + kRowBlock - 1, v.da - 1);
+    __m256d acc = _mm256_setzero_pd();
+    for (int j = 0; j <= last; ++j) {
+      const __m256d x = _mm256_set1_pd(v.audio[j * v.audio_stride + t] - v.mean[j]);
+      acc = _mm256_fmadd_pd(_mm256_loadu_pd(v.rows + j * v.padded_rows + i0), x, acc);
+    }
+    alignas(32) double out[kRowBlock];
+    _mm256_store_pd(out, acc);
+    for (int r = 0; r < kRowBlock; ++r) {
+      const int i = i0 + r;
+      if (i < v.da) {
+        distance = _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(out[r]), _mm_set_sd(out[r]), _mm_set_sd(distance)));
+      } else if (i < num_rows) {
+        v.regressed[t * v.regressed_stride + (i - v.da)] = out[r];
+      }
+    }
+  }
+  v.distances[t] = distance;
+}
+
+void project_avx2(const Views& v, Eigen::Index num_frames) {
+  // The centred tile, 32-byte aligned for the aligned loads.
+  std::vector<double> buffer(static_cast<size_t>(v.da) * 8 + 4);
+  double* centred = buffer.data();
+  while (reinterpret_cast<std::uintptr_t>(centred) % 32 != 0) ++centred;
+  Eigen::Index t = 0;
+  for (; t + 8 <= num_frames; t += 8) project_tile_avx2(v, t, centred);
+  for (; t < num_frames; ++t) project_frame_avx2(v, t);
+}
+
+#endif  // AVHMM_AVX2_KERNEL
+
+}  // namespace
+
+AudioProjection make_audio_projection(const Eigen::MatrixXd& cholesky, const Eigen::MatrixXd& regression,
+                                      const Eigen::VectorXd& mean) {
+  const int da = static_cast<int>(cholesky.rows());
+  const int k = static_cast<int>(regression.rows());
+  assert(cholesky.cols() == da && regression.cols() == da && mean.size() == da);
+  AudioProjection p;
+  p.audio_dim = da;
+  p.visual_dim = k;
+  p.mean = mean;
+  const int padded = (da + k + kRowBlock - 1) / kRowBlock * kRowBlock;
+  p.rows = Eigen::MatrixXd::Zero(padded, da);
+  p.rows.topRows(da) = cholesky.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(da, da));
+  p.rows.topRows(da).triangularView<Eigen::StrictlyUpper>().setZero();
+  p.rows.middleRows(da, k) = regression;
+  return p;
+}
+
+bool projection_kernel_supported(ProjectionKernel kernel) {
+  switch (kernel) {
+    case ProjectionKernel::kPortable:
+      return true;
+    case ProjectionKernel::kAvx2Fma:
+#if AVHMM_AVX2_KERNEL
+      __builtin_cpu_init();
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+      return false;
+#endif
+  }
+  return false;
+}
+
+ProjectionKernel fastest_projection_kernel() {
+  return projection_kernel_supported(ProjectionKernel::kAvx2Fma) ? ProjectionKernel::kAvx2Fma
+                                                                  : ProjectionKernel::kPortable;
+}
+
+void project_audio(const AudioProjection& projection, const Eigen::Ref<const Eigen::MatrixXd>& audio,
+                   Eigen::Ref<Eigen::VectorXd> squared_distances, Eigen::Ref<Eigen::MatrixXd> regressed,
+                   ProjectionKernel kernel) {
+  assert(audio.cols() == projection.audio_dim && squared_distances.size() == audio.rows());
+  assert(regressed.rows() == projection.visual_dim && regressed.cols() == audio.rows());
+  assert(projection_kernel_supported(kernel));
+  const Views views{projection.rows.data(), projection.rows.rows(), projection.audio_dim, projection.visual_dim,
+                    projection.mean.data(), audio.data(), audio.outerStride(), squared_distances.data(),
+                    regressed.data(), regressed.outerStride()};
+#if AVHMM_AVX2_KERNEL
+  if (kernel == ProjectionKernel::kAvx2Fma) {
+    project_avx2(views, audio.rows());
+    return;
+  }
+#endif
+  (void)kernel;
+  project_portable(views, audio.rows());
+}
+
+}  // namespace avhmm
