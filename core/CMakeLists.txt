@@ -9,10 +9,10 @@ target_compile_options(avhmm_core PRIVATE -fno-exceptions -Wall -Wextra -Wpedant
 # code (libc++ in wasm: 2.7x slower MFCC). Its inputs are always finite
 # (core/avhmm/frontend/real_fft.h).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/avhmm/frontend/real_fft.cc PROPERTIES COMPILE_OPTIONS -ffast-math)
-# The audio-projection kernels promise one rounding sequence (audio_projection.h): no
+# The Gaussian-projection kernels promise one rounding sequence (gaussian_projection.h): no
 # contraction of a*b+c into FMA behind their back. In wasm it also keeps clang from
 # pipelining the products a loop iteration ahead, which made V8 spill: 2.5x slower.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/avhmm/inversion/audio_projection.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/avhmm/hmm/gaussian_projection.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 if(EMSCRIPTEN)
   target_compile_options(avhmm_core PUBLIC -msimd128)
 endif()

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <utility>
 #include <vector>
 
 #include "avhmm/inversion/invert_batch.h"
@@ -63,6 +64,11 @@ int main(int argc, char** argv) {
   const avhmm::ConditionalModel conditional = *avhmm::make_conditional_model(model->av);
   avhmm::AudioTerms terms;
   const Timing terms_t = timing_of([&] { terms = *avhmm::compute_audio_terms(conditional, observations); });
+  // The same with each distance kernel this CPU has (full covariance; wasm runs the portable one).
+  std::vector<std::pair<avhmm::ProjectionKernel, Timing>> kernel_terms;
+  for (avhmm::ProjectionKernel kernel : avhmm::supported_projection_kernels()) {
+    kernel_terms.emplace_back(kernel, timing_of([&] { (void)avhmm::compute_audio_terms(conditional, observations, kernel); }));
+  }
   avhmm::InversionOptions options;
   options.max_iterations = iterations;
   options.tolerance = -1;  // exactly `iterations` updates
@@ -89,7 +95,14 @@ int main(int argc, char** argv) {
               hmm.dim(), model->av.audio_dim, model->context, audio_s, terms.num_frames(), iterations);
   std::printf("fastest of %d runs (median in brackets)\n", repeats);
   std::printf("front end (MFCC + norm + stacking): %8.4f s  RTF %8.0f  (%.4f s)\n", front_s, audio_s / front_s, front.median);
-  std::printf("audio terms (once per utterance):  %8.4f s                (%.4f s)\n", terms_s, terms_t.median);
+  std::printf("audio terms (once per utterance):  %8.4f s                (%.4f s)  kernel %s\n", terms_s, terms_t.median,
+              avhmm::projection_kernel_name(avhmm::fastest_projection_kernel()));
+  if (hmm.covariance_type == avhmm::CovarianceType::kFull) {
+    for (const auto& [kernel, t] : kernel_terms) {
+      std::printf("  audio terms, %-8s kernel:       %8.4f s                (%.4f s)\n",
+                  avhmm::projection_kernel_name(kernel), t.fastest, t.median);
+    }
+  }
   std::printf("EM, %2d iterations:                 %8.4f s                (%.4f s)\n", iterations, em_s, em.median);
   std::printf("inversion (terms + EM):            %8.4f s  RTF %8.0f\n", factorised_s, audio_s / factorised_s);
   std::printf("end to end (front end + inversion):%8.4f s  RTF %8.0f\n", front_s + factorised_s,

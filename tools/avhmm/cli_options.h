@@ -36,6 +36,7 @@ struct SelectionFlags {
 struct BaumWelchFlags {
   BaumWelchOptions options;
   int threads = 0;
+  std::string kernel = "auto";
 
   void add(CLI::App* command) {
     command->add_option("--iterations", options.max_iterations, "Baum-Welch iterations at most")->capture_default_str();
@@ -45,6 +46,23 @@ struct BaumWelchFlags {
     command->add_option("--variance-floor", options.variance_floor, "Variance floor, × the data's global variance")
         ->capture_default_str();
     command->add_option("--threads", threads, "Threads for training (0 = all cores)")->capture_default_str();
+    command->add_option("--kernel", kernel,
+                        "Full-covariance distance kernel: auto (the fastest this CPU has), portable (the same "
+                        "model bits on every CPU) or avx2")
+        ->check(CLI::IsMember({"auto", "portable", "avx2"}))
+        ->capture_default_str();
+  }
+  // The options with --kernel applied; fails when this CPU lacks the kernel asked for.
+  BaumWelchOptions resolve() const {
+    BaumWelchOptions out = options;
+    if (kernel == "portable") out.kernel = ProjectionKernel::kPortable;
+    if (kernel == "avx2") {
+      if (!projection_kernel_supported(ProjectionKernel::kAvx2Fma)) {
+        throw CommandFailure{"--kernel avx2: this CPU has no AVX2+FMA (use auto or portable)"};
+      }
+      out.kernel = ProjectionKernel::kAvx2Fma;
+    }
+    return out;
   }
 };
 

@@ -41,7 +41,7 @@ void add_adapt_command(CLI::App& app) {
     auto corpus = check(pipeline::load_corpus(flags->corpus, selection, model.mfcc, &model.basis.head));
     auto audio = check(pipeline::audio_observations_of(corpus, *model.normalization, model.context));
     AdaptationOptions options;
-    options.training = flags->baum_welch.options;
+    options.training = flags->baum_welch.resolve();
     options.training.parallel_for = io::make_parallel_for(flags->baum_welch.threads);
     // Other speakers' audio can be very improbable under a one-speaker model at first (seen:
     // the scaled recursions underflow on frame 0), so stage 2 runs in the log domain.

@@ -173,7 +173,7 @@ void add_sweep_command(CLI::App& app) {
       try {
         const auto t0 = std::chrono::steady_clock::now();
         pipeline::HmmConfiguration configuration{task.states, task.mixtures, task.covariance, task.context, flags->seed};
-        BaumWelchOptions options = flags->baum_welch.options;  // serial inside a task: tasks are the parallelism
+        BaumWelchOptions options = flags->baum_welch.resolve();  // serial inside a task: tasks are the parallelism
         TrainingReport report;
         const Model model = check(pipeline::train_model(prepared, configuration, options, flags->train, &report));
         const auto t1 = std::chrono::steady_clock::now();

@@ -63,7 +63,7 @@ void add_train_command(CLI::App& app) {
                    prepared.basis_report.ica_iterations);
       if (!prepared.fap) std::fprintf(stderr, "no FAP mapping: %s\n", prepared.fap_note.c_str());
     }
-    BaumWelchOptions options = flags->baum_welch.options;
+    BaumWelchOptions options = flags->baum_welch.resolve();
     options.parallel_for = io::make_parallel_for(flags->baum_welch.threads);
     if (!flags->quiet) {
       options.progress = [](const IterationReport& r) {

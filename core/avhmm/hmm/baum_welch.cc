@@ -76,7 +76,7 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
                            SufficientStatistics* stats, IterationReport* timing) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
-  auto cache = make_gaussian_cache(model);
+  auto cache = make_gaussian_cache(model, options.kernel);
   if (!cache.ok()) return cache.status();
   const int S = static_cast<int>(sequences.size());
   const int N = model.num_states(), M = model.num_mixtures(), K = model.num_components();

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "avhmm/common/result.h"
+#include "avhmm/hmm/gaussian_projection.h"
 #include "avhmm/hmm/gmm_hmm.h"
 
 namespace avhmm {
@@ -94,6 +95,9 @@ struct BaumWelchOptions {
   // makes the accumulation several times cheaper where posteriors are nearly hard. 0 = exact.
   double min_posterior = 1e-10;
   ForwardBackwardKind forward_backward = ForwardBackwardKind::kScaled;
+  // Full covariances: the distance kernel (gaussian_projection.h). kPortable gives the same
+  // model bits on every CPU; the default, the fastest this CPU has, differs from it by rounding.
+  ProjectionKernel kernel = fastest_projection_kernel();
   UpdateFlags update;
   ParallelFor parallel_for;                              // empty: serial
   std::function<void(const IterationReport&)> progress;  // after every iteration; may be empty

@@ -12,7 +12,6 @@ namespace {
 
 constexpr double kLog2Pi = 1.8378770664093454836;
 constexpr double kProbabilityTolerance = 1e-6;
-constexpr Eigen::Index kFrameBlock = 2048;  // frames per triangular solve (keeps the block in cache)
 
 std::string component_name(const GmmHmm& model, int k) {
   const int m = model.num_mixtures() > 0 ? model.num_mixtures() : 1;
@@ -37,7 +36,7 @@ Status check_distribution(const std::string& what, const Eigen::Ref<const Eigen:
 
 }  // namespace
 
-Result<GaussianCache> make_gaussian_cache(const GmmHmm& model) {
+Result<GaussianCache> make_gaussian_cache(const GmmHmm& model, ProjectionKernel kernel) {
   GaussianCache cache;
   cache.covariance_type = model.covariance_type;
   cache.means = model.means;
@@ -58,13 +57,16 @@ Result<GaussianCache> make_gaussian_cache(const GmmHmm& model) {
       cache.log_determinants[k] = var.array().log().sum();
     }
   } else {
-    cache.cholesky.resize(K);
+    cache.kernel = kernel;
+    cache.projections.reserve(K);
     for (int k = 0; k < K; ++k) {
       Eigen::LLT<Eigen::MatrixXd> llt(model.covariances[k]);
       if (llt.info() != Eigen::Success || !model.covariances[k].allFinite())
         return Status::Error(component_name(model, k) + " is not positive definite (Cholesky failed)");
-      cache.cholesky[k] = llt.matrixL();
-      cache.log_determinants[k] = 2.0 * cache.cholesky[k].diagonal().array().log().sum();
+      const Eigen::MatrixXd cholesky = llt.matrixL();
+      cache.log_determinants[k] = 2.0 * cholesky.diagonal().array().log().sum();
+      cache.projections.push_back(
+          make_gaussian_projection(cholesky, model.means.row(k).transpose(), Eigen::MatrixXd(0, D)));
     }
   }
   return cache;
@@ -87,16 +89,12 @@ Eigen::MatrixXd component_log_densities(const GaussianCache& cache,
     out *= -0.5;
     return out;
   }
-  const Eigen::MatrixXd xt = X.transpose();  // [D, T]: frames as contiguous columns
-  Eigen::MatrixXd y;
+  Eigen::VectorXd distances(T);
+  Eigen::MatrixXd no_extra(0, T);
   for (Eigen::Index k = 0; k < K; ++k) {
     const double constant = D * kLog2Pi + cache.log_determinants[k];
-    for (Eigen::Index t0 = 0; t0 < T; t0 += kFrameBlock) {
-      const Eigen::Index n = std::min(kFrameBlock, T - t0);
-      y = xt.middleCols(t0, n).colwise() - cache.means.row(k).transpose();
-      cache.cholesky[k].triangularView<Eigen::Lower>().solveInPlace(y);  // L⁻¹(o - μ)
-      out.col(k).segment(t0, n) = -0.5 * (y.colwise().squaredNorm().transpose().array() + constant);
-    }
+    project_frames(cache.projections[k], X, distances, no_extra, cache.kernel);  // ‖L⁻¹(o - μ)‖²
+    out.col(k) = -0.5 * (distances.array() + constant);
   }
   return out;
 }

@@ -3,8 +3,8 @@
 //
 //   log N(o; μ, Σ) = -½ (D log 2π + log|Σ| + ‖L⁻¹(o - μ)‖²),   Σ = L Lᵀ
 //
-// Full covariances: one blocked triangular solve per component over all frames (no
-// explicit inverse). Diagonal: the quadratic form expanded as o²·(1/σ²) - 2 o·(μ/σ²) +
+// Full covariances: ‖L⁻¹(o - μ)‖² per component over all frames by the kernel of
+// gaussian_projection.h (L⁻¹ from a triangular solve once per model update). Diagonal: the quadratic form expanded as o²·(1/σ²) - 2 o·(μ/σ²) +
 // μ²·(1/σ²), i.e. two matrix products over all components at once.
 #pragma once
 
@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "avhmm/common/result.h"
+#include "avhmm/hmm/gaussian_projection.h"
 #include "avhmm/hmm/gmm_hmm.h"
 
 namespace avhmm {
@@ -21,7 +22,8 @@ namespace avhmm {
 struct GaussianCache {
   CovarianceType covariance_type = CovarianceType::kFull;
   Eigen::MatrixXd means;                  // μ [N*M, D] (copied from the model)
-  std::vector<Eigen::MatrixXd> cholesky;  // full: lower L with Σ = L Lᵀ [N*M] of [D, D]; diagonal: empty
+  std::vector<GaussianProjection> projections;  // full: L⁻¹ (Σ = L Lᵀ) and μ [N*M]; diagonal: empty
+  ProjectionKernel kernel = ProjectionKernel::kPortable;  // full: which kernel computes the distances
   Eigen::MatrixXd inverse_variances;      // diagonal: 1/σ² [N*M, D]; full: empty
   Eigen::VectorXd log_determinants;       // log|Σ_jm| [N*M]
 
@@ -31,7 +33,9 @@ struct GaussianCache {
 
 // Factors every Σ_jm; fails, naming the component, when one is not positive definite or
 // (diagonal) has a non-positive variance. Shapes are assumed valid (see validate()).
-Result<GaussianCache> make_gaussian_cache(const GmmHmm& model);
+// `kernel` must be supported by this CPU.
+Result<GaussianCache> make_gaussian_cache(const GmmHmm& model,
+                                          ProjectionKernel kernel = fastest_projection_kernel());
 
 // log N(o_t; μ_k, Σ_k) for every frame and component, no mixture weights: [T, N*M].
 // X: frames [T, D] with D = cache.dim().

@@ -78,7 +78,7 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
       // B = Σ^va (Σ^a)^-1, via B^T = (Σ^a)^-1 Σ^av.
       const Eigen::MatrixXd regression = audio_llt.solve(sigma.topRightCorner(da, k)).transpose();
       residual = sigma.bottomRightCorner(k, k) - regression * sigma.topRightCorner(da, k);
-      g.audio_projection = make_audio_projection(cholesky, regression, g.audio_mean);
+      g.audio_projection = make_gaussian_projection(cholesky, g.audio_mean, regression);
       residual = 0.5 * (residual + residual.transpose());
     }
     Eigen::LLT<Eigen::MatrixXd> residual_llt(residual);
@@ -136,7 +136,7 @@ Status compute_audio_terms_at(const ConditionalModel& model, const Eigen::Ref<co
     const ConditionalGaussian& g = model.components[c];
     const double log_weight = model.log_weights(c / model.num_mixtures, c % model.num_mixtures);
     auto means = terms.conditional_means.block(static_cast<Eigen::Index>(c) * k, first_frame, k, num_frames);
-    project_audio(g.audio_projection, audio, distances, means, kernel);
+    project_frames(g.audio_projection, audio, distances, means, kernel);
     means.colwise() += g.visual_mean;
     terms.weighted_audio_log_density.row(c).segment(first_frame, num_frames) =
         (log_weight + g.audio_log_normalizer - 0.5 * distances.array()).matrix().transpose();

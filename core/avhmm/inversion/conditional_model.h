@@ -13,8 +13,8 @@
 #include <Eigen/Core>
 
 #include "avhmm/common/result.h"
+#include "avhmm/hmm/gaussian_projection.h"
 #include "avhmm/hmm/gmm_hmm.h"
-#include "avhmm/inversion/audio_projection.h"
 
 namespace avhmm {
 
@@ -23,9 +23,9 @@ struct ConditionalGaussian {
   double audio_log_normalizer = 0;     // −½ (Da log 2π + log |Σ^a|)
   Eigen::VectorXd visual_mean;         // μ^v [K]
   // Full models: [L⁻¹; B] with L the Cholesky factor of Σ^a and B the regression, as the
-  // audio-term kernel reads them (audio_projection.h). Diagonal models (B = 0) use the
+  // distance kernel reads them (gaussian_projection.h). Diagonal models (B = 0) use the
   // ConditionalModel's audio_* matrices instead.
-  AudioProjection audio_projection;
+  GaussianProjection audio_projection;
 };
 
 struct ConditionalModel {

@@ -1,4 +1,4 @@
-#include "avhmm/inversion/audio_projection.h"
+#include "avhmm/hmm/gaussian_projection.h"
 
 #include <algorithm>
 #include <cassert>
@@ -15,38 +15,38 @@
 namespace avhmm {
 namespace {
 
-// Rows of [L⁻¹; B] per block: each block's four accumulators share the loads of x_j.
+// Rows of [L⁻¹; A] per block: each block's four accumulators share the loads of x_j.
 constexpr int kRowBlock = 4;
 
 // Raw views of the arguments, so that the AVX2 kernel below touches nothing but memory and
 // intrinsics: an out-of-line helper compiled for AVX2 could otherwise be picked by the
 // linker for callers on CPUs without it.
 struct Views {
-  const double* rows;  // [padded_rows, da] column-major
+  const double* rows;  // [padded_rows, dim] column-major
   Eigen::Index padded_rows;
-  int da;
-  int k;
+  int dim;  // D
+  int extra_rows;  // rows of A
   const double* mean;
-  const double* audio;  // audio(t, j) at audio[j * audio_stride + t]
-  Eigen::Index audio_stride;
+  const double* frames;  // frames(t, j) at frames[j * frames_stride + t]
+  Eigen::Index frames_stride;
   double* distances;  // [T]
-  double* regressed;  // regressed(k, t) at regressed[t * regressed_stride + k]
-  Eigen::Index regressed_stride;
+  double* extra;  // extra(k, t) at extra[t * extra_stride + k]
+  Eigen::Index extra_stride;
 };
 
-// F frames from t0: the centred audio (j-major, F per j) then each block of rows. Row i
+// F frames from t0: the centred frames (j-major, F per j) then each block of rows. Row i
 // accumulates w_ij x_j over j ascending (w_ij = 0 above the diagonal adds +0 exactly, the
-// inputs being finite); the distance accumulates the squares of rows 0..Da-1 in order.
+// inputs being finite); the distance accumulates the squares of rows 0..D-1 in order.
 template <int F>
 void project_frames_portable(const Views& v, Eigen::Index t0, double* centred) {
-  for (int j = 0; j < v.da; ++j) {
-    const double* in = v.audio + j * v.audio_stride + t0;
+  for (int j = 0; j < v.dim; ++j) {
+    const double* in = v.frames + j * v.frames_stride + t0;
     for (int f = 0; f < F; ++f) centred[j * F + f] = in[f] - v.mean[j];
   }
   double distance[F] = {};
-  const int num_rows = v.da + v.k;
+  const int num_rows = v.dim + v.extra_rows;
   for (int i0 = 0; i0 < num_rows; i0 += kRowBlock) {
-    const int last = std::min(i0 + kRowBlock - 1, v.da - 1);
+    const int last = std::min(i0 + kRowBlock - 1, v.dim - 1);
     double acc[kRowBlock][F] = {};
     for (int j = 0; j <= last; ++j) {
       const double* w = v.rows + j * v.padded_rows + i0;
@@ -57,10 +57,10 @@ void project_frames_portable(const Views& v, Eigen::Index t0, double* centred) {
     }
     for (int r = 0; r < kRowBlock; ++r) {
       const int i = i0 + r;
-      if (i < v.da) {
+      if (i < v.dim) {
         for (int f = 0; f < F; ++f) distance[f] += acc[r][f] * acc[r][f];
       } else if (i < num_rows) {
-        for (int f = 0; f < F; ++f) v.regressed[(t0 + f) * v.regressed_stride + (i - v.da)] = acc[r][f];
+        for (int f = 0; f < F; ++f) v.extra[(t0 + f) * v.extra_stride + (i - v.dim)] = acc[r][f];
       }
     }
   }
@@ -69,7 +69,7 @@ void project_frames_portable(const Views& v, Eigen::Index t0, double* centred) {
 
 void project_portable(const Views& v, Eigen::Index num_frames) {
   constexpr int kTile = 4;
-  std::vector<double> centred(static_cast<size_t>(v.da) * kTile);
+  std::vector<double> centred(static_cast<size_t>(v.dim) * kTile);
   Eigen::Index t = 0;
   for (; t + kTile <= num_frames; t += kTile) project_frames_portable<kTile>(v, t, centred.data());
   for (; t < num_frames; ++t) project_frames_portable<1>(v, t, centred.data());
@@ -80,17 +80,17 @@ void project_portable(const Views& v, Eigen::Index num_frames) {
 // Eight frames (two registers) against four rows: eight independent FMA chains, as many
 // as the FMA units' latency × throughput needs.
 __attribute__((target("avx2,fma"))) void project_tile_avx2(const Views& v, Eigen::Index t0, double* centred) {
-  for (int j = 0; j < v.da; ++j) {
-    const double* in = v.audio + j * v.audio_stride + t0;
+  for (int j = 0; j < v.dim; ++j) {
+    const double* in = v.frames + j * v.frames_stride + t0;
     const __m256d mean = _mm256_set1_pd(v.mean[j]);
     _mm256_store_pd(centred + j * 8, _mm256_sub_pd(_mm256_loadu_pd(in), mean));
     _mm256_store_pd(centred + j * 8 + 4, _mm256_sub_pd(_mm256_loadu_pd(in + 4), mean));
   }
   __m256d distance0 = _mm256_setzero_pd();
   __m256d distance1 = _mm256_setzero_pd();
-  const int num_rows = v.da + v.k;
+  const int num_rows = v.dim + v.extra_rows;
   for (int i0 = 0; i0 < num_rows; i0 += kRowBlock) {
-    const int last = std::min(i0 + kRowBlock - 1, v.da - 1);
+    const int last = std::min(i0 + kRowBlock - 1, v.dim - 1);
     __m256d acc[kRowBlock][2];
     for (int r = 0; r < kRowBlock; ++r) acc[r][0] = acc[r][1] = _mm256_setzero_pd();
     for (int j = 0; j <= last; ++j) {
@@ -105,14 +105,14 @@ __attribute__((target("avx2,fma"))) void project_tile_avx2(const Views& v, Eigen
     }
     for (int r = 0; r < kRowBlock; ++r) {
       const int i = i0 + r;
-      if (i < v.da) {
+      if (i < v.dim) {
         distance0 = _mm256_fmadd_pd(acc[r][0], acc[r][0], distance0);
         distance1 = _mm256_fmadd_pd(acc[r][1], acc[r][1], distance1);
       } else if (i < num_rows) {
         alignas(32) double out[8];
         _mm256_store_pd(out, acc[r][0]);
         _mm256_store_pd(out + 4, acc[r][1]);
-        for (int f = 0; f < 8; ++f) v.regressed[(t0 + f) * v.regressed_stride + (i - v.da)] = out[f];
+        for (int f = 0; f < 8; ++f) v.extra[(t0 + f) * v.extra_stride + (i - v.dim)] = out[f];
       }
     }
   }
@@ -123,22 +123,22 @@ __attribute__((target("avx2,fma"))) void project_tile_avx2(const Views& v, Eigen
 // One frame: the four rows of a block in one register, the same FMAs as a tile's lanes.
 __attribute__((target("avx2,fma"))) void project_frame_avx2(const Views& v, Eigen::Index t) {
   double distance = 0;
-  const int num_rows = v.da + v.k;
+  const int num_rows = v.dim + v.extra_rows;
   for (int i0 = 0; i0 < num_rows; i0 += kRowBlock) {
-    const int last = std::min(i0 + kRowBlock - 1, v.da - 1);
+    const int last = std::min(i0 + kRowBlock - 1, v.dim - 1);
     __m256d acc = _mm256_setzero_pd();
     for (int j = 0; j <= last; ++j) {
-      const __m256d x = _mm256_set1_pd(v.audio[j * v.audio_stride + t] - v.mean[j]);
+      const __m256d x = _mm256_set1_pd(v.frames[j * v.frames_stride + t] - v.mean[j]);
       acc = _mm256_fmadd_pd(_mm256_loadu_pd(v.rows + j * v.padded_rows + i0), x, acc);
     }
     alignas(32) double out[kRowBlock];
     _mm256_store_pd(out, acc);
     for (int r = 0; r < kRowBlock; ++r) {
       const int i = i0 + r;
-      if (i < v.da) {
+      if (i < v.dim) {
         distance = _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(out[r]), _mm_set_sd(out[r]), _mm_set_sd(distance)));
       } else if (i < num_rows) {
-        v.regressed[t * v.regressed_stride + (i - v.da)] = out[r];
+        v.extra[t * v.extra_stride + (i - v.dim)] = out[r];
       }
     }
   }
@@ -147,7 +147,7 @@ __attribute__((target("avx2,fma"))) void project_frame_avx2(const Views& v, Eige
 
 void project_avx2(const Views& v, Eigen::Index num_frames) {
   // The centred tile, 32-byte aligned for the aligned loads.
-  std::vector<double> buffer(static_cast<size_t>(v.da) * 8 + 4);
+  std::vector<double> buffer(static_cast<size_t>(v.dim) * 8 + 4);
   double* centred = buffer.data();
   while (reinterpret_cast<std::uintptr_t>(centred) % 32 != 0) ++centred;
   Eigen::Index t = 0;
@@ -159,20 +159,20 @@ void project_avx2(const Views& v, Eigen::Index num_frames) {
 
 }  // namespace
 
-AudioProjection make_audio_projection(const Eigen::MatrixXd& cholesky, const Eigen::MatrixXd& regression,
-                                      const Eigen::VectorXd& mean) {
-  const int da = static_cast<int>(cholesky.rows());
-  const int k = static_cast<int>(regression.rows());
-  assert(cholesky.cols() == da && regression.cols() == da && mean.size() == da);
-  AudioProjection p;
-  p.audio_dim = da;
-  p.visual_dim = k;
+GaussianProjection make_gaussian_projection(const Eigen::MatrixXd& cholesky, const Eigen::VectorXd& mean,
+                                            const Eigen::MatrixXd& extra) {
+  const int dim = static_cast<int>(cholesky.rows());
+  const int extra_rows = static_cast<int>(extra.rows());
+  assert(cholesky.cols() == dim && mean.size() == dim && (extra_rows == 0 || extra.cols() == dim));
+  GaussianProjection p;
+  p.dim = dim;
+  p.extra_rows = extra_rows;
   p.mean = mean;
-  const int padded = (da + k + kRowBlock - 1) / kRowBlock * kRowBlock;
-  p.rows = Eigen::MatrixXd::Zero(padded, da);
-  p.rows.topRows(da) = cholesky.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(da, da));
-  p.rows.topRows(da).triangularView<Eigen::StrictlyUpper>().setZero();
-  p.rows.middleRows(da, k) = regression;
+  const int padded = (dim + extra_rows + kRowBlock - 1) / kRowBlock * kRowBlock;
+  p.rows = Eigen::MatrixXd::Zero(padded, dim);
+  p.rows.topRows(dim) = cholesky.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(dim, dim));
+  p.rows.topRows(dim).triangularView<Eigen::StrictlyUpper>().setZero();
+  if (extra_rows > 0) p.rows.middleRows(dim, extra_rows) = extra;
   return p;
 }
 
@@ -196,23 +196,33 @@ ProjectionKernel fastest_projection_kernel() {
                                                                   : ProjectionKernel::kPortable;
 }
 
-void project_audio(const AudioProjection& projection, const Eigen::Ref<const Eigen::MatrixXd>& audio,
-                   Eigen::Ref<Eigen::VectorXd> squared_distances, Eigen::Ref<Eigen::MatrixXd> regressed,
-                   ProjectionKernel kernel) {
-  assert(audio.cols() == projection.audio_dim && squared_distances.size() == audio.rows());
-  assert(regressed.rows() == projection.visual_dim && regressed.cols() == audio.rows());
+std::vector<ProjectionKernel> supported_projection_kernels() {
+  std::vector<ProjectionKernel> out{ProjectionKernel::kPortable};
+  if (projection_kernel_supported(ProjectionKernel::kAvx2Fma)) out.push_back(ProjectionKernel::kAvx2Fma);
+  return out;
+}
+
+const char* projection_kernel_name(ProjectionKernel kernel) {
+  return kernel == ProjectionKernel::kAvx2Fma ? "avx2" : "portable";
+}
+
+void project_frames(const GaussianProjection& projection, const Eigen::Ref<const Eigen::MatrixXd>& frames,
+                    Eigen::Ref<Eigen::VectorXd> squared_distances, Eigen::Ref<Eigen::MatrixXd> extra,
+                    ProjectionKernel kernel) {
+  assert(frames.cols() == projection.dim && squared_distances.size() == frames.rows());
+  assert(extra.rows() == projection.extra_rows && (extra.rows() == 0 || extra.cols() == frames.rows()));
   assert(projection_kernel_supported(kernel));
-  const Views views{projection.rows.data(), projection.rows.rows(), projection.audio_dim, projection.visual_dim,
-                    projection.mean.data(), audio.data(), audio.outerStride(), squared_distances.data(),
-                    regressed.data(), regressed.outerStride()};
+  const Views views{projection.rows.data(), projection.rows.rows(), projection.dim, projection.extra_rows,
+                    projection.mean.data(), frames.data(), frames.outerStride(), squared_distances.data(),
+                    extra.data(), extra.outerStride()};
 #if AVHMM_AVX2_KERNEL
   if (kernel == ProjectionKernel::kAvx2Fma) {
-    project_avx2(views, audio.rows());
+    project_avx2(views, frames.rows());
     return;
   }
 #endif
   (void)kernel;
-  project_portable(views, audio.rows());
+  project_portable(views, frames.rows());
 }
 
 }  // namespace avhmm
