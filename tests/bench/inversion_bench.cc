@@ -95,9 +95,8 @@ int main(int argc, char** argv) {
               hmm.dim(), model->av.audio_dim, model->context, audio_s, terms.num_frames(), iterations);
   std::printf("fastest of %d runs (median in brackets)\n", repeats);
   std::printf("front end (MFCC + norm + stacking): %8.4f s  RTF %8.0f  (%.4f s)\n", front_s, audio_s / front_s, front.median);
-  std::printf("audio terms (once per utterance):  %8.4f s                (%.4f s)  kernel %s\n", terms_s, terms_t.median,
-              avhmm::projection_kernel_name(avhmm::fastest_projection_kernel()));
-  if (hmm.covariance_type == avhmm::CovarianceType::kFull) {
+  std::printf("audio terms (once per utterance):  %8.4f s                (%.4f s)\n", terms_s, terms_t.median);
+  if (hmm.covariance_type == avhmm::CovarianceType::kFull) {  // the default is the fastest kernel
     for (const auto& [kernel, t] : kernel_terms) {
       std::printf("  audio terms, %-8s kernel:       %8.4f s                (%.4f s)\n",
                   avhmm::projection_kernel_name(kernel), t.fastest, t.median);

@@ -74,9 +74,10 @@ Result<AudioTerms> compute_audio_terms(const ConditionalModel& model, const Eige
                                        ProjectionKernel kernel = fastest_projection_kernel());
 
 // The same into frames [first_frame, first_frame + T) of `terms`, which must have the
-// model's row counts and room for them (streaming inversion's window). A frame's terms do
-// not depend on how many frames are computed with it. `kernel` (supported by this CPU)
-// chooses the full-covariance audio kernel; the diagonal models' products ignore it.
+// model's row counts and room for them (streaming inversion's window). With full
+// covariances a frame's terms do not depend on how many frames are computed with it; the
+// diagonal models' matrix products round one frame differently from many (~1e-16
+// relative). `kernel` (supported by this CPU) chooses the full-covariance distance kernel.
 Status compute_audio_terms_at(const ConditionalModel& model, const Eigen::Ref<const Eigen::MatrixXd>& audio,
                               AudioTerms& terms, Eigen::Index first_frame,
                               ProjectionKernel kernel = fastest_projection_kernel());
