@@ -65,8 +65,7 @@ Result<GaussianCache> make_gaussian_cache(const GmmHmm& model, ProjectionKernel 
         return Status::Error(component_name(model, k) + " is not positive definite (Cholesky failed)");
       const Eigen::MatrixXd cholesky = llt.matrixL();
       cache.log_determinants[k] = 2.0 * cholesky.diagonal().array().log().sum();
-      cache.projections.push_back(
-          make_gaussian_projection(cholesky, model.means.row(k).transpose(), Eigen::MatrixXd(0, D)));
+      cache.projections.push_back(make_gaussian_projection(cholesky, model.means.row(k).transpose()));
     }
   }
   return cache;

@@ -4,8 +4,9 @@
 //   log N(o; μ, Σ) = -½ (D log 2π + log|Σ| + ‖L⁻¹(o - μ)‖²),   Σ = L Lᵀ
 //
 // Full covariances: ‖L⁻¹(o - μ)‖² per component over all frames by the kernel of
-// gaussian_projection.h (L⁻¹ from a triangular solve once per model update). Diagonal: the quadratic form expanded as o²·(1/σ²) - 2 o·(μ/σ²) +
-// μ²·(1/σ²), i.e. two matrix products over all components at once.
+// gaussian_projection.h (L⁻¹ from a triangular solve once per model update). Diagonal: the
+// quadratic form expanded as o²·(1/σ²) - 2 o·(μ/σ²) + μ²·(1/σ²), i.e. two matrix products
+// over all components at once.
 #pragma once
 
 #include <vector>

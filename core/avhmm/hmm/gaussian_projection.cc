@@ -69,7 +69,7 @@ void project_frames_portable(const Views& v, Eigen::Index t0, double* centred) {
 
 void project_portable(const Views& v, Eigen::Index num_frames) {
   constexpr int kTile = 4;
-  std::vector<double> centred(static_cast<size_t>(v.dim) * kTile);
+  std::vector<double> centred(static_cast<size_t>(v.dim) * (num_frames >= kTile ? kTile : 1));
   Eigen::Index t = 0;
   for (; t + kTile <= num_frames; t += kTile) project_frames_portable<kTile>(v, t, centred.data());
   for (; t < num_frames; ++t) project_frames_portable<1>(v, t, centred.data());
@@ -146,12 +146,14 @@ __attribute__((target("avx2,fma"))) void project_frame_avx2(const Views& v, Eige
 }
 
 void project_avx2(const Views& v, Eigen::Index num_frames) {
-  // The centred tile, 32-byte aligned for the aligned loads.
-  std::vector<double> buffer(static_cast<size_t>(v.dim) * 8 + 4);
-  double* centred = buffer.data();
-  while (reinterpret_cast<std::uintptr_t>(centred) % 32 != 0) ++centred;
   Eigen::Index t = 0;
-  for (; t + 8 <= num_frames; t += 8) project_tile_avx2(v, t, centred);
+  if (num_frames >= 8) {  // streaming's one-frame calls need no tile
+    // The centred tile, 32-byte aligned for the aligned loads.
+    std::vector<double> buffer(static_cast<size_t>(v.dim) * 8 + 4);
+    double* centred = buffer.data();
+    while (reinterpret_cast<std::uintptr_t>(centred) % 32 != 0) ++centred;
+    for (; t + 8 <= num_frames; t += 8) project_tile_avx2(v, t, centred);
+  }
   for (; t < num_frames; ++t) project_frame_avx2(v, t);
 }
 

@@ -27,9 +27,9 @@ struct GaussianProjection {
   Eigen::VectorXd mean;  // μ [D]
 };
 
-// cholesky: lower factor L of Σ [D, D]; mean: μ [D]; extra: A [rows, D] (may have 0 rows).
+// cholesky: lower factor L of Σ [D, D]; mean: μ [D]; extra: A [rows, D] (none: distances only).
 GaussianProjection make_gaussian_projection(const Eigen::MatrixXd& cholesky, const Eigen::VectorXd& mean,
-                                            const Eigen::MatrixXd& extra);
+                                            const Eigen::MatrixXd& extra = Eigen::MatrixXd());
 
 enum class ProjectionKernel {
   kPortable,  // plain loops (every target)

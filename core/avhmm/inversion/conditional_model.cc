@@ -78,8 +78,8 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
       // B = Σ^va (Σ^a)^-1, via B^T = (Σ^a)^-1 Σ^av.
       const Eigen::MatrixXd regression = audio_llt.solve(sigma.topRightCorner(da, k)).transpose();
       residual = sigma.bottomRightCorner(k, k) - regression * sigma.topRightCorner(da, k);
-      g.audio_projection = make_gaussian_projection(cholesky, g.audio_mean, regression);
       residual = 0.5 * (residual + residual.transpose());
+      g.audio_projection = make_gaussian_projection(cholesky, g.audio_mean, regression);
     }
     Eigen::LLT<Eigen::MatrixXd> residual_llt(residual);
     if (residual_llt.info() != Eigen::Success) {
