@@ -64,9 +64,12 @@ int main(int argc, char** argv) {
   const avhmm::ConditionalModel conditional = *avhmm::make_conditional_model(model->av);
   avhmm::AudioTerms terms;
   const Timing terms_t = timing_of([&] { terms = *avhmm::compute_audio_terms(conditional, observations); });
-  // The same with each distance kernel this CPU has (full covariance; wasm runs the portable one).
+  // The same with each distance kernel this CPU has (full covariance only: diagonal models
+  // take no kernel; wasm runs the portable one).
   std::vector<std::pair<avhmm::ProjectionKernel, Timing>> kernel_terms;
-  for (avhmm::ProjectionKernel kernel : avhmm::supported_projection_kernels()) {
+  const bool full = model->av.hmm.covariance_type == avhmm::CovarianceType::kFull;
+  for (avhmm::ProjectionKernel kernel : full ? avhmm::supported_projection_kernels()
+                                             : std::vector<avhmm::ProjectionKernel>{}) {
     kernel_terms.emplace_back(kernel, timing_of([&] { (void)avhmm::compute_audio_terms(conditional, observations, kernel); }));
   }
   avhmm::InversionOptions options;
@@ -96,11 +99,9 @@ int main(int argc, char** argv) {
   std::printf("fastest of %d runs (median in brackets)\n", repeats);
   std::printf("front end (MFCC + norm + stacking): %8.4f s  RTF %8.0f  (%.4f s)\n", front_s, audio_s / front_s, front.median);
   std::printf("audio terms (once per utterance):  %8.4f s                (%.4f s)\n", terms_s, terms_t.median);
-  if (hmm.covariance_type == avhmm::CovarianceType::kFull) {  // the default is the fastest kernel
-    for (const auto& [kernel, t] : kernel_terms) {
-      std::printf("  audio terms, %-8s kernel:       %8.4f s                (%.4f s)\n",
-                  avhmm::projection_kernel_name(kernel), t.fastest, t.median);
-    }
+  for (const auto& [kernel, t] : kernel_terms) {  // the line above is the fastest kernel's
+    std::printf("  audio terms, %-8s kernel:       %8.4f s                (%.4f s)\n",
+                avhmm::projection_kernel_name(kernel), t.fastest, t.median);
   }
   std::printf("EM, %2d iterations:                 %8.4f s                (%.4f s)\n", iterations, em_s, em.median);
   std::printf("inversion (terms + EM):            %8.4f s  RTF %8.0f\n", factorised_s, audio_s / factorised_s);

@@ -7,11 +7,13 @@
 //   forward_backward_scaled  per-frame max-shifted emissions and normalised α (scale c_t),
 //                            β scaled by the same c_t; matrix products, several times faster.
 //                            A frame whose favoured states the transitions rule out is
-//                            re-shifted by the predicted state distribution when the states
-//                            it favours are ruled out by the transitions; a state whose
-//                            probability underflowed although the transitions allow it (its
-//                            true value may yet dominate), or what still underflows, fails,
-//                            naming the frame and pointing to the log version.
+//                            re-shifted by the predicted state distribution; a frame whose
+//                            sum underflows while a state the transitions allow underflowed
+//                            (its true value may yet dominate), or what still underflows,
+//                            fails, naming the frame and pointing to the log version. Not
+//                            detected: one state lost while the frame's sum stays in range,
+//                            which the other pass then favours beyond double's range (README,
+//                            "Known limitation").
 // Both give γ [T, N], Σ_t ξ_t [N, N] and log P(O | λ).
 #pragma once
 
