@@ -7,8 +7,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
-#include <fstream>
-#include <sstream>
 
 #include <cmath>
 #include <cstring>
@@ -21,13 +19,6 @@
 
 namespace avhmm {
 namespace {
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 int run_make_model(const std::string& out, const std::string& work, const std::string& sizes) {
   const std::string command = sizes + " CLI=" + AVHMM_CLI_PATH + " OUT=" + out + " WORK=" + work + " " +
@@ -47,10 +38,10 @@ TEST(DefaultModel, LoadsAndDescribesItself) {
 // (numbers to 1e-12 relative) and every blob array to 1e-9 of its largest magnitude.
 std::string model_differences(const std::string& built, const std::string& shipped, double* largest_array_diff) {
   using Json = nlohmann::json;
-  const Json a = Json::parse(read_bytes(built + ".json"), nullptr, false);
-  const Json b = Json::parse(read_bytes(shipped + ".json"), nullptr, false);
+  const Json a = Json::parse(test::read_file_bytes(built + ".json"), nullptr, false);
+  const Json b = Json::parse(test::read_file_bytes(shipped + ".json"), nullptr, false);
   if (a.is_discarded() || b.is_discarded()) return "a model's JSON does not parse";
-  const std::string blob_a = read_bytes(built + ".bin"), blob_b = read_bytes(shipped + ".bin");
+  const std::string blob_a = test::read_file_bytes(built + ".bin"), blob_b = test::read_file_bytes(shipped + ".bin");
   if (blob_a.size() != blob_b.size()) return "the blobs have different sizes";
   std::string out;
   *largest_array_diff = 0;
@@ -98,10 +89,10 @@ std::string model_differences(const std::string& built, const std::string& shipp
 
 TEST(DefaultModel, RebuildsFromSources) {
   const std::string dir = test::make_temp_dir("avhmm-default-model");
-  ASSERT_EQ(run_make_model(dir + "/default.json", dir + "/work", ""), 0) << read_bytes(dir + "/work.log");
+  ASSERT_EQ(run_make_model(dir + "/default.json", dir + "/work", ""), 0) << test::read_file_bytes(dir + "/work.log");
   const std::string shipped = std::string(AVHMM_SOURCE_DIR) + "/models/default";
-  const bool identical = read_bytes(dir + "/default.json") == read_bytes(shipped + ".json") &&
-                         read_bytes(dir + "/default.bin") == read_bytes(shipped + ".bin");
+  const bool identical = test::read_file_bytes(dir + "/default.json") == test::read_file_bytes(shipped + ".json") &&
+                         test::read_file_bytes(dir + "/default.bin") == test::read_file_bytes(shipped + ".bin");
   double largest = 0;
   const std::string differences = identical ? "" : model_differences(dir + "/default", shipped, &largest);
   EXPECT_EQ(differences, "") << "models/default.* differ from what tools/make_model.sh builds: run `make model` "

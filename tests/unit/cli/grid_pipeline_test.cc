@@ -4,8 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -14,13 +12,6 @@
 
 namespace avhmm {
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 class GridPipeline : public ::testing::Test {
  protected:
@@ -73,8 +64,8 @@ TEST_F(GridPipeline, InvertStreamingBeyondTheUtteranceEqualsBatchAndWritesFaps) 
   ASSERT_EQ(test::run_cli("invert " + model + " " + wav + " -o " + dir_ + "/batch.csv --fap " + dir_ + "/out.fap").exit_code, 0);
   const auto streamed = test::run_cli("invert " + model + " " + wav + " -o " + dir_ + "/stream.csv --streaming --lag 1000");
   ASSERT_EQ(streamed.exit_code, 0) << streamed.output;
-  EXPECT_EQ(read_text(dir_ + "/batch.csv"), read_text(dir_ + "/stream.csv"));
-  const std::string csv = read_text(dir_ + "/batch.csv");
+  EXPECT_EQ(test::read_file_bytes(dir_ + "/batch.csv"), test::read_file_bytes(dir_ + "/stream.csv"));
+  const std::string csv = test::read_file_bytes(dir_ + "/batch.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t_s,v1,v2");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 76);  // header + 75 frames of 3 s at 25 fps
   const auto info = test::run_cli("fap info " + dir_ + "/out.fap");

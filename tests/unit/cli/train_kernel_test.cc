@@ -4,8 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -16,15 +14,8 @@
 namespace avhmm {
 namespace {
 
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 double final_log_likelihood(const std::string& model_json) {
-  const auto json = nlohmann::json::parse(read_bytes(model_json), nullptr, false);
+  const auto json = nlohmann::json::parse(test::read_file_bytes(model_json), nullptr, false);
   return json.is_discarded() ? 0.0 : json["provenance"]["final_log_likelihood"].get<double>();
 }
 
@@ -42,14 +33,14 @@ TEST(TrainKernel, PortableAndDefaultKernelsTrainTheSameModelToRounding) {
   const double ll_auto = final_log_likelihood(dir + "/auto.json");
   ASSERT_LT(ll_portable, 0);
   EXPECT_NEAR(ll_auto, ll_portable, 1e-9 * std::abs(ll_portable));
-  const bool same_bits = read_bytes(dir + "/portable.bin") == read_bytes(dir + "/auto.bin");
+  const bool same_bits = test::read_file_bytes(dir + "/portable.bin") == test::read_file_bytes(dir + "/auto.bin");
   EXPECT_EQ(same_bits, fastest_projection_kernel() == ProjectionKernel::kPortable)
       << "the default kernel here is " << projection_kernel_name(fastest_projection_kernel());
 
   const auto avx2 = test::run_cli(train + " -o " + dir + "/avx2.json --kernel avx2");
   if (projection_kernel_supported(ProjectionKernel::kAvx2Fma)) {
     ASSERT_EQ(avx2.exit_code, 0) << avx2.output;
-    EXPECT_EQ(read_bytes(dir + "/avx2.bin"), read_bytes(dir + "/auto.bin"));
+    EXPECT_EQ(test::read_file_bytes(dir + "/avx2.bin"), test::read_file_bytes(dir + "/auto.bin"));
   } else {
     EXPECT_NE(avx2.exit_code, 0);
     EXPECT_NE(avx2.output.find("this CPU has no AVX2+FMA"), std::string::npos) << avx2.output;
