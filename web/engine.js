@@ -41,9 +41,14 @@ export async function loadModel(url, { avhmm } = {}) {
     if (!response.ok) throw new Error(`model ${partUrl}: HTTP ${response.status}${response.status === 404 ? ' (not found)' : ''}`);
     return response;
   };
-  const [jsonResponse, blobResponse] = await Promise.all([fetchPart(url, 'document'), fetchPart(blobUrl, 'blob')]);
-  const json = await jsonResponse.text();
-  const blob = new Uint8Array(await blobResponse.arrayBuffer());
+  // Both fetches start at once, but failures are reported in a fixed order: the JSON first (a
+  // missing NAME.json is the user's real mistake, and it names the blob), then the blob. So the
+  // message never depends on which request happens to fail first.
+  const jsonPart = fetchPart(url, 'document').then((r) => r.text());
+  const blobPart = fetchPart(blobUrl, 'blob').then(async (r) => new Uint8Array(await r.arrayBuffer()));
+  blobPart.catch(() => {});  // reported below, after the JSON, if the JSON is fine
+  const json = await jsonPart;
+  const blob = await blobPart;
   let info;
   try {
     info = module.engineModelInfo({ json, blob });

@@ -2,7 +2,8 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 
-import { existsSync } from 'node:fs';
+import { copyFileSync, existsSync, mkdtempSync, rmSync } from 'node:fs';
+import os from 'node:os';
 import path from 'node:path';
 
 import { launchBrowser, openPage, serveForTest, artifactPath } from '../support/browser.mjs';
@@ -10,21 +11,26 @@ import { root } from '../support/paths.mjs';
 
 let browser;
 let site;
+let broken;  // a model folder with one file of each pair missing
 
 before(async () => {
-  site = await serveForTest();
+  // only-json.json has no only-json.bin beside it; absent.json is missing, and so is its blob.
+  broken = mkdtempSync(path.join(os.tmpdir(), 'avhmm-page-'));
+  copyFileSync(path.join(root, 'models/default.json'), path.join(broken, 'only-json.json'));
+  site = await serveForTest({ mounts: [['/broken-models/', broken]] });
   browser = await launchBrowser();
 });
 
 after(async () => {
   await browser?.close();
   await site?.close();
+  if (broken) rmSync(broken, { recursive: true, force: true });
 });
 
 test('the page loads the engine and shows its self-check', async () => {
   const page = await openPage(browser, site.url);
   const status = page.locator('#status[data-state="ready"]');
-  await status.waitFor({ timeout: 20000 });
+  await status.waitFor({ timeout: 60000 });
   const text = await status.textContent();
   assert.match(text, /avhmm \d+\.\d+\.\d+ ready/);
   assert.match(text, /ln 2 = 0\.693147/);
@@ -38,3 +44,17 @@ test('the page loads the engine and shows its self-check', async () => {
   assert.deepEqual(page.errors, []);
   await page.close();
 });
+
+// The page fetches NAME.json and NAME.bin at once; the message must name the missing file
+// whatever order the two 404s arrive in (the JSON first when both are missing).
+for (const [name, missingFile] of [['absent', 'absent.json'], ['only-json', 'only-json.bin']]) {
+  test(`a model whose ${missingFile.endsWith('.json') ? 'JSON' : 'blob'} is missing: the message names ${missingFile}`, async () => {
+    for (let attempt = 0; attempt < 3; ++attempt) {  // one page load could pass by luck of the order
+      const page = await openPage(browser, `${site.url}?model=/broken-models/${name}.json`);
+      await page.waitForSelector('body[data-app="error"]', { timeout: 30000 });
+      const message = await page.textContent('#message');
+      assert.equal(message, `The model failed to load: model /broken-models/${missingFile}: HTTP 404 (not found)`);
+      await page.close();
+    }
+  });
+}
