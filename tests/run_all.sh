@@ -18,7 +18,9 @@ run_tier() {  # name, command...
 
 run_tier unit ctest --test-dir build/native --output-on-failure -j "$(nproc)"
 run_tier wasm node --test tests/wasm/
-run_tier browser node --test tests/browser/
+# One browser test file at a time: node would run nproc-1 at once, each with its own real-time
+# Chromium, and on a larger machine they would starve each other's audio threads.
+run_tier browser node --test --test-concurrency=1 tests/browser/
 
 # Counts: ctest's "N% tests passed, F tests failed out of T"; node's "# pass/# fail/# skipped".
 passed=0 failed=0 skipped=0

@@ -3,8 +3,8 @@
 // audio thread: a frame's EM can take longer than one 128-sample render quantum (2.7 ms at
 // 48 kHz), which would glitch the audio if it ran in the worklet (see README, Performance).
 //
-// Messages in: {type: 'start', model, sampleRate, ring, lag?, tapSeconds?} · {type: 'finish'} (end
-//              of a file) · {type: 'tap'} (→ {type: 'tap', samples}: the first tapSeconds pushed)
+// Messages in: {type: 'start', model, sampleRate, ring, lag?, tapSeconds?} · {type: 'finish', samples} (end
+//              of a file of that many samples) · {type: 'tap'} (→ {type: 'tap', samples}: the first tapSeconds pushed)
 //              · {type: 'stop'}.
 // Messages out: {type: 'ready', latencySeconds, frameRateHz} · {type: 'frames', frames, stats}
 //               · {type: 'error', message}.
@@ -83,9 +83,19 @@ self.onmessage = async ({ data }) => {
       running = true;
       loop();
     } else if (data.type === 'finish') {
-      // The file has ended: take what is left in the ring, then the engine's last frames.
+      // The file has ended: take what is left in the ring, then the engine's last frames. Its
+      // last render quanta may still be on their way through the worklet, so wait on the ring
+      // until all data.samples have arrived (not on a clock: a loaded machine is only slower);
+      // the deadline keeps a stalled audio thread from hanging the page.
       running = false;
       drain();
+      const deadline = performance.now() + 10000;
+      while (data.samples > 0 && (Atomics.load(views.index, 1) >>> 0) < data.samples && performance.now() < deadline) {
+        const seen = Atomics.load(views.index, 0);
+        const wait = Atomics.waitAsync(views.index, 0, seen, 50);
+        if (wait.async) await wait.value;
+        drain();
+      }
       const frames = engine.finish();
       postMessage({ type: 'frames', frames, stats: { ...engine.stats, overruns }, finished: true });
     } else if (data.type === 'tap') {

@@ -53,6 +53,11 @@ async function resumeContext(context) {
   if (context.state === 'suspended') await Promise.race([context.resume(), new Promise((r) => setTimeout(r, 300))]);
   if (context.state === 'suspended') {
     showMessage('The browser has paused audio until you interact with the page: click anywhere to resume.', 'notice');
+    // The resume above may only have been slow (a device that takes over 300 ms to start):
+    // whenever the context does run, the notice goes, click or not.
+    context.addEventListener('statechange', () => {
+      if (context.state === 'running' && $('message').dataset.kind === 'notice') showMessage('');
+    });
     const resume = async () => {
       await context.resume();
       if (context.state === 'running') showMessage('');

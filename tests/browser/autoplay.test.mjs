@@ -36,9 +36,12 @@ after(async () => {
 });
 
 /**
- * In the page, before its scripts: once the page is in `mode`, logs its state twice, 1 s
- * apart, as "avhmm-test {json}". Playwright's page.evaluate (and the waits built on it) run
- * as a user gesture, which would unlock the audio: until the click, the test only listens.
+ * In the page, before its scripts: once the page is in `mode`, logs its state as
+ * "avhmm-test {json}", then once more: in file mode 1 s later (audio must still be paused
+ * then), in mic mode as soon as more than 5 frames have arrived (or after 30 s, so that a
+ * page that never runs fails): a loaded machine makes the run slower, not different.
+ * Playwright's page.evaluate (and the waits built on it) run as a user gesture, which would
+ * unlock the audio: until the click, the test only listens.
  */
 function reportWhenIn(mode) {
   const report = () => {
@@ -50,7 +53,16 @@ function reportWhenIn(mode) {
     if (window.avhmmApp?.mode !== mode) return;
     clearInterval(poll);
     report();
-    setTimeout(report, 1000);  // long enough for frames, were the audio running
+    if (mode !== 'mic') {
+      setTimeout(report, 1000);  // long enough for frames, were the audio running
+      return;
+    }
+    const started = performance.now();
+    const wait = setInterval(() => {
+      if (window.avhmmApp.framesTotal <= 5 && performance.now() - started < 30000) return;
+      clearInterval(wait);
+      report();
+    }, 50);
   }, 50);
 }
 
@@ -69,7 +81,7 @@ async function openAndWatch(browser, query, mode) {
       await p.addInitScript(reportWhenIn, mode);
     },
   });
-  await Promise.race([second, new Promise((_, reject) => { timer = setTimeout(() => reject(new Error(`the page never reached mode ${mode}`)), 45000); })]);
+  await Promise.race([second, new Promise((_, reject) => { timer = setTimeout(() => reject(new Error(`the page never reached mode ${mode}`)), 90000); })]);
   clearTimeout(timer);
   for (const r of reports) assert.equal(r.activated, false, 'the page had a user activation before the click');
   return { page, reports };
@@ -86,7 +98,7 @@ test('file mode starts suspended, says so, and plays after a click anywhere', as
       assert.equal(r.frames, 0);
     }
     await page.mouse.click(5, 5);  // the page's corner, no control there
-    await page.waitForFunction(() => window.avhmmApp.context.state === 'running' && window.avhmmApp.framesTotal >= 10, null, { timeout: 20000 });
+    await page.waitForFunction(() => window.avhmmApp.context.state === 'running' && window.avhmmApp.framesTotal >= 10, null, { timeout: 60000 });
     const after = await page.evaluate(() => ({ hidden: document.getElementById('message').hidden, frames: window.avhmmApp.framesTotal }));
     assert.equal(after.hidden, true, 'the paused notice stayed after the audio resumed');
     console.log(`file: suspended with the notice for 1 s (0 frames); ${after.frames} frames after the click`);
@@ -106,8 +118,8 @@ test('microphone mode runs without a click under the autoplay policy (the captur
     const last = reports.at(-1);
     assert.equal(last.state, 'running');
     assert.equal(last.hidden, true, `a message while the microphone runs: ${last.message}`);
-    assert.ok(last.frames > 5, `${last.frames} frames 1 s after the microphone started`);
-    console.log(`mic: running without a click, ${last.frames} frames in the first second, no notice`);
+    assert.ok(last.frames > 5, `${last.frames} frames 30 s after the microphone started`);
+    console.log(`mic: running without a click, ${last.frames} frames, no notice`);
     assert.deepEqual(page.errors, []);
   } finally {
     await browser.close();

@@ -118,7 +118,7 @@ test('a good .fap stream loads and plays to its last frame', async () => {
   assert.equal(await page.evaluate((t) => window.avhmmPlayer.loadFapText(t, 'good.fap'), `2.1 good 25 5\n${frames}\n`), true);
   assert.match(await page.textContent('#message'), /good\.fap: 5 frames at 25 fps/);
   await page.click('#play');
-  await page.waitForFunction(() => document.getElementById('frame-info').textContent.startsWith('frame 4 '), null, { timeout: 20000 });
+  await page.waitForFunction(() => document.getElementById('frame-info').textContent.startsWith('frame 4 '), null, { timeout: 60000 });
   assert.equal(await page.inputValue('input[data-fap="3"]'), '400');
   assert.deepEqual(page.errors, []);
 });

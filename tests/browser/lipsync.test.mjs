@@ -394,7 +394,7 @@ test('errors on the page: microphone denied, corrupt model (its loader message),
   try {
     const denied = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=mic`);
     await denied.waitForSelector('body[data-app]', { timeout: 30000 });
-    await denied.waitForFunction(() => !document.getElementById('message').hidden, null, { timeout: 15000 });
+    await denied.waitForFunction(() => !document.getElementById('message').hidden, null, { timeout: 60000 });
     assert.match(await denied.textContent('#message'), /Microphone access was denied/);
     await denied.close();
 

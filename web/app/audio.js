@@ -98,10 +98,8 @@ export async function startSession({ context, model, source, lag, tapSeconds = 0
     input = new AudioBufferSourceNode(context, { buffer: source });
     delay = new DelayNode(context, { maxDelayTime: session.latencySeconds + 1, delayTime: session.latencySeconds });
     input.connect(delay).connect(context.destination);
-    input.onended = () => {
-      // Wait out the render quanta still in flight, then flush the engine.
-      setTimeout(() => worker.postMessage({ type: 'finish' }), 50);
-    };
+    // The worker waits for the file's last samples to come through the ring, then flushes.
+    input.onended = () => worker.postMessage({ type: 'finish', samples: source.length });
   } else {
     stream = source;
     input = new MediaStreamAudioSourceNode(context, { mediaStream: stream });

@@ -55,10 +55,13 @@ export class MpegFace {
   }
 
   async load() {
-    const [mesh, annotation] = await Promise.all([
-      fetchJson(this.options.meshUrl, 'face mesh'),
-      fetchJson(this.options.annotationUrl, 'feature-point annotation'),
-    ]);
+    // Fetched at once, reported in a fixed order (the mesh first): the message never depends
+    // on which request fails first.
+    const meshPart = fetchJson(this.options.meshUrl, 'face mesh');
+    const annotationPart = fetchJson(this.options.annotationUrl, 'feature-point annotation');
+    annotationPart.catch(() => {});
+    const mesh = await meshPart;
+    const annotation = await annotationPart;
     if (this.disposed) return this;
     this.model = new FaceModel(mesh, annotation, this.options.fapTable);
     this.buildScene();
