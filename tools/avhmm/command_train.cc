@@ -1,5 +1,6 @@
 // `avhmm train CORPUS -o NAME.json`: stage 1 of the paper — the visual basis, the MFCC
 // normalisation and the AV-HMM by Baum-Welch, written as NAME.json + NAME.bin.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -22,6 +23,9 @@ void add_train_command(CLI::App& app) {
     SelectionFlags selection;
     BaumWelchFlags baum_welch;
     bool quiet = false;
+    double adapt_seconds = 0, adapt_prior_seconds = -1;
+    MfccOptions mfcc;  // the front end's options the CLI exposes (the rest: MfccOptions defaults)
+    bool adapt_mean_only = false;
   };
   auto flags = std::make_shared<Flags>();
   command->add_option("corpus", flags->corpus, "Corpus folder (docs/corpus.md)")->required();
@@ -36,6 +40,22 @@ void add_train_command(CLI::App& app) {
   command->add_option("--components,-K", flags->components, "Visual components K")->capture_default_str();
   command->add_option("--seed", flags->configuration.seed, "Seed of k-means and FastICA")->capture_default_str();
   command->add_option("--frame-rate", flags->frame_rate, "Override the corpus frame rate (default: corpus.json's)");
+  command->add_option("--adapt-seconds", flags->adapt_seconds,
+                      "Adaptive MFCC normalisation (CMVN that follows the speaker and channel causally, the same in "
+                      "training, batch and live): its time constant in s; 0 = the training set's statistics for all input")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  command->add_option("--adapt-prior-seconds", flags->adapt_prior_seconds,
+                      "Weight of the training statistics as a prior, in s of input (default: --adapt-seconds)")
+      ->check(CLI::Range(0.0, 3600.0));
+  command->add_option("--num-ceps", flags->mfcc.num_ceps, "Cepstra c1..cN per frame")->capture_default_str();
+  command->add_flag("--c0", flags->mfcc.include_c0, "Also c0 (the frame's log energy), first");
+  command->add_option("--window", flags->mfcc.window_length_s, "MFCC analysis window in s (0 = two frame hops)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  command->add_option("--high-freq", flags->mfcc.high_freq_hz, "Upper edge of the mel filterbank (Hz)")
+      ->capture_default_str();
+  command->add_flag("--adapt-mean-only", flags->adapt_mean_only, "Adapt the mean only (CMN), keep the training variances");
   command->add_flag("--quiet,-q", flags->quiet, "No progress on stderr");
   flags->selection.add(command, "all");
   flags->baum_welch.add(command);
@@ -45,7 +65,7 @@ void add_train_command(CLI::App& app) {
     const pipeline::UtteranceSelection selection = flags->selection.resolve();
     flags->configuration.covariance = check(pipeline::parse_covariance(flags->covariance));
     auto info = check(corpus::read_corpus_info(flags->corpus));
-    MfccOptions mfcc;
+    MfccOptions mfcc = flags->mfcc;
     mfcc.frame_rate_hz = flags->frame_rate > 0 ? flags->frame_rate : info.frame_rate_hz;
     auto progress = [quiet = flags->quiet](int done, int total) {
       if (!quiet && (done == total || done % 25 == 0)) std::fprintf(stderr, "\rloading utterances %d/%d", done, total);
@@ -56,6 +76,12 @@ void add_train_command(CLI::App& app) {
     basis_options.num_components = flags->components;
     basis_options.ica.seed = flags->configuration.seed;
     auto prepared = check(pipeline::prepare_training(std::move(loaded), mfcc, basis_options));
+    if (flags->adapt_seconds > 0) {
+      FeatureNormalization& n = prepared.normalization;
+      n.adapt_time_constant_frames = std::max(1.0, flags->adapt_seconds * mfcc.frame_rate_hz);
+      n.adapt_prior_frames = (flags->adapt_prior_seconds >= 0 ? flags->adapt_prior_seconds : flags->adapt_seconds) * mfcc.frame_rate_hz;
+      n.adapt_variance = !flags->adapt_mean_only;
+    }
     if (!flags->quiet) {
       std::fprintf(stderr, "visual basis: K=%d from %d frames (%d missing skipped), FastICA %s in %d iterations\n",
                    prepared.basis.num_components(), prepared.basis_report.frames_used,

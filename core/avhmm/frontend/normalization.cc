@@ -1,5 +1,6 @@
 #include "avhmm/frontend/normalization.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -51,6 +52,12 @@ Status validate(const FeatureNormalization& norm) {
       return Status::Error("normalization: stddev[" + std::to_string(d) + "] = " + std::to_string(norm.stddev[d]) +
                            ", expected a finite value > 0");
   }
+  if (!(norm.adapt_prior_frames >= 0) || !std::isfinite(norm.adapt_prior_frames))
+    return Status::Error("normalization: adapt_prior_frames " + std::to_string(norm.adapt_prior_frames) +
+                         ", expected a finite value >= 0");
+  const double tau = norm.adapt_time_constant_frames;
+  if (!(tau == 0 || (tau >= 1 && std::isfinite(tau))))
+    return Status::Error("normalization: adapt_time_constant_frames " + std::to_string(tau) + ", expected 0 (off) or >= 1");
   return Status::Ok();
 }
 
@@ -59,39 +66,57 @@ Status apply_normalization(const FeatureNormalization& norm, Eigen::Ref<Eigen::M
   if (x.cols() != norm.dim())
     return Status::Error("normalization: features have " + std::to_string(x.cols()) + " columns, expected " +
                          std::to_string(norm.dim()));
-  x = (x.rowwise() - norm.mean.transpose()).array().rowwise() / norm.stddev.transpose().array();
+  if (!norm.adaptive()) {
+    x = (x.rowwise() - norm.mean.transpose()).array().rowwise() / norm.stddev.transpose().array();
+    return Status::Ok();
+  }
+  auto running = RunningNormalizer::Create(norm);
+  if (!running.ok()) return running.status();
+  Eigen::VectorXd frame(norm.dim());
+  for (Eigen::Index t = 0; t < x.rows(); ++t) {
+    frame = x.row(t).transpose();
+    const Status s = running->apply(frame);
+    if (!s.ok()) return Status::Error("normalization: frame " + std::to_string(t) + ": " + s.message());
+    x.row(t) = frame.transpose();
+  }
   return Status::Ok();
 }
 
-Status normalize_frame(const FeatureNormalization& norm, Eigen::Ref<Eigen::VectorXd> frame) {
+Result<RunningNormalizer> RunningNormalizer::Create(const FeatureNormalization& norm) {
   AVHMM_RETURN_IF_ERROR(validate(norm));
-  if (frame.size() != norm.dim())
-    return Status::Error("normalization: frame has " + std::to_string(frame.size()) + " entries, expected " +
-                         std::to_string(norm.dim()));
-  frame = (frame - norm.mean).cwiseQuotient(norm.stddev);
-  return Status::Ok();
+  return RunningNormalizer(norm);
 }
 
-Result<RunningNormalizer> RunningNormalizer::Create(const FeatureNormalization& norm, double time_constant_frames) {
-  AVHMM_RETURN_IF_ERROR(validate(norm));
-  if (!(time_constant_frames >= 1) || !std::isfinite(time_constant_frames))
-    return Status::Error("normalization: time_constant_frames " + std::to_string(time_constant_frames) +
-                         " is invalid, expected >= 1");
-  return RunningNormalizer(norm, 1.0 / time_constant_frames);
+RunningNormalizer::RunningNormalizer(FeatureNormalization norm) : norm_(std::move(norm)) {
+  min_variance_ = (0.1 * norm_.stddev).array().square();
+  reset();
 }
 
-RunningNormalizer::RunningNormalizer(FeatureNormalization norm, double alpha)
-    : norm_(std::move(norm)), mean_(norm_.mean), alpha_(alpha) {}
-
-void RunningNormalizer::reset() { mean_ = norm_.mean; }
+void RunningNormalizer::reset() {
+  mean_ = norm_.mean;
+  variance_ = norm_.stddev.array().square();
+  frames_ = 0;
+}
 
 Status RunningNormalizer::apply(Eigen::Ref<Eigen::VectorXd> frame) {
   if (frame.size() != norm_.dim())
     return Status::Error("normalization: frame has " + std::to_string(frame.size()) + " entries, expected " +
                          std::to_string(norm_.dim()));
   if (!frame.allFinite()) return Status::Error("normalization: frame contains NaN or Inf");
-  mean_ += alpha_ * (frame - mean_);
-  frame = (frame - mean_).cwiseQuotient(norm_.stddev);
+  if (!norm_.adaptive()) {
+    frame = (frame - norm_.mean).cwiseQuotient(norm_.stddev);
+    return Status::Ok();
+  }
+  const double w = 1.0 / std::min(norm_.adapt_prior_frames + frames_ + 1, norm_.adapt_time_constant_frames);
+  frames_ += 1;
+  mean_ += w * (frame - mean_);
+  frame -= mean_;
+  if (norm_.adapt_variance) {
+    variance_ += w * (frame.array().square().matrix() - variance_);
+    frame.array() /= variance_.cwiseMax(min_variance_).array().sqrt();
+  } else {
+    frame.array() /= norm_.stddev.array();
+  }
   return Status::Ok();
 }
 

@@ -105,8 +105,14 @@ Json write_frontend(const Model& model, BlobWriter& blob) {
   s["cepstra"] = cepstra(model.mfcc);
   s["audio_dim"] = stacked_audio_dim(model);
   if (model.normalization) {
-    s["normalization"] = {{"mean", blob.add_vector(model.normalization->mean)},
-                          {"stddev", blob.add_vector(model.normalization->stddev)}};
+    const FeatureNormalization& n = *model.normalization;
+    s["normalization"] = {{"mean", blob.add_vector(n.mean)}, {"stddev", blob.add_vector(n.stddev)}};
+    // Written only when on, so models without it stay byte for byte what they were.
+    if (n.adaptive()) {
+      s["normalization"]["adapt"] = {{"prior_frames", n.adapt_prior_frames},
+                                     {"time_constant_frames", n.adapt_time_constant_frames},
+                                     {"variance", n.adapt_variance}};
+    }
   }
   return s;
 }
@@ -154,6 +160,21 @@ Status read_frontend(const Json& section, const BlobReader& blob, Model& model) 
   if (!stddev.ok()) return stddev.status();
   n.mean = std::move(*mean);
   n.stddev = std::move(*stddev);
+  if (const auto adapt = norm.find("adapt"); adapt != norm.end()) {
+    constexpr char kAdapt[] = "frontend.normalization.adapt";
+    AVHMM_RETURN_IF_ERROR(model_json::expect_object(*adapt, kAdapt));
+    Result<double> prior = model_json::read_number(*adapt, kAdapt, "prior_frames");
+    if (!prior.ok()) return prior.status();
+    Result<double> tau = model_json::read_number(*adapt, kAdapt, "time_constant_frames");
+    if (!tau.ok()) return tau.status();
+    Result<bool> variance = model_json::read_bool(*adapt, kAdapt, "variance");
+    if (!variance.ok()) return variance.status();
+    if (!(*tau >= 1))
+      return Status::Error(std::string(kAdapt) + ".time_constant_frames is " + std::to_string(*tau) + ", expected >= 1");
+    n.adapt_prior_frames = *prior;
+    n.adapt_time_constant_frames = *tau;
+    n.adapt_variance = *variance;
+  }
   model.normalization = std::move(n);
   return Status::Ok();
 }

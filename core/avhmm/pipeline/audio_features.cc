@@ -27,21 +27,24 @@ Result<AudioObservationStream> AudioObservationStream::Create(MfccOptions option
   options.sample_rate_hz = sample_rate_hz;
   auto mfcc = MfccStream::Create(options);
   if (!mfcc.ok()) return mfcc.status();
+  std::optional<RunningNormalizer> normalizer;
   if (normalization) {
-    AVHMM_RETURN_IF_ERROR(validate(*normalization));
     if (normalization->dim() != mfcc->num_coefficients()) {
       return Status::Error("audio features: normalisation has " + std::to_string(normalization->dim()) +
                            " dimensions, the MFCC frames " + std::to_string(mfcc->num_coefficients()));
     }
+    auto created = RunningNormalizer::Create(*normalization);
+    if (!created.ok()) return created.status();
+    normalizer = std::move(created).value();
   }
   auto stacker = ContextStream::Create(mfcc->num_coefficients(), context);
   if (!stacker.ok()) return stacker.status();
-  return AudioObservationStream(std::move(mfcc).value(), std::move(stacker).value(), std::move(normalization));
+  return AudioObservationStream(std::move(mfcc).value(), std::move(stacker).value(), std::move(normalizer));
 }
 
 Status AudioObservationStream::drain_mfcc() {
   while (mfcc_.pop_frame(frame_)) {
-    if (normalization_) AVHMM_RETURN_IF_ERROR(normalize_frame(*normalization_, frame_));
+    if (normalizer_) AVHMM_RETURN_IF_ERROR(normalizer_->apply(frame_));
     AVHMM_RETURN_IF_ERROR(context_.push(frame_));
   }
   return Status::Ok();
@@ -61,6 +64,7 @@ Status AudioObservationStream::finish() {
 void AudioObservationStream::reset() {
   mfcc_.reset();
   context_.reset();
+  if (normalizer_) normalizer_->reset();
 }
 
 bool AudioObservationStream::pop(Eigen::Ref<Eigen::VectorXd> out) { return context_.pop(out); }

@@ -44,14 +44,14 @@ class AudioObservationStream {
   double lookahead_frames() const;
 
  private:
-  AudioObservationStream(MfccStream mfcc, ContextStream context, std::optional<FeatureNormalization> normalization)
-      : mfcc_(std::move(mfcc)), context_(std::move(context)), normalization_(std::move(normalization)),
+  AudioObservationStream(MfccStream mfcc, ContextStream context, std::optional<RunningNormalizer> normalizer)
+      : mfcc_(std::move(mfcc)), context_(std::move(context)), normalizer_(std::move(normalizer)),
         frame_(mfcc_.num_coefficients()) {}
   Status drain_mfcc();
 
   MfccStream mfcc_;
   ContextStream context_;
-  std::optional<FeatureNormalization> normalization_;
+  std::optional<RunningNormalizer> normalizer_;  // the same recursion as batch (normalization.h)
   Eigen::VectorXd frame_;  // scratch [C]
 };
 
