@@ -1,10 +1,12 @@
 // `avhmm eval MODEL TEST_CORPUS`: AMSE and ACC of a model's estimates on held-out data.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
 
+#include "avhmm/corpus/corpus.h"
 #include "avhmm/io/csv_table.h"
 #include "avhmm/io/model_file.h"
 #include "avhmm/pipeline/evaluate.h"
@@ -13,6 +15,51 @@
 
 namespace avhmm::cli {
 
+namespace {
+
+template <class Flags>
+void run_opening(const Model& model, const Flags& flags, const pipeline::UtteranceSelection& selection,
+                 const pipeline::EvaluationOptions& options) {
+  // A corpus with the model's own marks is head-normalised as training did; any other
+  // (EMA sensors, another landmark set) with its own reference.
+  const corpus::CorpusInfo info = check(corpus::read_corpus_info(flags.corpus));
+  const bool same_marks = info.marks.names == model.basis.marks.names && info.marks.dim == model.basis.marks.dim;
+  const auto test = check(pipeline::load_corpus(flags.corpus, selection, model.mfcc, same_marks ? &model.basis.head : nullptr));
+  const auto result = check(pipeline::evaluate_opening(model, test, options));
+  const char* measured = result.measured_inner ? "inner" : "outer";
+  if (!flags.dump.empty()) {
+    std::filesystem::create_directories(flags.dump);
+    for (const auto& u : result.utterances) {
+      io::CsvTable table;
+      table.header = {"t_s", "measured_opening", "estimated_opening", "log_energy"};
+      table.values.resize(u.measured.size(), 4);
+      for (Eigen::Index t = 0; t < u.measured.size(); ++t) {
+        table.values.row(t) << t / model.mfcc.frame_rate_hz, u.measured(t), u.estimated(t), u.level(t);
+      }
+      check(io::write_csv(flags.dump + "/" + u.id + ".csv", table));
+    }
+  }
+  if (flags.json) {
+    nlohmann::json out = {{"opening_r", result.mean_r}, {"level_r", result.mean_level_r}, {"scored", result.scored},
+                          {"measured_lips", measured}, {"method", flags.inversion.method}, {"streaming", options.streaming}};
+    if (options.streaming) out["lag_frames"] = options.stream.lag_frames;
+    out["utterances"] = nlohmann::json::array();
+    const auto number = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+    for (const auto& u : result.utterances)
+      out["utterances"].push_back({{"id", u.id}, {"frames", u.frames}, {"opening_r", number(u.r)}, {"level_r", number(u.level_r)}});
+    std::cout << out.dump(1) << "\n";
+    return;
+  }
+  std::printf("lip opening, %s on %s: %zu utterances, measured from the %s-lip midpoints%s\n",
+              flags.inversion.method.c_str(), flags.corpus.c_str(), result.utterances.size(), measured,
+              result.measured_inner ? "" : " (the corpus has no inner-lip marks)");
+  for (const auto& u : result.utterances)
+    std::printf("  %-24s %5d frames  r %+.3f  level meter %+.3f\n", u.id.c_str(), u.frames, u.r, u.level_r);
+  std::printf("mean over %d     r %+.3f  level meter %+.3f\n", result.scored, result.mean_r, result.mean_level_r);
+}
+
+}  // namespace
+
 void add_eval_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand("eval", "Score a model on a test corpus: AMSE (eq. 11) and ACC (eq. 12)");
   struct Flags {
@@ -20,6 +67,7 @@ void add_eval_command(CLI::App& app) {
     InversionFlags inversion;
     SelectionFlags selection;
     bool json = false;
+    bool opening = false;
     std::string dump;
   };
   auto flags = std::make_shared<Flags>();
@@ -27,6 +75,9 @@ void add_eval_command(CLI::App& app) {
   command->add_option("corpus", flags->corpus, "Test corpus folder")->required();
   flags->inversion.add(command);
   command->add_flag("--json", flags->json, "Print the scores as JSON");
+  command->add_flag("--opening", flags->opening,
+                    "Score the lip opening instead (any corpus with lip midpoints: other marks, speakers, rates): per "
+                    "utterance Pearson r of estimated vs measured opening, beside the level meter's r");
   command->add_option("--dump", flags->dump, "Write DIR/ID.csv per utterance: t_s,true_v1..K,est_v1..K");
   flags->selection.add(command, "all");
 
@@ -34,6 +85,10 @@ void add_eval_command(CLI::App& app) {
     const pipeline::UtteranceSelection selection = flags->selection.resolve();
     const pipeline::EvaluationOptions options = flags->inversion.resolve();
     const Model model = check(io::read_model_file(flags->model));
+    if (flags->opening) {
+      run_opening(model, *flags, selection, options);
+      return;
+    }
     const auto test = check(pipeline::load_corpus(flags->corpus, selection, model.mfcc, &model.basis.head));
     const auto result = check(pipeline::evaluate(model, test, options));
     if (!flags->dump.empty()) {

@@ -36,4 +36,27 @@ Result<InversionScores> score_inversion(const Eigen::Ref<const Eigen::MatrixXd>&
   return scores;
 }
 
+Result<double> pearson_correlation(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& b) {
+  if (a.size() != b.size())
+    return Status::Error("correlation: tracks of " + std::to_string(a.size()) + " and " + std::to_string(b.size()) + " frames");
+  double n = 0, sa = 0, sb = 0;
+  for (Eigen::Index t = 0; t < a.size(); ++t) {
+    if (!std::isfinite(a(t)) || !std::isfinite(b(t))) continue;
+    n += 1;
+    sa += a(t);
+    sb += b(t);
+  }
+  if (n < 3) return Status::Error("correlation: " + std::to_string(static_cast<int>(n)) + " shared finite frames, expected at least 3");
+  const double ma = sa / n, mb = sb / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (Eigen::Index t = 0; t < a.size(); ++t) {
+    if (!std::isfinite(a(t)) || !std::isfinite(b(t))) continue;
+    sab += (a(t) - ma) * (b(t) - mb);
+    saa += (a(t) - ma) * (a(t) - ma);
+    sbb += (b(t) - mb) * (b(t) - mb);
+  }
+  if (!(saa > 0) || !(sbb > 0)) return Status::Error("correlation: a track is constant");
+  return sab / std::sqrt(saa * sbb);
+}
+
 }  // namespace avhmm

@@ -23,4 +23,9 @@ struct InversionScores {
 Result<InversionScores> score_inversion(const Eigen::Ref<const Eigen::MatrixXd>& truth,
                                         const Eigen::Ref<const Eigen::MatrixXd>& estimate);
 
+// Pearson correlation of two tracks over the frames where both are finite:
+//   r = Σ (a − ā)(b − b̄) / sqrt(Σ (a − ā)² Σ (b − b̄)²)
+// Fails on a length mismatch, fewer than 3 shared finite frames, or a constant track.
+Result<double> pearson_correlation(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& b);
+
 }  // namespace avhmm

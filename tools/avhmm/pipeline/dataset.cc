@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "avhmm/corpus/corpus_faces.h"
+#include "avhmm/frontend/frame_energy.h"
 #include "avhmm/pipeline/audio_features.h"
 
 namespace avhmm::pipeline {
@@ -57,6 +58,8 @@ Result<LoadedCorpus> load_corpus(const std::string& dir, const UtteranceSelectio
     auto features = mfcc_at_rate(audio.samples.data(), audio.samples.size(), audio.sample_rate_hz, mfcc);
     if (!features.ok()) return Status::Error(corpus::wav_path(dir, loaded.id) + ": " + features.message());
     loaded.mfcc = std::move(features).value();
+    loaded.level = frame_log_energy(audio.samples.data(), audio.samples.size(), audio.sample_rate_hz, mfcc.frame_rate_hz,
+                                    static_cast<int>(loaded.mfcc.rows()));
     if (!out.info.audio_only) {
       loaded.faces = faces.faces[index];
       loaded.neutral = faces.neutrals[index];

@@ -33,6 +33,7 @@ std::vector<int> select_utterances(const corpus::CorpusInfo& info, const Utteran
 struct LoadedUtterance {
   std::string id;
   Eigen::MatrixXd mfcc;     // a_t [T_a, C]
+  Eigen::VectorXd level;    // log RMS energy at the same frame times [T_a] (frontend/frame_energy.h)
   Eigen::MatrixXd faces;    // [T_v, P·dim], head-normalised; NaN rows = missing frames; empty if audio-only
   Eigen::VectorXd neutral;  // this utterance's f_0 [P·dim]; empty if audio-only
 };

@@ -1,8 +1,12 @@
 #include "avhmm/pipeline/evaluate.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
+#include "avhmm/fap/fap_mapping.h"
 #include "avhmm/pipeline/audio_features.h"
+#include "avhmm/visual/lip_opening.h"
 
 namespace avhmm::pipeline {
 
@@ -74,6 +78,79 @@ Result<Evaluation> evaluate(const Model& model, const LoadedCorpus& test, const 
   if (!pooled.ok()) return pooled.status();
   out.pooled = *pooled;
   out.frames = static_cast<int>(pooled_truth.size());
+  return out;
+}
+
+namespace {
+
+// x sampled at frames / from_rate → at frames / to_rate, linearly; NaN outside or next to a gap.
+Eigen::VectorXd resample_linear(const Eigen::VectorXd& x, double from_rate, double to_rate, Eigen::Index frames) {
+  Eigen::VectorXd out = Eigen::VectorXd::Constant(frames, std::numeric_limits<double>::quiet_NaN());
+  for (Eigen::Index t = 0; t < frames; ++t) {
+    const double pos = t / to_rate * from_rate;
+    const Eigen::Index i = static_cast<Eigen::Index>(std::floor(pos + 1e-9));
+    const double w = pos - i;
+    if (i < 0 || i >= x.size()) continue;
+    if (w <= 1e-9) {
+      out(t) = x(i);
+    } else if (i + 1 < x.size()) {
+      out(t) = (1 - w) * x(i) + w * x(i + 1);
+    }
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, std::string>> corpus_feature_points(const corpus::CorpusInfo& info) {
+  std::vector<std::pair<std::string, std::string>> points;
+  for (const auto& [mark, feature_point] : info.feature_points) points.emplace_back(feature_point, mark);
+  return points.empty() ? known_feature_points(info.marks.names) : points;
+}
+
+}  // namespace
+
+Result<OpeningEvaluation> evaluate_opening(const Model& model, const LoadedCorpus& test, const EvaluationOptions& options) {
+  if (test.info.audio_only) return Status::Error(test.info.name + " is audio-only: --opening needs lip marks");
+  std::vector<std::pair<std::string, std::string>> model_points;
+  if (model.fap) {
+    for (const FeaturePointMark& p : model.fap->points) model_points.emplace_back(p.feature_point, p.mark);
+  } else {
+    model_points = known_feature_points(model.basis.marks.names);
+  }
+  auto estimated_marks = find_lip_opening_marks(model.basis.marks, model_points);
+  if (!estimated_marks.ok()) return Status::Error("model: " + estimated_marks.message());
+  auto measured_marks = find_lip_opening_marks(test.info.marks, corpus_feature_points(test.info));
+  if (!measured_marks.ok()) return Status::Error("corpus " + test.info.name + ": " + measured_marks.message());
+  auto conditional = make_conditional_model(model.av);
+  if (!conditional.ok()) return conditional.status();
+  OpeningEvaluation out;
+  out.measured_inner = measured_marks->inner;
+  out.estimated_inner = estimated_marks->inner;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const LoadedUtterance& u : test.utterances) {
+    UtteranceOpening e;
+    e.id = u.id;
+    auto estimate = estimate_track(model, *conditional, u.mfcc, options);
+    if (!estimate.ok()) return Status::Error("utterance " + u.id + ": " + estimate.message());
+    const Eigen::Index frames = estimate->rows();
+    e.estimated = lip_opening(model.basis.marks, *estimated_marks, reconstruct_faces(model.basis, *estimate));
+    e.measured = resample_linear(lip_opening(test.info.marks, *measured_marks, u.faces), test.info.frame_rate_hz,
+                                 model.mfcc.frame_rate_hz, frames);
+    e.level = u.level.head(frames);
+    for (Eigen::Index t = 0; t < frames; ++t) e.frames += std::isfinite(e.measured(t)) ? 1 : 0;
+    auto r = pearson_correlation(e.estimated, e.measured);
+    auto level_r = pearson_correlation(e.level, e.measured);
+    e.r = r.ok() ? *r : nan;
+    e.level_r = level_r.ok() ? *level_r : nan;
+    if (r.ok() && level_r.ok()) {
+      out.mean_r += e.r;
+      out.mean_level_r += e.level_r;
+      ++out.scored;
+    }
+    out.utterances.push_back(std::move(e));
+  }
+  if (out.scored == 0) return Status::Error("corpus " + test.info.name + ": no utterance could be scored (still mouths?)");
+  out.mean_r /= out.scored;
+  out.mean_level_r /= out.scored;
   return out;
 }
 
