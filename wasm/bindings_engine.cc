@@ -202,7 +202,8 @@ val invert_batch_js(const std::string& json, const val& blob, const val& samples
   auto mfcc = mfcc_at_rate(x.data(), x.size(), sample_rate_hz, model->mfcc);
   if (!mfcc.ok()) return error_to_js(mfcc.status());
   auto observations = audio_observations(std::move(mfcc).value(),
-                                         model->normalization ? &*model->normalization : nullptr, model->context);
+                                         model->normalization ? &*model->normalization : nullptr, model->context,
+                                         model->projection ? &*model->projection : nullptr);
   if (!observations.ok()) return error_to_js(observations.status());
   auto conditional = make_conditional_model(model->av);
   if (!conditional.ok()) return error_to_js(conditional.status());

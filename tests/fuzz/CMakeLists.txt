@@ -25,7 +25,7 @@ set(core ${AVHMM_ROOT}/core/avhmm)
 file(GLOB AVHMM_FUZZ_CORE_SOURCES CONFIGURE_DEPENDS ${core}/model/*.cc ${core}/common/*.cc ${core}/fap/*.cc)
 list(APPEND AVHMM_FUZZ_CORE_SOURCES
   ${core}/hmm/gaussian.cc ${core}/hmm/gaussian_projection.cc
-  ${core}/frontend/mfcc_options.cc ${core}/frontend/normalization.cc
+  ${core}/frontend/mfcc_options.cc ${core}/frontend/normalization.cc ${core}/frontend/feature_projection.cc
   ${core}/visual/visual_basis.cc ${core}/visual/pca.cc ${core}/visual/fast_ica.cc ${core}/visual/head_normalization.cc)
 add_library(avhmm_core STATIC ${AVHMM_FUZZ_CORE_SOURCES})
 add_library(avhmm::core ALIAS avhmm_core)

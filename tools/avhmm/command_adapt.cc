@@ -39,7 +39,8 @@ void add_adapt_command(CLI::App& app) {
     if (!model.normalization) throw CommandFailure{flags->model + " has no feature normalisation"};
     pipeline::UtteranceSelection selection = flags->selection.resolve();
     auto corpus = check(pipeline::load_corpus(flags->corpus, selection, model.mfcc, &model.basis.head));
-    auto audio = check(pipeline::audio_observations_of(corpus, *model.normalization, model.context));
+    auto audio = check(pipeline::audio_observations_of(corpus, *model.normalization, model.context,
+                                                       model.projection ? &*model.projection : nullptr));
     AdaptationOptions options;
     options.training = flags->baum_welch.resolve();
     options.training.parallel_for = io::make_parallel_for(flags->baum_welch.threads);

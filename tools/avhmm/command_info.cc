@@ -1,6 +1,7 @@
 // `avhmm info MODEL.json`: what a model file holds — N, M, covariance, dimensions, tc, the
 // visual basis, the FAP mapping and provenance — after full validation (an invalid file
 // fails with the loader's message). --json prints the same summary as the wasm handle.
+#include <cstdio>
 #include <iostream>
 
 #include "avhmm/io/model_file.h"
@@ -12,6 +13,22 @@ namespace {
 
 std::string text(const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
+// ", adaptive (2 s, prior 2 s, mean + variance), PCA to 24 dimensions" or "".
+std::string normalization_detail(const nlohmann::json& s) {
+  std::string out;
+  if (s.contains("normalization_adapt")) {
+    const nlohmann::json& a = s["normalization_adapt"];
+    char buffer[160];
+    std::snprintf(buffer, sizeof(buffer), ", adaptive (time constant %.3g s, prior %.3g s, %s)",
+                  a["time_constant_s"].get<double>(), a["prior_s"].get<double>(),
+                  a["variance"].get<bool>() ? "mean + variance" : "mean");
+    out += buffer;
+  }
+  if (s.contains("projection_dim") && !s["projection_dim"].is_null())
+    out += ", PCA to " + std::to_string(s["projection_dim"].get<int>()) + " dimensions";
+  return out;
+}
+
 void print_human(const std::string& path, const nlohmann::json& s) {
   std::cout << path << ": avhmm model, format version " << s["format_version"] << "\n"
             << "hmm:        N=" << s["states"] << " states, M=" << s["mixtures"] << " mixtures, "
@@ -19,7 +36,7 @@ void print_human(const std::string& path, const nlohmann::json& s) {
             << s["visual_dim"] << ")\n"
             << "front end:  " << s["cepstra"] << " cepstra at " << s["mfcc"]["frame_rate_hz"] << " frames/s from "
             << s["mfcc"]["sample_rate_hz"] << " Hz audio, context tc=" << s["context"]
-            << ", normalisation: " << text(s["normalization"]) << "\n"
+            << ", normalisation: " << text(s["normalization"]) << normalization_detail(s) << "\n"
             << "basis:      K=" << s["basis"]["components"] << " components over " << s["basis"]["marks"] << " marks ("
             << s["basis"]["mark_dim"] << "-D), head motion " << text(s["basis"]["head_motion"]) << "\n";
   std::cout << "marks:      ";
@@ -37,6 +54,7 @@ void print_human(const std::string& path, const nlohmann::json& s) {
   std::cout << "provenance: corpus " << text(p["corpus"]) << ", seed " << p["seed"] << ", " << p["iterations"]
             << " iterations, final log-likelihood " << p["final_log_likelihood"] << "\n"
             << "            " << text(p["tool_version"]) << ", " << text(p["date"]) << "\n";
+  if (p.contains("notice")) std::cout << "notice:     " << text(p["notice"]) << "\n";
 }
 
 }  // namespace

@@ -26,6 +26,7 @@ void add_train_command(CLI::App& app) {
     double adapt_seconds = 0, adapt_prior_seconds = -1;
     MfccOptions mfcc;  // the front end's options the CLI exposes (the rest: MfccOptions defaults)
     bool adapt_mean_only = false;
+    std::string notice;
   };
   auto flags = std::make_shared<Flags>();
   command->add_option("corpus", flags->corpus, "Corpus folder (docs/corpus.md)")->required();
@@ -48,6 +49,10 @@ void add_train_command(CLI::App& app) {
   command->add_option("--adapt-prior-seconds", flags->adapt_prior_seconds,
                       "Weight of the training statistics as a prior, in s of input (default: --adapt-seconds)")
       ->check(CLI::Range(0.0, 3600.0));
+  command->add_option("--audio-dims", flags->configuration.audio_dims,
+                      "PCA of the stacked audio frames to this many dimensions (0 = none, the paper)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   command->add_option("--num-ceps", flags->mfcc.num_ceps, "Cepstra c1..cN per frame")->capture_default_str();
   command->add_flag("--c0", flags->mfcc.include_c0, "Also c0 (the frame's log energy), first");
   command->add_option("--window", flags->mfcc.window_length_s, "MFCC analysis window in s (0 = two frame hops)")
@@ -56,6 +61,8 @@ void add_train_command(CLI::App& app) {
   command->add_option("--high-freq", flags->mfcc.high_freq_hz, "Upper edge of the mel filterbank (Hz)")
       ->capture_default_str();
   command->add_flag("--adapt-mean-only", flags->adapt_mean_only, "Adapt the mean only (CMN), keep the training variances");
+  command->add_option("--notice", flags->notice,
+                      "Attribution and licence of the training data, stored in the model's provenance");
   command->add_flag("--quiet,-q", flags->quiet, "No progress on stderr");
   flags->selection.add(command, "all");
   flags->baum_welch.add(command);
@@ -98,6 +105,7 @@ void add_train_command(CLI::App& app) {
     }
     TrainingReport report;
     Model model = check(pipeline::train_model(prepared, flags->configuration, options, prepared.corpus.info.name, &report));
+    model.provenance.notice = flags->notice;
     check(io::write_model_file(flags->output, model));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::printf("wrote %s: N=%d M=%d %s tc=%d K=%d, %d sequences, %ld frames, log-likelihood %.6e, %s (%.1f s)\n",

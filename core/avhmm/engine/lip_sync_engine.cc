@@ -9,7 +9,8 @@ namespace avhmm {
 Result<LipSyncEngine> LipSyncEngine::Create(const Model& model, double input_sample_rate_hz,
                                             const LipSyncEngineOptions& options) {
   AVHMM_RETURN_IF_ERROR(validate_model(model));
-  auto audio = AudioObservationStream::Create(model.mfcc, input_sample_rate_hz, model.normalization, model.context);
+  auto audio = AudioObservationStream::Create(model.mfcc, input_sample_rate_hz, model.normalization, model.context,
+                                              model.projection);
   if (!audio.ok()) return audio.status();
   if (audio->dim() != model.av.audio_dim) {
     return Status::Error("engine: the front end gives " + std::to_string(audio->dim()) +

@@ -98,6 +98,10 @@ int cepstra(const MfccOptions& o) { return o.num_ceps + (o.include_c0 ? 1 : 0); 
 
 int stacked_audio_dim(const Model& model) { return cepstra(model.mfcc) * (2 * model.context + 1); }
 
+int observed_audio_dim(const Model& model) {
+  return model.projection ? model.projection->output_dim() : stacked_audio_dim(model);
+}
+
 Json write_frontend(const Model& model, BlobWriter& blob) {
   Json s = Json::object();
   s["mfcc"] = write_mfcc(model.mfcc);
@@ -113,6 +117,10 @@ Json write_frontend(const Model& model, BlobWriter& blob) {
                                      {"time_constant_frames", n.adapt_time_constant_frames},
                                      {"variance", n.adapt_variance}};
     }
+  }
+  if (model.projection) {
+    s["projection"] = {{"mean", blob.add_vector(model.projection->mean)},
+                       {"matrix", blob.add_matrix(model.projection->matrix)}};
   }
   return s;
 }
@@ -139,6 +147,26 @@ Status read_frontend(const Json& section, const BlobReader& blob, Model& model) 
     return Status::Error("frontend.audio_dim is " + std::to_string(*audio_dim) + ", expected " +
                          std::to_string(stacked_audio_dim(model)) + " (cepstra × (2·context + 1))");
 
+  if (const auto projection = section.find("projection"); projection != section.end()) {
+    constexpr char kProjection[] = "frontend.projection";
+    AVHMM_RETURN_IF_ERROR(model_json::expect_object(*projection, kProjection));
+    std::int64_t rows = 0;
+    if (const auto m = projection->find("matrix"); m != projection->end() && m->is_object()) {
+      const auto shape = m->find("shape");
+      if (shape != m->end() && shape->is_array() && shape->size() == 2 && (*shape)[0].is_number_integer())
+        rows = (*shape)[0].get<std::int64_t>();
+    }
+    if (rows < 1 || rows > *audio_dim) rows = *audio_dim;  // the reader's error then names the shape
+    FeatureProjection p;
+    Result<Eigen::VectorXd> mean = blob.read_vector(*projection, kProjection, "mean", *audio_dim, "audio_dim");
+    if (!mean.ok()) return mean.status();
+    Result<Eigen::MatrixXd> matrix =
+        blob.read_matrix(*projection, kProjection, "matrix", rows, *audio_dim, "[Dp, audio_dim], Dp <= audio_dim");
+    if (!matrix.ok()) return matrix.status();
+    p.mean = std::move(*mean);
+    p.matrix = std::move(*matrix);
+    model.projection = std::move(p);
+  }
   const auto norm_it = section.find("normalization");
   if (norm_it == section.end()) return Status::Ok();
   const Json& norm = *norm_it;
@@ -182,6 +210,15 @@ Status read_frontend(const Json& section, const BlobReader& blob, Model& model) 
 Status validate_frontend(const Model& model) {
   const Status mfcc = validate(model.mfcc);
   if (!mfcc.ok()) return Status::Error("frontend." + mfcc.message());
+  if (model.projection) {
+    const Status p = validate(*model.projection);
+    if (!p.ok()) return Status::Error("frontend." + p.message());
+    if (model.projection->input_dim() != stacked_audio_dim(model) ||
+        model.projection->output_dim() > stacked_audio_dim(model))
+      return Status::Error("frontend.projection is " + std::to_string(model.projection->output_dim()) + "x" +
+                           std::to_string(model.projection->input_dim()) + ", expected Dp x " +
+                           std::to_string(stacked_audio_dim(model)) + " (audio_dim) with Dp <= audio_dim");
+  }
   if (model.context < 0 || model.context > kMaxContextFrames)
     return Status::Error("frontend.context is " + std::to_string(model.context) + ", expected 0 .. " +
                          std::to_string(kMaxContextFrames));

@@ -15,6 +15,7 @@
 
 #include "avhmm/common/result.h"
 #include "avhmm/fap/fap_mapping.h"
+#include "avhmm/frontend/feature_projection.h"
 #include "avhmm/frontend/mfcc_options.h"
 #include "avhmm/frontend/normalization.h"
 #include "avhmm/hmm/gmm_hmm.h"
@@ -30,14 +31,17 @@ struct Provenance {
   double final_log_likelihood = 0;    // total log P(O | λ) over the training corpus, nats
   std::string tool_version;           // e.g. "avhmm 0.1.0"
   std::string date;                   // ISO 8601 UTC, e.g. "2026-12-12T23:00:00Z"
+  std::string notice;                 // attribution and licence of the training data ("" = none)
 };
 
 // Dimensions agree across the parts: av.audio_dim = (num_ceps + include_c0)·(2·context + 1),
+// or the projection's Dp when there is one (its input is that stacked dimension),
 // av.visual_dim() = basis K, normalisation (when present) of MFCC frames or stacked frames.
 struct Model {
   MfccOptions mfcc;  // audio → a_t
   int context = 5;   // tc: o_at stacks the frames t-tc .. t+tc
   std::optional<FeatureNormalization> normalization;  // applied to features before the HMM
+  std::optional<FeatureProjection> projection;        // applied after stacking (frontend/feature_projection.h)
   VisualBasis basis;  // o_vt ↔ marks: f = f_0 + U o_vt
   std::optional<FapMapping> fap;  // marks ↔ MPEG-4 feature points, when the corpus has them
   AvHmm av;           // the joint audio-visual HMM, o_t = [o_at; o_vt]

@@ -44,10 +44,11 @@ Status read_header(const Json& doc, std::size_t blob_size) {
 Status validate_model(const Model& model) {
   AVHMM_RETURN_IF_ERROR(model_sections::validate_frontend(model));
   AVHMM_RETURN_IF_ERROR(model_sections::validate_hmm(model.av));
-  if (model.av.audio_dim != model_sections::stacked_audio_dim(model))
+  if (model.av.audio_dim != model_sections::observed_audio_dim(model))
     return Status::Error("hmm.audio_dim is " + std::to_string(model.av.audio_dim) + " but the front end makes " +
-                         std::to_string(model_sections::stacked_audio_dim(model)) +
-                         " (frontend.audio_dim = cepstra × (2·context + 1))");
+                         std::to_string(model_sections::observed_audio_dim(model)) +
+                         (model.projection ? " (frontend.projection's rows)"
+                                           : " (frontend.audio_dim = cepstra × (2·context + 1))"));
   AVHMM_RETURN_IF_ERROR(model_sections::validate_visual(model));
   AVHMM_RETURN_IF_ERROR(model_sections::validate_fap(model));
   return Status::Ok();

@@ -27,6 +27,13 @@ nlohmann::json model_summary(const Model& model) {
   s["normalization"] = !model.normalization ? "none"
                        : model.normalization->dim() == frontend["cepstra"].get<int>() ? "mfcc"
                                                                                        : "stacked";
+  if (model.normalization && model.normalization->adaptive()) {
+    const FeatureNormalization& n = *model.normalization;
+    s["normalization_adapt"] = {{"prior_s", n.adapt_prior_frames / model.mfcc.frame_rate_hz},
+                                {"time_constant_s", n.adapt_time_constant_frames / model.mfcc.frame_rate_hz},
+                                {"variance", n.adapt_variance}};
+  }
+  s["projection_dim"] = model.projection ? Json(model.projection->output_dim()) : Json(nullptr);
   const Json visual = model_sections::write_visual(model.basis, scratch);
   s["basis"] = {{"marks", model.basis.marks.num_marks()},
                 {"mark_dim", model.basis.marks.dim},

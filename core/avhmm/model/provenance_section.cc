@@ -19,6 +19,7 @@ Json write_provenance(const Provenance& p) {
   s["final_log_likelihood"] = p.final_log_likelihood;
   s["tool_version"] = p.tool_version;
   s["date"] = p.date;
+  if (!p.notice.empty()) s["notice"] = p.notice;  // absent in models without one, as before it existed
   return s;
 }
 
@@ -44,6 +45,11 @@ Result<Provenance> read_provenance(const Json& section) {
   Result<std::string> date = model_json::read_string(section, kSection, "date");
   if (!date.ok()) return date.status();
   p.date = std::move(*date);
+  if (section.contains("notice")) {
+    Result<std::string> notice = model_json::read_string(section, kSection, "notice");
+    if (!notice.ok()) return notice.status();
+    p.notice = std::move(*notice);
+  }
   return p;
 }
 

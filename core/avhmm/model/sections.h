@@ -35,8 +35,10 @@ Result<Provenance> read_provenance(const Json& section);
 Json write_frontend(const Model& model, BlobWriter& blob);
 Status read_frontend(const Json& section, const BlobReader& blob, Model& model);
 Status validate_frontend(const Model& model);
-// The dimension of o_at the front end produces: cepstra × (2·tc + 1).
+// The dimension of the stacked frames: cepstra × (2·tc + 1).
 int stacked_audio_dim(const Model& model);
+// The dimension of o_at the front end produces: the projection's Dp, else the stacked one.
+int observed_audio_dim(const Model& model);
 
 // "visual": mark names, f_0, U, head reference. Validation also checks K = hmm.visual_dim.
 Json write_visual(const VisualBasis& basis, BlobWriter& blob);

@@ -10,7 +10,7 @@ Result<Eigen::MatrixXd> mfcc_at_rate(const float* samples, size_t n, double samp
 }
 
 Result<Eigen::MatrixXd> audio_observations(Eigen::MatrixXd mfcc, const FeatureNormalization* normalization,
-                                           int context) {
+                                           int context, const FeatureProjection* projection) {
   if (normalization) {
     if (normalization->dim() != mfcc.cols()) {
       return Status::Error("audio features: normalisation has " + std::to_string(normalization->dim()) +
@@ -18,12 +18,14 @@ Result<Eigen::MatrixXd> audio_observations(Eigen::MatrixXd mfcc, const FeatureNo
     }
     AVHMM_RETURN_IF_ERROR(apply_normalization(*normalization, mfcc));
   }
-  return stack_context(mfcc, context);
+  auto stacked = stack_context(mfcc, context);
+  if (!stacked.ok() || !projection) return stacked;
+  return apply_projection(*projection, *stacked);
 }
 
 Result<AudioObservationStream> AudioObservationStream::Create(MfccOptions options, double sample_rate_hz,
                                                               std::optional<FeatureNormalization> normalization,
-                                                              int context) {
+                                                              int context, std::optional<FeatureProjection> projection) {
   options.sample_rate_hz = sample_rate_hz;
   auto mfcc = MfccStream::Create(options);
   if (!mfcc.ok()) return mfcc.status();
@@ -39,7 +41,14 @@ Result<AudioObservationStream> AudioObservationStream::Create(MfccOptions option
   }
   auto stacker = ContextStream::Create(mfcc->num_coefficients(), context);
   if (!stacker.ok()) return stacker.status();
-  return AudioObservationStream(std::move(mfcc).value(), std::move(stacker).value(), std::move(normalizer));
+  if (projection) {
+    AVHMM_RETURN_IF_ERROR(validate(*projection));
+    if (projection->input_dim() != stacker->output_dim())
+      return Status::Error("audio features: the projection takes " + std::to_string(projection->input_dim()) +
+                           "-dimensional frames, the stacked frames have " + std::to_string(stacker->output_dim()));
+  }
+  return AudioObservationStream(std::move(mfcc).value(), std::move(stacker).value(), std::move(normalizer),
+                                std::move(projection));
 }
 
 Status AudioObservationStream::drain_mfcc() {
@@ -67,7 +76,12 @@ void AudioObservationStream::reset() {
   if (normalizer_) normalizer_->reset();
 }
 
-bool AudioObservationStream::pop(Eigen::Ref<Eigen::VectorXd> out) { return context_.pop(out); }
+bool AudioObservationStream::pop(Eigen::Ref<Eigen::VectorXd> out) {
+  if (!projection_) return context_.pop(out);
+  if (!context_.pop(stacked_)) return false;
+  project_frame(*projection_, stacked_, centred_, out);  // as apply_projection does per row
+  return true;
+}
 
 double AudioObservationStream::lookahead_frames() const {
   // Frame t can be computed once sample s_t + W − 1 has arrived, about W/2 after its centre.

@@ -1,6 +1,7 @@
 // From samples to the AV-HMM's audio observations o_at, in the one order every caller
 // uses (training, batch inversion, the streaming engine):
-//   MFCC a_t (frontend/mfcc.h) → normalise each cepstrum (model statistics) → stack ±tc.
+//   MFCC a_t (frontend/mfcc.h) → normalise each cepstrum (model statistics) → stack ±tc
+//   → project (frontend/feature_projection.h), when the model has a projection.
 // Normalising before stacking equals normalising the stacked vector with the statistics
 // replicated, and keeps the statistics at C numbers instead of C·(2tc+1).
 #pragma once
@@ -11,6 +12,7 @@
 
 #include "avhmm/common/result.h"
 #include "avhmm/frontend/context.h"
+#include "avhmm/frontend/feature_projection.h"
 #include "avhmm/frontend/mfcc.h"
 #include "avhmm/frontend/mfcc_options.h"
 #include "avhmm/frontend/normalization.h"
@@ -21,38 +23,44 @@ namespace avhmm {
 // replaced (band edges are in Hz, so features do not depend on the rate).
 Result<Eigen::MatrixXd> mfcc_at_rate(const float* samples, size_t n, double sample_rate_hz, MfccOptions options);
 
-// o_at [T, C·(2tc+1)] from MFCC frames [T, C]; `normalization` [C] may be absent.
+// o_at [T, C·(2tc+1)] (or [T, Dp] projected) from MFCC frames [T, C]; `normalization` [C]
+// and `projection` may be absent.
 Result<Eigen::MatrixXd> audio_observations(Eigen::MatrixXd mfcc, const FeatureNormalization* normalization,
-                                           int context);
+                                           int context, const FeatureProjection* projection = nullptr);
 
 // The same, streaming: push() blocks of samples, pop() observation frames as they become
 // ready (look-ahead: the MFCC window's half plus tc frames), finish() at the end.
 class AudioObservationStream {
  public:
   static Result<AudioObservationStream> Create(MfccOptions options, double sample_rate_hz,
-                                               std::optional<FeatureNormalization> normalization, int context);
+                                               std::optional<FeatureNormalization> normalization, int context,
+                                               std::optional<FeatureProjection> projection = std::nullopt);
   Status push(const float* samples, size_t n);
   Status finish();
   void reset();
   // Next observation frame into out [dim()]; false when none is ready.
   bool pop(Eigen::Ref<Eigen::VectorXd> out);
   int64_t next_frame() const { return context_.next_output_frame(); }
-  int dim() const { return context_.output_dim(); }
+  int dim() const { return projection_ ? projection_->output_dim() : context_.output_dim(); }
   // How far past its centre the audio must reach before frame t can be popped, in frames:
   // tc frames of context plus the MFCC window's second half (the algorithmic latency of the
   // front end; divide by the frame rate for seconds).
   double lookahead_frames() const;
 
  private:
-  AudioObservationStream(MfccStream mfcc, ContextStream context, std::optional<RunningNormalizer> normalizer)
+  AudioObservationStream(MfccStream mfcc, ContextStream context, std::optional<RunningNormalizer> normalizer,
+                         std::optional<FeatureProjection> projection)
       : mfcc_(std::move(mfcc)), context_(std::move(context)), normalizer_(std::move(normalizer)),
-        frame_(mfcc_.num_coefficients()) {}
+        projection_(std::move(projection)), frame_(mfcc_.num_coefficients()), stacked_(context_.output_dim()), centred_(context_.output_dim()) {}
   Status drain_mfcc();
 
   MfccStream mfcc_;
   ContextStream context_;
   std::optional<RunningNormalizer> normalizer_;  // the same recursion as batch (normalization.h)
-  Eigen::VectorXd frame_;  // scratch [C]
+  std::optional<FeatureProjection> projection_;
+  Eigen::VectorXd frame_;    // scratch [C]
+  Eigen::VectorXd stacked_;  // scratch [C·(2tc+1)]
+  Eigen::VectorXd centred_;  // scratch [C·(2tc+1)]
 };
 
 }  // namespace avhmm

@@ -58,6 +58,17 @@ void expect_bit_equal(const Model& a, const Model& b) {
   EXPECT_EQ(std::memcmp(&a.provenance.final_log_likelihood, &b.provenance.final_log_likelihood, 8), 0);
   EXPECT_EQ(a.provenance.tool_version, b.provenance.tool_version);
   EXPECT_EQ(a.provenance.date, b.provenance.date);
+  EXPECT_EQ(a.provenance.notice, b.provenance.notice);
+  if (a.normalization && b.normalization) {
+    EXPECT_EQ(std::memcmp(&a.normalization->adapt_prior_frames, &b.normalization->adapt_prior_frames, 8), 0);
+    EXPECT_EQ(std::memcmp(&a.normalization->adapt_time_constant_frames, &b.normalization->adapt_time_constant_frames, 8), 0);
+    EXPECT_EQ(a.normalization->adapt_variance, b.normalization->adapt_variance);
+  }
+  ASSERT_EQ(a.projection.has_value(), b.projection.has_value());
+  if (a.projection) {
+    EXPECT_TRUE(bit_equal(a.projection->mean, b.projection->mean));
+    EXPECT_TRUE(bit_equal(a.projection->matrix, b.projection->matrix));
+  }
 }
 
 class RoundTrip : public ::testing::TestWithParam<CovarianceType> {};
@@ -96,6 +107,39 @@ TEST_P(RoundTrip, WithFapMapping) {
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(again->json, file->json);
   EXPECT_EQ(again->blob, file->blob);
+}
+
+// A model of the real-voice front end: adaptive normalisation, a PCA of the stacked frames
+// (the HMM sees Dp = 9 of the 15 stacked dimensions) and a provenance notice.
+TEST_P(RoundTrip, WithAdaptiveNormalisationProjectionAndNotice) {
+  Model model = test::random_model(GetParam(), 2, 2, 3, 1, 2, 8);  // HMM audio_dim 3·3 = 9
+  model.context = 2;                                               // stacked: 3·5 = 15
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  FeatureProjection p;
+  p.mean = Eigen::VectorXd::NullaryExpr(15, [&] { return g(rng); });
+  p.matrix = Eigen::MatrixXd::NullaryExpr(9, 15, [&] { return g(rng); });
+  model.projection = p;
+  model.normalization->adapt_prior_frames = 12.5;
+  model.normalization->adapt_time_constant_frames = 50;
+  model.normalization->adapt_variance = true;
+  model.provenance.notice = "Trained on test data (CC BY 4.0)";
+  const Result<SerializedModel> file = serialize_model(model);
+  ASSERT_TRUE(file.ok()) << file.message();
+  const Result<Model> loaded = load_model(file->json, file->blob);
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  expect_bit_equal(model, *loaded);
+  const Result<SerializedModel> again = serialize_model(*loaded);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->json, file->json);
+  EXPECT_EQ(again->blob, file->blob);
+  // A projection whose rows do not match the HMM is refused on save, naming both.
+  Model wrong = model;
+  wrong.projection->matrix = Eigen::MatrixXd::Ones(8, 15);
+  EXPECT_NE(serialize_model(wrong).message().find("frontend.projection's rows"), std::string::npos);
+  wrong = model;
+  wrong.normalization->adapt_time_constant_frames = 0.5;
+  EXPECT_NE(serialize_model(wrong).message().find("adapt_time_constant_frames"), std::string::npos);
 }
 
 TEST_P(RoundTrip, WithoutNormalization) {

@@ -12,7 +12,8 @@ namespace avhmm::pipeline {
 
 Result<Eigen::MatrixXd> estimate_track(const Model& model, const ConditionalModel& conditional,
                                        const Eigen::MatrixXd& mfcc, const EvaluationOptions& options) {
-  auto observations = audio_observations(mfcc, model.normalization ? &*model.normalization : nullptr, model.context);
+  auto observations = audio_observations(mfcc, model.normalization ? &*model.normalization : nullptr, model.context,
+                                         model.projection ? &*model.projection : nullptr);
   if (!observations.ok()) return observations.status();
   if (!options.streaming) {
     auto terms = compute_audio_terms(conditional, *observations);

@@ -87,10 +87,11 @@ Result<PreparedTraining> prepare_training(LoadedCorpus corpus, const MfccOptions
 }
 
 Result<std::vector<Eigen::MatrixXd>> audio_observations_of(const LoadedCorpus& corpus,
-                                                           const FeatureNormalization& normalization, int context) {
+                                                           const FeatureNormalization& normalization, int context,
+                                                           const FeatureProjection* projection) {
   std::vector<Eigen::MatrixXd> out;
   for (const LoadedUtterance& u : corpus.utterances) {
-    auto observations = audio_observations(u.mfcc, &normalization, context);
+    auto observations = audio_observations(u.mfcc, &normalization, context, projection);
     if (!observations.ok()) return Status::Error("utterance " + u.id + ": " + observations.message());
     out.push_back(std::move(observations).value());
   }
@@ -101,6 +102,17 @@ Result<Model> train_model(const PreparedTraining& prepared, const HmmConfigurati
                           const BaumWelchOptions& options, const std::string& corpus_name, TrainingReport* report) {
   auto audio = audio_observations_of(prepared.corpus, prepared.normalization, configuration.context);
   if (!audio.ok()) return audio.status();
+  std::optional<FeatureProjection> projection;
+  if (configuration.audio_dims > 0) {
+    auto pca = estimate_pca_projection(*audio, configuration.audio_dims);
+    if (!pca.ok()) return pca.status();
+    for (Eigen::MatrixXd& a : *audio) {
+      auto projected = apply_projection(*pca, a);
+      if (!projected.ok()) return projected.status();
+      a = std::move(projected).value();
+    }
+    projection = std::move(pca).value();
+  }
   std::vector<std::string> ids;
   for (const LoadedUtterance& u : prepared.corpus.utterances) ids.push_back(u.id);
   auto sequences = joint_sequences(*audio, prepared.visual, ids);
@@ -116,6 +128,7 @@ Result<Model> train_model(const PreparedTraining& prepared, const HmmConfigurati
   model.mfcc = prepared.mfcc;
   model.context = configuration.context;
   model.normalization = prepared.normalization;
+  model.projection = std::move(projection);
   model.basis = prepared.basis;
   model.fap = prepared.fap;
   model.av.hmm = std::move(hmm).value();

@@ -36,6 +36,7 @@ struct HmmConfiguration {
   CovarianceType covariance = CovarianceType::kFull;
   int context = 5;
   std::uint64_t seed = 1;
+  int audio_dims = 0;  // > 0: PCA of the stacked audio to this many dimensions (frontend/feature_projection.h)
 };
 
 // Trains the AV-HMM of one configuration and assembles the model. `options` carries the
@@ -46,7 +47,8 @@ Result<Model> train_model(const PreparedTraining& prepared, const HmmConfigurati
 
 // The audio observations o_at [T, Da] of every loaded utterance under a model's front end.
 Result<std::vector<Eigen::MatrixXd>> audio_observations_of(const LoadedCorpus& corpus,
-                                                           const FeatureNormalization& normalization, int context);
+                                                           const FeatureNormalization& normalization, int context,
+                                                           const FeatureProjection* projection = nullptr);
 
 const char* covariance_name(CovarianceType type);  // "full" | "diagonal"
 Result<CovarianceType> parse_covariance(const std::string& name);
