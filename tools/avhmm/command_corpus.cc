@@ -79,6 +79,23 @@ void add_import(CLI::App& corpus) {
     print_report(csv_args->out, report);
   });
 
+  auto speech_dirs = std::make_shared<std::vector<std::string>>();
+  auto speech_args = std::make_shared<ImportArgs>();
+  auto speech = std::make_shared<corpus::SpeechImportOptions>();
+  CLI::App* sp = import->add_subcommand("speech", "Folders of speech only (.wav/.flac): an audio-only corpus for stage 2");
+  sp->add_option("DIR", *speech_dirs, "Source folders")->required();
+  sp->add_option("-o,--output", speech_args->out, "Corpus folder to write")->required();
+  sp->add_flag("--force", speech_args->force, "Replace the output folder if it exists");
+  sp->add_option("--frame-rate", speech->frame_rate_hz, "Frame rate of the features (Hz)")->capture_default_str();
+  sp->add_option("--name", speech->name, "Corpus name")->capture_default_str();
+  sp->add_option("--source", speech->source, "Where the data come from");
+  sp->add_option("--licence", speech->licence, "Licence text");
+  sp->callback([speech_dirs, speech_args, speech] {
+    corpus::ImportReport report;
+    check(corpus::import_speech(*speech_dirs, speech_args->out, speech_args->force, *speech, &report));
+    print_report(speech_args->out, report);
+  });
+
   add_corpus_import_video(import);
 }
 

@@ -59,6 +59,18 @@ struct CsvImportOptions {
 Status import_csv(const std::string& dir, const std::string& out, bool overwrite, const CsvImportOptions& options,
                   ImportReport* report);
 
+// Folders of speech only (e.g. ../shared/data/speech_multi/librispeech) → an audio-only
+// corpus: every .wav/.flac/.ogg/.aiff file, id = its name without extension (unique across
+// the folders), speaker from the name (LibriSpeech SPEAKER-…, speechocean762's first 4 digits,
+// else the part before '_' or '-'); the audio is stored as WAV at its own rate.
+struct SpeechImportOptions {
+  double frame_rate_hz = 25;  // the rate the corpus's features will be computed at
+  std::string name = "speech";
+  std::string source, licence;
+};
+Status import_speech(const std::vector<std::string>& dirs, const std::string& out, bool overwrite,
+                     const SpeechImportOptions& options, ImportReport* report);
+
 // Shared helpers of the importers.
 // The text without lines starting with '#'.
 std::string strip_comment_lines(const std::string& text);
