@@ -1,32 +1,35 @@
 #!/usr/bin/env bash
-# Rebuilds the shipped default model, models/default.json + models/default.bin, from
-# sources alone, byte for byte (`make model`):
-#   1. a synthetic audio-visual corpus of Spanish digit strings (espeak-ng + the articulatory
-#      model, docs/articulatory_model.md), one voice, 30 fps, 11025 Hz audio;
-#   2. stage 1: Baum-Welch on it, full covariance, N = 4, M = 2, tc = 5, K = 2 (the paper's
-#      best configuration);
-#   3. a speech-only corpus of the same task spoken by 25 voices (13 male, 12 female variants);
-#   4. stage 2: the audio Gaussians re-estimated on it, fed back by the paper's rule (on
-#      held-out voices it beat the conditional rule: docs/reproduction.md).
-# Both trainings take the portable distance kernel (--kernel portable): the same bits on every
-# CPU, where the default would take AVX2+FMA where present and round differently (~1e-15).
-# Environment (for tests of the same pipeline at reduced size): OUT (default
-# models/default.json), WORK (build/model-work), AV_UTTERANCES (200), SPEECH_UTTERANCES (250),
-# ITERATIONS (30), CLI (build/native/tools/avhmm).
+# Rebuilds the shipped default model, models/default.json + models/default.bin, from the
+# real audio-visual speech in ../shared/data, byte for byte (`make model`):
+#   1. GRID speaker s1 (400 utterances, 25 fps video landmarks + 16 kHz audio) as a corpus;
+#   2. stage 1 on its training part (every 5th utterance held out, the split every figure of
+#      the README is measured on), with the configuration chosen on unheard voices
+#      (docs/reproduction.md, "Real voices"): c0 + c1..c11, adaptive mean and variance
+#      normalisation (2 s), context tc = 3, N = 8 states, M = 2 full-covariance mixtures, K = 2.
+# There is no stage 2: re-estimating the audio part on the 389 speakers of speech_multi
+# lowered the lip-opening r of unheard voices with either feedback rule (docs/reproduction.md).
+# Training takes the portable distance kernel (--kernel portable): the same bits on every CPU,
+# where the default would take AVX2+FMA where present and round differently (~1e-15).
+# Environment: OUT (default models/default.json), WORK (build/model-work), GRID
+# (../shared/data/grid_s1), ITERATIONS (20), CLI (build/native/tools/avhmm).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 CLI=${CLI:-build/native/tools/avhmm}
 OUT=${OUT:-models/default.json}
 WORK=${WORK:-build/model-work}
-AV_UTTERANCES=${AV_UTTERANCES:-200}
-SPEECH_UTTERANCES=${SPEECH_UTTERANCES:-250}
-ITERATIONS=${ITERATIONS:-30}
+GRID=${GRID:-../shared/data/grid_s1}
+ITERATIONS=${ITERATIONS:-20}
+if [ ! -d "$GRID" ]; then
+  echo "make_model: $GRID is missing: the default model is trained on GRID s1 (../shared/data/grid_s1)" >&2
+  exit 2
+fi
 # The model records its training date; a fixed one makes the bytes reproducible.
 export SOURCE_DATE_EPOCH=${SOURCE_DATE_EPOCH:-1765584000}  # 2025-12-13T00:00:00Z
+NOTICE="Trained on the GRID audio-visual corpus, speaker s1: M. Cooke, J. Barker, S. Cunningham, X. Shao, \
+An audio-visual corpus for speech perception and automatic speech recognition, JASA 120(5):2421-2424, 2006 \
+(CC BY 4.0, Zenodo record 3625687); lip landmarks derived with @vladmandic/face-api (MIT). See NOTICE."
 mkdir -p "$WORK"
-"$CLI" corpus synth -o "$WORK/av" --seed 1 --utterances "$AV_UTTERANCES" --force
-"$CLI" corpus synth -o "$WORK/speech" --seed 2 --utterances "$SPEECH_UTTERANCES" --speakers 25 --audio-only --force
-"$CLI" train "$WORK/av" -o "$WORK/stage1.json" --states 4 --mixtures 2 --covariance full --context 5 --kernel portable \
-  --components 2 --seed 1 --iterations "$ITERATIONS" --quiet
-"$CLI" adapt "$WORK/stage1.json" "$WORK/speech" -o "$OUT" --feedback paper --iterations "$ITERATIONS" --kernel portable --quiet
+"$CLI" corpus import grid "$GRID" -o "$WORK/grid" --force > "$WORK/import.log"
+"$CLI" train "$WORK/grid" --part train --every 5 -o "$OUT" --states 8 --mixtures 2 --covariance full --context 3 \
+  --components 2 --c0 --adapt-seconds 2 --seed 1 --iterations "$ITERATIONS" --kernel portable --notice "$NOTICE" --quiet
 "$CLI" info "$OUT" | head -20

@@ -9,7 +9,7 @@ import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 
-import { importAvhmm, needsShared } from '../support/paths.mjs';
+import { importAvhmm, needsShared, root } from '../support/paths.mjs';
 import { cliInvert, ensureGridModel, gridWav, readWav16 } from '../support/test_model.mjs';
 
 const skip = needsShared('data/grid_s1');
@@ -123,4 +123,23 @@ test('model info, and errors carry the core message', { skip }, () => {
   const engine = avhmm.createLipSyncEngine(model, 16000);
   assert.throws(() => engine.push(new Float32Array([0, NaN, 0])), /./);
   engine.dispose();
+});
+
+// The shipped default model has the real-voice front end (c0, adaptive mean and variance
+// normalisation): the live engine and batch inversion in wasm give the native numbers.
+test('the shipped default model (adaptive normalisation): wasm streaming and batch equal the CLI', { skip }, () => {
+  const json = path.join(root, 'models/default.json');
+  const shipped = { json: readFileSync(json, 'utf8'), blob: new Uint8Array(readFileSync(path.join(root, 'models/default.bin'))) };
+  const info = avhmm.engineModelInfo(shipped);
+  assert.equal(info.context, 3);
+  const streamedCli = cliInvert(json, gridWav(), path.join(work, 'default-stream.csv'), ['--streaming']);
+  const engine = avhmm.createLipSyncEngine(shipped, audio.sampleRateHz);
+  const frames = streamFrames(engine, audio.samples, 128);
+  engine.dispose();
+  assert.equal(frames.length, streamedCli.visual.length);
+  frames.forEach((f, t) => f.visual.forEach((v, k) => assertClosePrinted(v, streamedCli.visual[t][k], `streamed frame ${t} v${k + 1}`)));
+  const batchCli = cliInvert(json, gridWav(), path.join(work, 'default-batch.csv'));
+  const batch = avhmm.invertBatch(shipped, audio.samples, audio.sampleRateHz);
+  assert.equal(batch.length, batchCli.visual.length);
+  batch.forEach((f, t) => f.visual.forEach((v, k) => assertClosePrinted(v, batchCli.visual[t][k], `batch frame ${t} v${k + 1}`)));
 });

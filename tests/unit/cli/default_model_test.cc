@@ -1,7 +1,8 @@
-// The shipped default model: it loads, and tools/make_model.sh rebuilds it from sources
-// (issue: a clean clone reproduces models/default.*): byte for byte on the platform that
+// The shipped default model: it loads, tools/make_model.sh rebuilds it from the GRID data in
+// ../shared (a clean clone reproduces models/default.*): byte for byte on the platform that
 // made it, and to rounding (1e-9 of each array's largest value) where libm or the CPU's
-// code paths round the last bits differently.
+// code paths round the last bits differently; and it follows real voices: held-out GRID
+// utterances and the EMA voices it never heard, better than the level meter.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -16,22 +17,26 @@
 #include "avhmm/io/audio_file.h"
 #include "avhmm/io/csv_table.h"
 #include "cli_runner.h"
+#include "test_support.h"
 
 namespace avhmm {
 namespace {
 
-int run_make_model(const std::string& out, const std::string& work, const std::string& sizes) {
-  const std::string command = sizes + " CLI=" + AVHMM_CLI_PATH + " OUT=" + out + " WORK=" + work + " " +
-                              AVHMM_SOURCE_DIR + "/tools/make_model.sh > " + work + ".log 2>&1";
+int run_make_model(const std::string& out, const std::string& work) {
+  const std::string command = "GRID=" + test::shared_dir() + "/data/grid_s1 CLI=" + AVHMM_CLI_PATH + " OUT=" + out +
+                              " WORK=" + work + " " + AVHMM_SOURCE_DIR + "/tools/make_model.sh > " + work + ".log 2>&1";
   return std::system(command.c_str());
 }
 
 TEST(DefaultModel, LoadsAndDescribesItself) {
   const auto info = test::run_cli(std::string("info ") + AVHMM_SOURCE_DIR + "/models/default.json");
   ASSERT_EQ(info.exit_code, 0) << info.output;
-  EXPECT_NE(info.output.find("N=4 states, M=2 mixtures, full covariance"), std::string::npos) << info.output;
-  EXPECT_NE(info.output.find("context tc=5"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("N=8 states, M=2 mixtures, full covariance"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("context tc=3"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("adaptive (time constant 2 s"), std::string::npos) << info.output;
   EXPECT_NE(info.output.find("FAPs:"), std::string::npos) << info.output;
+  // The attribution the GRID licence (CC BY 4.0) asks for travels with the model.
+  EXPECT_NE(info.output.find("notice:     Trained on the GRID audio-visual corpus"), std::string::npos) << info.output;
 }
 
 // What differs between two models beyond rounding, "" when nothing does: the JSON documents
@@ -88,8 +93,9 @@ std::string model_differences(const std::string& built, const std::string& shipp
 }
 
 TEST(DefaultModel, RebuildsFromSources) {
+  AVHMM_REQUIRE_SHARED("data/grid_s1");
   const std::string dir = test::make_temp_dir("avhmm-default-model");
-  ASSERT_EQ(run_make_model(dir + "/default.json", dir + "/work", ""), 0) << test::read_file_bytes(dir + "/work.log");
+  ASSERT_EQ(run_make_model(dir + "/default.json", dir + "/work"), 0) << test::read_file_bytes(dir + "/work.log");
   const std::string shipped = std::string(AVHMM_SOURCE_DIR) + "/models/default";
   const bool identical = test::read_file_bytes(dir + "/default.json") == test::read_file_bytes(shipped + ".json") &&
                          test::read_file_bytes(dir + "/default.bin") == test::read_file_bytes(shipped + ".bin");
@@ -125,7 +131,7 @@ TEST(DefaultModel, SilenceAndClippedAudioGiveFiniteTracks) {
     ASSERT_EQ(run.exit_code, 0) << name << ": " << run.output;
     auto track = io::read_csv(dir + "/" + name + ".csv");
     ASSERT_TRUE(track.ok()) << track.message();
-    EXPECT_EQ(track->values.rows(), 60) << name;  // 2 s at 30 fps
+    EXPECT_EQ(track->values.rows(), 50) << name;  // 2 s at 25 fps
     EXPECT_TRUE(track->values.allFinite()) << name;
   }
   std::filesystem::remove_all(dir);
@@ -133,10 +139,65 @@ TEST(DefaultModel, SilenceAndClippedAudioGiveFiniteTracks) {
 
 TEST(DefaultModel, AudioShorterThanTheContextWindowIsAClearError) {
   const std::string dir = test::make_temp_dir("avhmm-short-audio");
-  // 0.2 s = 6 frames at 30 fps, fewer than the 2·tc + 1 = 11 frames of the context window.
+  // 0.2 s = 5 frames at 25 fps, fewer than the 2·tc + 1 = 7 frames of the context window.
   const auto run = invert_samples(dir, "short", std::vector<float>(2205, 0.1f));
   EXPECT_NE(run.exit_code, 0);
   EXPECT_NE(run.output.find("longer than the utterance"), std::string::npos) << run.output;
+  std::filesystem::remove_all(dir);
+}
+
+// `avhmm eval ARGS --json` → the parsed JSON (empty on failure, with the output in *log).
+nlohmann::json eval_json(const std::string& args, std::string* log) {
+  const auto run = test::run_cli("eval " + args + " --json");
+  *log += run.output;
+  if (run.exit_code != 0) return nlohmann::json();
+  const size_t start = run.output.find('{');
+  return nlohmann::json::parse(run.output.substr(start == std::string::npos ? 0 : start), nullptr, false);
+}
+
+// Real voices, batch and streaming (the page's settings): on held-out GRID s1 utterances
+// (every 5th, never trained on) the lip opening follows the measured one closely and the
+// visual track scores at least the paper-configuration figure of ACC 0.739; on the EMA
+// voices (4 speakers, 5 utterances, none in training) the mouth follows the voice clearly
+// better than the level meter does on the same frames. The issue's target for the EMA
+// voices (0.55, +0.20) is not met yet: this guards what is (0.445 batch, 0.456 streaming, level 0.332).
+TEST(DefaultModel, FollowsRealVoicesBetterThanTheLevelMeter) {
+  AVHMM_REQUIRE_SHARED("data/grid_s1");
+  const std::string shared = test::shared_dir();
+  const std::string dir = test::make_temp_dir("avhmm-real-voices");
+  const std::string model = std::string(AVHMM_SOURCE_DIR) + "/models/default.json";
+  for (const auto& [corpus, source] : {std::pair<std::string, std::string>{"grid", "grid " + shared + "/data/grid_s1"},
+                                       {"haskins", "ema " + shared + "/data/haskins_ieee --sensors UL,LL,JAW --frame-rate 25"},
+                                       {"mocha", "ema " + shared + "/data/mocha_timit --sensors UL,LL,JAW --frame-rate 25"}}) {
+    const auto imported = test::run_cli("corpus import " + source + " -o " + dir + "/" + corpus);
+    ASSERT_EQ(imported.exit_code, 0) << imported.output;
+  }
+  for (const std::string mode : {"", " --streaming"}) {
+    std::string log;
+    const nlohmann::json grid = eval_json(model + " " + dir + "/grid --part test" + mode, &log);
+    const nlohmann::json grid_opening = eval_json(model + " " + dir + "/grid --part test --opening" + mode, &log);
+    ASSERT_TRUE(grid.is_object() && grid_opening.is_object()) << log;
+    EXPECT_GE(grid["acc"].get<double>(), 0.739) << mode;
+    EXPECT_GE(grid_opening["opening_r"].get<double>(), 0.85) << mode;
+    double r = 0, level = 0;
+    int utterances = 0;
+    for (const std::string corpus : {"haskins", "mocha"}) {
+      const nlohmann::json ema = eval_json(model + " " + dir + "/" + corpus + " --opening" + mode, &log);
+      ASSERT_TRUE(ema.is_object()) << log;
+      EXPECT_EQ(ema["measured_lips"], "outer") << "the EMA lip sensors sit on the outer lips";
+      for (const auto& u : ema["utterances"]) {
+        r += u["opening_r"].get<double>();
+        level += u["level_r"].get<double>();
+        ++utterances;
+      }
+    }
+    ASSERT_EQ(utterances, 5);
+    r /= utterances;
+    level /= utterances;
+    std::printf("default model%s: EMA voices lip-opening r %.3f, level meter %.3f; GRID held out r %.3f, ACC %.4f\n",
+                mode.c_str(), r, level, grid_opening["opening_r"].get<double>(), grid["acc"].get<double>());
+    EXPECT_GE(r, level + 0.10) << mode;
+  }
   std::filesystem::remove_all(dir);
 }
 
