@@ -6,7 +6,9 @@
 #     AMSE/ACC over N × M for full and diagonal covariance (Fig. 3), HMMI vs the Viterbi and
 #     MMSE baselines, the paper's two headline configurations;
 #   - true vs estimated trajectories (Fig. 4); streaming vs batch; stage-2 feedback rules on
-#     held-out voices.
+#     held-out voices;
+#   - real voices: GRID-trained models (the paper's configuration, the shipped one, stage 2 on
+#     real speech of many speakers) scored by lip-opening r on EMA voices they never heard.
 # Default: a reduced grid (N ∈ {2,4,8}, M ∈ {1,2,3}, tc = 5; minutes on 2 cores).
 # REPRODUCE_FULL=1: the paper's grid N 3..20, M 2..19, tc 2..5 (2592 trainings: a cluster job,
 # see README "Reproducing the paper").
@@ -72,6 +74,37 @@ if [ -d "$SHARED/data/grid_s1" ]; then
   "$CLI" plot "$W/grid_results.csv" -o "$W/figures_grid" --trajectory "$W/grid_tracks/$first_track" > /dev/null
 else
   log "GRID: $SHARED/data/grid_s1 is absent, skipped"
+fi
+
+# --- Real voices: GRID-trained models on the EMA voices they never heard -------------------
+# Lip-opening r (eval --opening) on held-out GRID and on the Haskins + MOCHA EMA voices, beside
+# the level meter; stage 2 on the 387 real speakers of speech_multi with both feedback rules.
+if [ -d "$SHARED/data/grid_s1" ] && [ -d "$SHARED/data/haskins_ieee" ] && [ -d "$SHARED/data/mocha_timit" ] &&
+   [ -d "$SHARED/data/speech_multi" ]; then
+  log "real voices: corpora"
+  "$CLI" corpus import ema "$SHARED/data/haskins_ieee" -o "$W/haskins" --sensors UL,LL,JAW --frame-rate 25 --force 2> /dev/null
+  "$CLI" corpus import ema "$SHARED/data/mocha_timit" -o "$W/mocha" --sensors UL,LL,JAW --frame-rate 25 --force 2> /dev/null
+  "$CLI" corpus import speech "$SHARED/data/speech_multi/librispeech" "$SHARED/data/speech_multi/speechocean762" \
+    -o "$W/speech_multi" --name speech_multi --force 2> /dev/null
+  log "real voices: models"
+  shipped=(--states 8 --mixtures 2 --context 3 --c0 --kernel portable)  # tools/make_model.sh's, less its notice
+  "$CLI" train "$W/grid" -o "$W/rv_paper.json" --part train --quiet > /dev/null
+  "$CLI" train "$W/grid" -o "$W/rv_c0.json" --part train "${shipped[@]}" --quiet > /dev/null
+  for seed in 1 2 3; do
+    "$CLI" train "$W/grid" -o "$W/rv_shipped_s$seed.json" --part train "${shipped[@]}" --adapt-seconds 2 --seed "$seed" --quiet > /dev/null
+  done
+  for rule in paper conditional; do
+    "$CLI" adapt "$W/rv_shipped_s1.json" "$W/speech_multi" -o "$W/rv_stage2_$rule.json" --feedback "$rule" --kernel portable --quiet > /dev/null
+  done
+  log "real voices: scores"
+  for m in paper c0 shipped_s1 shipped_s2 shipped_s3 stage2_paper stage2_conditional; do
+    "$CLI" eval "$W/rv_$m.json" "$W/grid" --part test --json > "$W/rv_${m}_grid.json"
+    "$CLI" eval "$W/rv_$m.json" "$W/grid" --part test --opening --json > "$W/rv_${m}_grid_opening.json"
+    for c in haskins mocha; do "$CLI" eval "$W/rv_$m.json" "$W/$c" --opening --json > "$W/rv_${m}_$c.json"; done
+  done
+  for c in haskins mocha; do "$CLI" eval "$W/rv_shipped_s1.json" "$W/$c" --opening --streaming --json > "$W/rv_shipped_s1_${c}_streaming.json"; done
+else
+  log "real voices: needs $SHARED/data/{grid_s1,haskins_ieee,mocha_timit,speech_multi}, skipped"
 fi
 "$CLI" plot "$W/synth_results.csv" -o "$W/figures_synth" > /dev/null
 

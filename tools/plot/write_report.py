@@ -86,6 +86,52 @@ def results_section(title, rows, figures, fig_dir, prefix):
     return out
 
 
+def real_voices_section(work):
+    """GRID-trained models on held-out GRID and on the EMA voices (lip-opening r, level meter)."""
+    def ema(name):
+        rs, levels = [], []
+        for c in ("haskins", "mocha"):
+            j = read_json(os.path.join(work, f"rv_{name}.json".replace(".json", f"_{c}.json")))
+            if not j:
+                return None
+            rs += [u["opening_r"] for u in j["utterances"]]
+            levels += [u["level_r"] for u in j["utterances"]]
+        return sum(rs) / len(rs), sum(levels) / len(levels), rs
+    models = (("paper", "the paper's configuration (N=4 M=2 full tc=5, c1..c11, global normalisation)"),
+              ("c0", "c0 + c1..c11, N=8 M=2 full tc=3, global normalisation"),
+              ("shipped_s1", "**shipped**: the same + adaptive CMVN 2 s (seed 1 = models/default)"),
+              ("shipped_s2", "the same, seed 2"), ("shipped_s3", "the same, seed 3"),
+              ("stage2_paper", "shipped + stage 2 on speech_multi, paper feedback"),
+              ("stage2_conditional", "shipped + stage 2 on speech_multi, conditional feedback"))
+    rows = ["| model (all trained on GRID s1, every 5th utterance held out) | GRID held out: pooled ACC | GRID held out: opening r | EMA voices: opening r | per utterance (F01 fast, F01, M01, M04, fsew0) |",
+            "|---|---|---|---|---|"]
+    level = None
+    for name, label in models:
+        g, go, e = read_json(os.path.join(work, f"rv_{name}_grid.json")), read_json(os.path.join(work, f"rv_{name}_grid_opening.json")), ema(name)
+        if not (g and go and e):
+            continue
+        level = (go["level_r"], e[1])
+        rows.append(f"| {label} | {g['acc']:.4f} | {go['opening_r']:.3f} | {e[0]:.3f} | {' '.join(f'{r:.2f}' for r in e[2])} |")
+    if level is None:
+        return ["## Real voices", "", "Skipped: needs ../shared/data/{grid_s1,haskins_ieee,mocha_timit,speech_multi}.", ""]
+    rows.append(f"| level meter (log RMS energy, 25 ms) | | {level[0]:.3f} | {level[1]:.3f} | |")
+    streaming = [read_json(os.path.join(work, f"rv_shipped_s1_{c}_streaming.json")) for c in ("haskins", "mocha")]
+    out = ["## Real voices: GRID-trained models on voices they never heard", "",
+           "Lip-opening r (`avhmm eval --opening`): per utterance, Pearson r between the opening of the",
+           "estimated face and the measured one (GRID: inner-lip landmarks 62/66; EMA: the UL–LL",
+           "sensor distance), mean over utterances. EMA voices: Haskins F01 (normal and fast), M01, M04",
+           "and MOCHA fsew0, none in any training set. speech_multi: 1119 utterances of 387 real",
+           "speakers (LibriSpeech, speechocean762), audio only.", ""] + rows + [""]
+    if all(streaming):
+        rs = [u["opening_r"] for j in streaming for u in j["utterances"]]
+        out += [f"Streaming (the page's engine, lag 2) with the shipped model: EMA voices r {sum(rs) / len(rs):.3f}.", ""]
+    out += ["Stage 2 on real speech raises the EMA figure a little with the conditional rule but costs",
+            "the held-out GRID accuracy far more (the audio Gaussians move to the many speakers while the",
+            "visual regressions stay the training speaker's); the paper's rule costs both. The shipped",
+            "model therefore has no stage 2; the adaptive normalisation is what carries it to other voices.", ""]
+    return out
+
+
 def main():
     work, report, fig_dir = sys.argv[1:4]
     os.makedirs(fig_dir, exist_ok=True)
@@ -135,6 +181,7 @@ def main():
         path = os.path.join(work, f"adapt_{rule}.txt")
         if os.path.exists(path):
             out.append(f"- `{rule}`: " + open(path).read().strip())
+    out += real_voices_section(work)
     out += ["", "## Reading these numbers", "",
             "- The synthetic corpus is easy for one voice (its lips are a deterministic function of the",
             "  phones) and hard across voices; GRID is real speech with tracked landmarks.",
