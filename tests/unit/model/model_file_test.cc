@@ -71,6 +71,19 @@ void expect_bit_equal(const Model& a, const Model& b) {
   }
 }
 
+// Save, load: bit-equal; save the loaded model again: the same bytes.
+void expect_round_trip(const Model& model) {
+  const Result<SerializedModel> file = serialize_model(model);
+  ASSERT_TRUE(file.ok()) << file.message();
+  const Result<Model> loaded = load_model(file->json, file->blob);
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  expect_bit_equal(model, *loaded);
+  const Result<SerializedModel> again = serialize_model(*loaded);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->json, file->json);
+  EXPECT_EQ(again->blob, file->blob);
+}
+
 class RoundTrip : public ::testing::TestWithParam<CovarianceType> {};
 
 TEST_P(RoundTrip, SaveLoadIsBitExact) {
@@ -124,15 +137,7 @@ TEST_P(RoundTrip, WithAdaptiveNormalisationProjectionAndNotice) {
   model.normalization->adapt_time_constant_frames = 50;
   model.normalization->adapt_variance = true;
   model.provenance.notice = "Trained on test data (CC BY 4.0)";
-  const Result<SerializedModel> file = serialize_model(model);
-  ASSERT_TRUE(file.ok()) << file.message();
-  const Result<Model> loaded = load_model(file->json, file->blob);
-  ASSERT_TRUE(loaded.ok()) << loaded.message();
-  expect_bit_equal(model, *loaded);
-  const Result<SerializedModel> again = serialize_model(*loaded);
-  ASSERT_TRUE(again.ok());
-  EXPECT_EQ(again->json, file->json);
-  EXPECT_EQ(again->blob, file->blob);
+  expect_round_trip(model);
   // A projection whose rows do not match the HMM is refused on save, naming both.
   Model wrong = model;
   wrong.projection->matrix = Eigen::MatrixXd::Ones(8, 15);
