@@ -3,7 +3,7 @@
 // worker drains, and keeps the block peak for the level meter. Allocates nothing per block.
 //
 // Ring layout (see web/app/ring.js): Int32 [0] samples written (wraps), [1] samples read,
-// [2] armed (1 = capture on); Float64 [2] context frame of the first captured sample,
+// [2] armed (1 = capture on); Float64 [2] context frame of the first captured sample (−1 until then),
 // [3] peak |x| since the main thread last reset it; then Float32 samples [capacity].
 const NOTIFY_EVERY = 512;  // wake the worker about every 10 ms at 48 kHz
 

@@ -99,8 +99,12 @@ test('file mode starts suspended, says so, and plays after a click anywhere', as
     }
     await page.mouse.click(5, 5);  // the page's corner, no control there
     await page.waitForFunction(() => window.avhmmApp.context.state === 'running' && window.avhmmApp.framesTotal >= 10, null, { timeout: 60000 });
-    const after = await page.evaluate(() => ({ hidden: document.getElementById('message').hidden, frames: window.avhmmApp.framesTotal }));
+    const after = await page.evaluate(() => ({ hidden: document.getElementById('message').hidden, frames: window.avhmmApp.framesTotal,
+      startTime: window.avhmmApp.session.startTime }));
     assert.equal(after.hidden, true, 'the paused notice stayed after the audio resumed');
+    // The first captured sample may be the context's frame 0 (it had not rendered before the
+    // click): the session still knows when it started, so the face and latency can follow it.
+    assert.ok(Number.isFinite(after.startTime) && after.startTime >= 0, `session.startTime ${after.startTime}`);
     console.log(`file: suspended with the notice for 1 s (0 frames); ${after.frames} frames after the click`);
     assert.deepEqual(page.errors, []);
   } finally {

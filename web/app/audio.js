@@ -55,7 +55,7 @@ export async function startSession({ context, model, source, lag, tapSeconds = 0
     onFrame: (cb) => { listeners.add(cb); return () => listeners.delete(cb); },
     onEnd: (cb) => { endListeners.add(cb); return () => endListeners.delete(cb); },
     get startTime() {
-      return views.index[2] === 1 && views.times[2] > 0 ? views.times[2] / context.sampleRate : NaN;
+      return views.index[2] === 1 && views.times[2] >= 0 ? views.times[2] / context.sampleRate : NaN;
     },
     takePeak() {
       const peak = views.times[3];
