@@ -23,6 +23,7 @@ void run_opening(const Model& model, const Flags& flags, const pipeline::Utteran
   // A corpus with the model's own marks is head-normalised as training did; any other
   // (EMA sensors, another landmark set) with its own reference.
   const corpus::CorpusInfo info = check(corpus::read_corpus_info(flags.corpus));
+  check(pipeline::corpus_lip_opening_marks(info));  // before any audio is read
   const bool same_marks = info.marks.names == model.basis.marks.names && info.marks.dim == model.basis.marks.dim;
   const auto test = check(pipeline::load_corpus(flags.corpus, selection, model.mfcc, same_marks ? &model.basis.head : nullptr));
   const auto result = check(pipeline::evaluate_opening(model, test, options));

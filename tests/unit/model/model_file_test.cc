@@ -93,16 +93,7 @@ TEST_P(RoundTrip, SaveLoadIsBitExact) {
   model.av.hmm.means(1, 1) = std::numeric_limits<double>::denorm_min();
   model.av.hmm.means(2, 2) = -std::numeric_limits<double>::max();
   model.provenance.seed = std::numeric_limits<std::uint64_t>::max();
-  const Result<SerializedModel> file = serialize_model(model);
-  ASSERT_TRUE(file.ok()) << file.message();
-  const Result<Model> loaded = load_model(file->json, file->blob);
-  ASSERT_TRUE(loaded.ok()) << loaded.message();
-  expect_bit_equal(model, *loaded);
-  // And serialising the loaded model gives the same bytes.
-  const Result<SerializedModel> again = serialize_model(*loaded);
-  ASSERT_TRUE(again.ok());
-  EXPECT_EQ(again->json, file->json);
-  EXPECT_EQ(again->blob, file->blob);
+  expect_round_trip(model);
 }
 
 TEST_P(RoundTrip, WithFapMapping) {

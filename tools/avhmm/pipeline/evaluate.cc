@@ -109,8 +109,14 @@ std::vector<std::pair<std::string, std::string>> corpus_feature_points(const cor
 
 }  // namespace
 
+Result<LipOpeningMarks> corpus_lip_opening_marks(const corpus::CorpusInfo& info) {
+  if (info.audio_only) return Status::Error(info.name + " is audio-only: --opening needs lip marks");
+  auto marks = find_lip_opening_marks(info.marks, corpus_feature_points(info));
+  if (!marks.ok()) return Status::Error("corpus " + info.name + ": " + marks.message());
+  return marks;
+}
+
 Result<OpeningEvaluation> evaluate_opening(const Model& model, const LoadedCorpus& test, const EvaluationOptions& options) {
-  if (test.info.audio_only) return Status::Error(test.info.name + " is audio-only: --opening needs lip marks");
   std::vector<std::pair<std::string, std::string>> model_points;
   if (model.fap) {
     for (const FeaturePointMark& p : model.fap->points) model_points.emplace_back(p.feature_point, p.mark);
@@ -119,8 +125,8 @@ Result<OpeningEvaluation> evaluate_opening(const Model& model, const LoadedCorpu
   }
   auto estimated_marks = find_lip_opening_marks(model.basis.marks, model_points);
   if (!estimated_marks.ok()) return Status::Error("model: " + estimated_marks.message());
-  auto measured_marks = find_lip_opening_marks(test.info.marks, corpus_feature_points(test.info));
-  if (!measured_marks.ok()) return Status::Error("corpus " + test.info.name + ": " + measured_marks.message());
+  auto measured_marks = corpus_lip_opening_marks(test.info);
+  if (!measured_marks.ok()) return measured_marks.status();
   auto conditional = make_conditional_model(model.av);
   if (!conditional.ok()) return conditional.status();
   OpeningEvaluation out;

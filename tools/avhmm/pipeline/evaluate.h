@@ -13,6 +13,7 @@
 #include "avhmm/inversion/streaming_inverter.h"
 #include "avhmm/model/model.h"
 #include "avhmm/pipeline/dataset.h"
+#include "avhmm/visual/lip_opening.h"
 
 namespace avhmm::pipeline {
 
@@ -64,6 +65,10 @@ struct OpeningEvaluation {
   int scored = 0;
   std::vector<UtteranceOpening> utterances;
 };
+
+// The lip midpoints of a corpus's marks (its feature_points, else the names avhmm knows);
+// fails naming what is missing. Cheap: callers check a corpus with it before loading it.
+Result<LipOpeningMarks> corpus_lip_opening_marks(const corpus::CorpusInfo& info);
 
 // `test` loaded with the model's MFCC options (any head reference). Fails naming what is
 // missing when the model's or the corpus's marks have no lip midpoints.
