@@ -68,7 +68,9 @@ val model_info(const Model& m) {
   out.set("numStates", m.av.hmm.num_states());
   out.set("numMixtures", m.av.hmm.num_mixtures());
   out.set("covariance", std::string(m.av.hmm.covariance_type == CovarianceType::kFull ? "full" : "diagonal"));
-  out.set("context", m.context);
+  out.set("context", context_name(m.context));  // "tc" or "P:F"
+  out.set("contextPast", m.context.past);
+  out.set("contextFuture", m.context.future);
   out.set("audioDim", m.av.audio_dim);
   out.set("visualDim", m.av.visual_dim());
   out.set("frameRateHz", m.mfcc.frame_rate_hz);

@@ -108,7 +108,7 @@ class FrontEnd {
     options_ = parsed->mfcc;
     mfcc_.emplace(std::move(mfcc).value());
     if (parsed->context > 0) {
-      Result<ContextStream> context = ContextStream::Create(mfcc_->num_coefficients(), parsed->context);
+      Result<ContextStream> context = ContextStream::Create(mfcc_->num_coefficients(), ContextWindow::symmetric(parsed->context));
       if (!context.ok()) {
         error_ = context.message();
         return;
@@ -190,7 +190,7 @@ class FrontEnd {
     out.set("windowLength", f.window_length);
     out.set("fftLength", f.fft_length);
     out.set("numCoefficients", mfcc_->num_coefficients());
-    out.set("context", context_ ? context_->context_frames() : 0);
+    out.set("context", context_ ? context_->context().past : 0);
     out.set("dim", dim());
     out.set("samplesAccepted", static_cast<double>(mfcc_->samples_accepted()));
     return out;

@@ -13,6 +13,18 @@ namespace {
 
 std::string text(const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
+// "tc=3" (symmetric, as before P:F) or "P=5 past, F=1 future frames", then the front end's
+// look-ahead: F frames and half the MFCC window (what the context costs a live face).
+std::string context_text(const nlohmann::json& s) {
+  const int past = s["context_past"], future = s["context_future"];
+  std::string out = past == future ? "tc=" + std::to_string(past)
+                                   : "P=" + std::to_string(past) + " past, F=" + std::to_string(future) + " future frames";
+  const double look_ahead_s = future / s["mfcc"]["frame_rate_hz"].get<double>() + 0.5 * s["mfcc"]["window_length_s"].get<double>();
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), " (look-ahead %.0f ms)", 1000 * look_ahead_s);
+  return out + buffer;
+}
+
 // ", adaptive (2 s, prior 2 s, mean + variance), PCA to 24 dimensions" or "".
 std::string normalization_detail(const nlohmann::json& s) {
   std::string out;
@@ -35,7 +47,7 @@ void print_human(const std::string& path, const nlohmann::json& s) {
             << text(s["covariance"]) << " covariance, D=" << s["dim"] << " (audio " << s["audio_dim"] << " + visual "
             << s["visual_dim"] << ")\n"
             << "front end:  " << s["cepstra"] << " cepstra at " << s["mfcc"]["frame_rate_hz"] << " frames/s from "
-            << s["mfcc"]["sample_rate_hz"] << " Hz audio, context tc=" << s["context"]
+            << s["mfcc"]["sample_rate_hz"] << " Hz audio, context " << context_text(s)
             << ", normalisation: " << text(s["normalization"]) << normalization_detail(s) << "\n"
             << "basis:      K=" << s["basis"]["components"] << " components over " << s["basis"]["marks"] << " marks ("
             << s["basis"]["mark_dim"] << "-D), head motion " << text(s["basis"]["head_motion"]) << "\n";

@@ -172,7 +172,8 @@ void add_sweep_command(CLI::App& app) {
       const Task& task = todo[i];
       try {
         const auto t0 = std::chrono::steady_clock::now();
-        pipeline::HmmConfiguration configuration{task.states, task.mixtures, task.covariance, task.context, flags->seed};
+        pipeline::HmmConfiguration configuration{task.states, task.mixtures, task.covariance,
+                                                 ContextWindow::symmetric(task.context), flags->seed};
         BaumWelchOptions options = flags->baum_welch.resolve();  // serial inside a task: tasks are the parallelism
         TrainingReport report;
         const Model model = check(pipeline::train_model(prepared, configuration, options, flags->train, &report));

@@ -16,7 +16,7 @@ namespace avhmm::cli {
 void add_train_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand("train", "Train an AV-HMM model on an audio-visual corpus (stage 1)");
   struct Flags {
-    std::string corpus, output, covariance = "full";
+    std::string corpus, output, covariance = "full", context = "5";
     pipeline::HmmConfiguration configuration;
     int components = 2;
     double frame_rate = 0;
@@ -36,7 +36,12 @@ void add_train_command(CLI::App& app) {
   command->add_option("--covariance", flags->covariance, "full or diagonal")
       ->check(CLI::IsMember({"full", "diagonal"}))
       ->capture_default_str();
-  command->add_option("--context", flags->configuration.context, "Context tc: frames t-tc..t+tc are stacked")
+  command->add_option("--context", flags->context,
+                      "Context: tc stacks frames t-tc..t+tc; P:F stacks t-P..t+F (live latency grows with F only)")
+      ->check([](const std::string& text) {
+        const Result<ContextWindow> c = parse_context(text);
+        return c.ok() ? std::string() : c.message();
+      })
       ->capture_default_str();
   command->add_option("--components,-K", flags->components, "Visual components K")->capture_default_str();
   command->add_option("--seed", flags->configuration.seed, "Seed of k-means and FastICA")->capture_default_str();
@@ -71,6 +76,7 @@ void add_train_command(CLI::App& app) {
     const auto started = std::chrono::steady_clock::now();
     const pipeline::UtteranceSelection selection = flags->selection.resolve();
     flags->configuration.covariance = check(pipeline::parse_covariance(flags->covariance));
+    flags->configuration.context = check(parse_context(flags->context));
     auto info = check(corpus::read_corpus_info(flags->corpus));
     MfccOptions mfcc = flags->mfcc;
     mfcc.frame_rate_hz = flags->frame_rate > 0 ? flags->frame_rate : info.frame_rate_hz;
@@ -108,9 +114,9 @@ void add_train_command(CLI::App& app) {
     model.provenance.notice = flags->notice;
     check(io::write_model_file(flags->output, model));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    std::printf("wrote %s: N=%d M=%d %s tc=%d K=%d, %d sequences, %ld frames, log-likelihood %.6e, %s (%.1f s)\n",
+    std::printf("wrote %s: N=%d M=%d %s context %s K=%d, %d sequences, %ld frames, log-likelihood %.6e, %s (%.1f s)\n",
                 flags->output.c_str(), flags->configuration.states, flags->configuration.mixtures,
-                flags->covariance.c_str(), flags->configuration.context, prepared.basis.num_components(),
+                flags->covariance.c_str(), context_name(flags->configuration.context).c_str(), prepared.basis.num_components(),
                 report.num_sequences, report.total_frames, report.final_log_likelihood,
                 report.converged ? "converged" : "iteration cap reached", seconds);
     if (report.floored_variances || report.repaired_covariances || report.reseeded_mixtures || report.dead_states) {

@@ -3,11 +3,12 @@
 // What the browser runs on microphone blocks and `avhmm invert --streaming` runs on files,
 // so both give the same numbers.
 //
-//   samples → AudioObservationStream (MFCC, normalisation, ±tc) → StreamingInverter (lag L)
+//   samples → AudioObservationStream (MFCC, normalisation, t−P..t+F) → StreamingInverter (lag L)
 //           → marks (visual basis) → FAPs (the model's mapping, when it has one)
 //
-// Latency: frame t is out once the audio reaches (t + L + tc + W/2/hop) frame periods, so
-// latency_frames() = L + tc + half the MFCC window, in frames of the model's frame rate.
+// Latency: frame t is out once the audio reaches (t + L + F + W/2/hop) frame periods, so
+// latency_frames() = L + F + half the MFCC window, in frames of the model's frame rate (F =
+// the context's future frames: tc for a symmetric one; the past frames cost no latency).
 #pragma once
 
 #include <deque>

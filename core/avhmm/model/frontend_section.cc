@@ -1,5 +1,5 @@
 // The "frontend" section: how audio becomes o_at — the MFCC options, the co-articulation
-// context tc and (optionally) the feature normalisation statistics.
+// context (tc, or P past and F future frames) and (optionally) the feature normalisation statistics.
 #include "avhmm/frontend/context.h"
 #include "avhmm/frontend/normalization.h"
 #include "avhmm/model/json_fields.h"
@@ -96,7 +96,7 @@ int cepstra(const MfccOptions& o) { return o.num_ceps + (o.include_c0 ? 1 : 0); 
 
 }  // namespace
 
-int stacked_audio_dim(const Model& model) { return cepstra(model.mfcc) * (2 * model.context + 1); }
+int stacked_audio_dim(const Model& model) { return cepstra(model.mfcc) * model.context.width(); }
 
 int observed_audio_dim(const Model& model) {
   return model.projection ? model.projection->output_dim() : stacked_audio_dim(model);
@@ -105,7 +105,9 @@ int observed_audio_dim(const Model& model) {
 Json write_frontend(const Model& model, BlobWriter& blob) {
   Json s = Json::object();
   s["mfcc"] = write_mfcc(model.mfcc);
-  s["context"] = model.context;
+  // A symmetric context is the number tc, as every model before P:F wrote it.
+  if (model.context.is_symmetric()) s["context"] = model.context.past;
+  else s["context"] = {{"past", model.context.past}, {"future", model.context.future}};
   s["cepstra"] = cepstra(model.mfcc);
   s["audio_dim"] = stacked_audio_dim(model);
   if (model.normalization) {
@@ -132,9 +134,18 @@ Status read_frontend(const Json& section, const BlobReader& blob, Model& model) 
   Result<MfccOptions> mfcc = read_mfcc(**mfcc_json);
   if (!mfcc.ok()) return mfcc.status();
   model.mfcc = *mfcc;
-  Result<std::int64_t> context = read_int(section, kSection, "context", 0, kMaxContextFrames);
-  if (!context.ok()) return context.status();
-  model.context = static_cast<int>(*context);
+  if (const auto c = section.find("context"); c != section.end() && c->is_object()) {
+    constexpr char kContext[] = "frontend.context";
+    Result<std::int64_t> past = read_int(*c, kContext, "past", 0, kMaxContextFrames);
+    if (!past.ok()) return past.status();
+    Result<std::int64_t> future = read_int(*c, kContext, "future", 0, kMaxContextFrames);
+    if (!future.ok()) return future.status();
+    model.context = {static_cast<int>(*past), static_cast<int>(*future)};
+  } else {
+    Result<std::int64_t> tc = read_int(section, kSection, "context", 0, kMaxContextFrames);
+    if (!tc.ok()) return tc.status();
+    model.context = ContextWindow::symmetric(static_cast<int>(*tc));
+  }
   // cepstra and audio_dim are derived; they must agree with what they are derived from.
   Result<std::int64_t> c = read_int(section, kSection, "cepstra", 1, 1 << 24);
   if (!c.ok()) return c.status();
@@ -145,7 +156,7 @@ Status read_frontend(const Json& section, const BlobReader& blob, Model& model) 
   if (!audio_dim.ok()) return audio_dim.status();
   if (*audio_dim != stacked_audio_dim(model))
     return Status::Error("frontend.audio_dim is " + std::to_string(*audio_dim) + ", expected " +
-                         std::to_string(stacked_audio_dim(model)) + " (cepstra × (2·context + 1))");
+                         std::to_string(stacked_audio_dim(model)) + " (cepstra × (past + future + 1))");
 
   if (const auto projection = section.find("projection"); projection != section.end()) {
     constexpr char kProjection[] = "frontend.projection";
@@ -219,9 +230,7 @@ Status validate_frontend(const Model& model) {
                            std::to_string(model.projection->input_dim()) + ", expected Dp x " +
                            std::to_string(stacked_audio_dim(model)) + " (audio_dim) with Dp <= audio_dim");
   }
-  if (model.context < 0 || model.context > kMaxContextFrames)
-    return Status::Error("frontend.context is " + std::to_string(model.context) + ", expected 0 .. " +
-                         std::to_string(kMaxContextFrames));
+  if (const Status c = validate(model.context); !c.ok()) return Status::Error("frontend." + c.message());
   if (model.normalization) {
     // Values are the front end's rules; which dimension they cover is the model file's.
     const Status values = validate(*model.normalization);

@@ -15,6 +15,7 @@
 
 #include "avhmm/common/result.h"
 #include "avhmm/fap/fap_mapping.h"
+#include "avhmm/frontend/context.h"
 #include "avhmm/frontend/feature_projection.h"
 #include "avhmm/frontend/mfcc_options.h"
 #include "avhmm/frontend/normalization.h"
@@ -34,12 +35,12 @@ struct Provenance {
   std::string notice;                 // attribution and licence of the training data ("" = none)
 };
 
-// Dimensions agree across the parts: av.audio_dim = (num_ceps + include_c0)·(2·context + 1),
+// Dimensions agree across the parts: av.audio_dim = (num_ceps + include_c0)·(P + F + 1),
 // or the projection's Dp when there is one (its input is that stacked dimension),
 // av.visual_dim() = basis K, normalisation (when present) of MFCC frames or stacked frames.
 struct Model {
   MfccOptions mfcc;  // audio → a_t
-  int context = 5;   // tc: o_at stacks the frames t-tc .. t+tc
+  ContextWindow context = ContextWindow::symmetric(5);  // o_at stacks the frames t−P .. t+F
   std::optional<FeatureNormalization> normalization;  // applied to features before the HMM
   std::optional<FeatureProjection> projection;        // applied after stacking (frontend/feature_projection.h)
   VisualBasis basis;  // o_vt ↔ marks: f = f_0 + U o_vt

@@ -21,7 +21,9 @@ nlohmann::json model_summary(const Model& model) {
   s["dim"] = hmm.dim();
   s["audio_dim"] = model.av.audio_dim;
   s["visual_dim"] = model.av.visual_dim();
-  s["context"] = model.context;
+  s["context"] = frontend["context"];  // tc, or {"past", "future"}, as in the file
+  s["context_past"] = model.context.past;
+  s["context_future"] = model.context.future;
   s["cepstra"] = frontend["cepstra"];
   s["mfcc"] = frontend["mfcc"];
   s["normalization"] = !model.normalization ? "none"

@@ -10,7 +10,7 @@ Result<Eigen::MatrixXd> mfcc_at_rate(const float* samples, size_t n, double samp
 }
 
 Result<Eigen::MatrixXd> audio_observations(Eigen::MatrixXd mfcc, const FeatureNormalization* normalization,
-                                           int context, const FeatureProjection* projection) {
+                                           ContextWindow context, const FeatureProjection* projection) {
   if (normalization) {
     if (normalization->dim() != mfcc.cols()) {
       return Status::Error("audio features: normalisation has " + std::to_string(normalization->dim()) +
@@ -25,7 +25,7 @@ Result<Eigen::MatrixXd> audio_observations(Eigen::MatrixXd mfcc, const FeatureNo
 
 Result<AudioObservationStream> AudioObservationStream::Create(MfccOptions options, double sample_rate_hz,
                                                               std::optional<FeatureNormalization> normalization,
-                                                              int context, std::optional<FeatureProjection> projection) {
+                                                              ContextWindow context, std::optional<FeatureProjection> projection) {
   options.sample_rate_hz = sample_rate_hz;
   auto mfcc = MfccStream::Create(options);
   if (!mfcc.ok()) return mfcc.status();
@@ -86,7 +86,7 @@ bool AudioObservationStream::pop(Eigen::Ref<Eigen::VectorXd> out) {
 double AudioObservationStream::lookahead_frames() const {
   // Frame t can be computed once sample s_t + W − 1 has arrived, about W/2 after its centre.
   const MfccFraming& framing = mfcc_.framing();
-  return context_.context_frames() + 0.5 * framing.window_length / framing.hop_samples;
+  return context_.lookahead_frames() + 0.5 * framing.window_length / framing.hop_samples;
 }
 
 }  // namespace avhmm

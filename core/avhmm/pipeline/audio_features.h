@@ -1,9 +1,9 @@
 // From samples to the AV-HMM's audio observations o_at, in the one order every caller
 // uses (training, batch inversion, the streaming engine):
-//   MFCC a_t (frontend/mfcc.h) → normalise each cepstrum (model statistics) → stack ±tc
+//   MFCC a_t (frontend/mfcc.h) → normalise each cepstrum (model statistics) → stack t−P..t+F
 //   → project (frontend/feature_projection.h), when the model has a projection.
 // Normalising before stacking equals normalising the stacked vector with the statistics
-// replicated, and keeps the statistics at C numbers instead of C·(2tc+1).
+// replicated, and keeps the statistics at C numbers instead of C·(P+F+1).
 #pragma once
 
 #include <optional>
@@ -23,17 +23,17 @@ namespace avhmm {
 // replaced (band edges are in Hz, so features do not depend on the rate).
 Result<Eigen::MatrixXd> mfcc_at_rate(const float* samples, size_t n, double sample_rate_hz, MfccOptions options);
 
-// o_at [T, C·(2tc+1)] (or [T, Dp] projected) from MFCC frames [T, C]; `normalization` [C]
+// o_at [T, C·(P+F+1)] (or [T, Dp] projected) from MFCC frames [T, C]; `normalization` [C]
 // and `projection` may be absent.
 Result<Eigen::MatrixXd> audio_observations(Eigen::MatrixXd mfcc, const FeatureNormalization* normalization,
-                                           int context, const FeatureProjection* projection = nullptr);
+                                           ContextWindow context, const FeatureProjection* projection = nullptr);
 
 // The same, streaming: push() blocks of samples, pop() observation frames as they become
-// ready (look-ahead: the MFCC window's half plus tc frames), finish() at the end.
+// ready (look-ahead: the MFCC window's half plus F frames), finish() at the end.
 class AudioObservationStream {
  public:
   static Result<AudioObservationStream> Create(MfccOptions options, double sample_rate_hz,
-                                               std::optional<FeatureNormalization> normalization, int context,
+                                               std::optional<FeatureNormalization> normalization, ContextWindow context,
                                                std::optional<FeatureProjection> projection = std::nullopt);
   Status push(const float* samples, size_t n);
   Status finish();
@@ -43,7 +43,7 @@ class AudioObservationStream {
   int64_t next_frame() const { return context_.next_output_frame(); }
   int dim() const { return projection_ ? projection_->output_dim() : context_.output_dim(); }
   // How far past its centre the audio must reach before frame t can be popped, in frames:
-  // tc frames of context plus the MFCC window's second half (the algorithmic latency of the
+  // F frames of context plus the MFCC window's second half (the algorithmic latency of the
   // front end; divide by the frame rate for seconds).
   double lookahead_frames() const;
 
@@ -59,8 +59,8 @@ class AudioObservationStream {
   std::optional<RunningNormalizer> normalizer_;  // the same recursion as batch (normalization.h)
   std::optional<FeatureProjection> projection_;
   Eigen::VectorXd frame_;    // scratch [C]
-  Eigen::VectorXd stacked_;  // scratch [C·(2tc+1)]
-  Eigen::VectorXd centred_;  // scratch [C·(2tc+1)]
+  Eigen::VectorXd stacked_;  // scratch [C·(P+F+1)]
+  Eigen::VectorXd centred_;  // scratch [C·(P+F+1)]
 };
 
 }  // namespace avhmm

@@ -117,7 +117,7 @@ TEST_P(RoundTrip, WithFapMapping) {
 // (the HMM sees Dp = 9 of the 15 stacked dimensions) and a provenance notice.
 TEST_P(RoundTrip, WithAdaptiveNormalisationProjectionAndNotice) {
   Model model = test::random_model(GetParam(), 2, 2, 3, 1, 2, 8);  // HMM audio_dim 3·3 = 9
-  model.context = 2;                                               // stacked: 3·5 = 15
+  model.context = ContextWindow::symmetric(2);                     // stacked: 3·5 = 15
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g(0.0, 1.0);
   FeatureProjection p;
@@ -136,6 +136,32 @@ TEST_P(RoundTrip, WithAdaptiveNormalisationProjectionAndNotice) {
   wrong = model;
   wrong.normalization->adapt_time_constant_frames = 0.5;
   EXPECT_NE(serialize_model(wrong).message().find("adapt_time_constant_frames"), std::string::npos);
+}
+
+// A context of P past and F future frames is written as {"past", "future"}; a symmetric one
+// stays the number tc, so files written before P:F existed read and write as they were.
+TEST_P(RoundTrip, AsymmetricContext) {
+  Model model = test::random_model(GetParam(), 2, 2, 3, 1, 2, 10);  // 3 stacked frames
+  const Json symmetric = Json::parse(serialize_model(model)->json);
+  EXPECT_EQ(symmetric["frontend"]["context"], 1);
+  model.context = {2, 0};  // still 3 frames: t-2, t-1, t
+  expect_round_trip(model);
+  const Json doc = Json::parse(serialize_model(model)->json);
+  EXPECT_EQ(doc["frontend"]["context"], Json({{"past", 2}, {"future", 0}}));
+  const std::string blob = serialize_model(model)->blob;
+  const Result<Model> loaded = load_model(doc.dump(), blob);
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  EXPECT_EQ(loaded->context, (ContextWindow{2, 0}));
+  // Damage names the field.
+  Json bad = doc;
+  bad["frontend"]["context"]["future"] = -1;
+  EXPECT_NE(load_model(bad.dump(), blob).message().find("frontend.context.future"), std::string::npos);
+  bad = doc;
+  bad["frontend"]["context"].erase("past");
+  EXPECT_NE(load_model(bad.dump(), blob).message().find("frontend.context.past"), std::string::npos);
+  bad = doc;
+  bad["frontend"]["context"]["past"] = 3;  // 4 frames: audio_dim no longer agrees
+  EXPECT_NE(load_model(bad.dump(), blob).message().find("past + future + 1"), std::string::npos);
 }
 
 TEST_P(RoundTrip, WithoutNormalization) {

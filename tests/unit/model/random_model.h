@@ -32,7 +32,7 @@ inline Model random_model(CovarianceType type, int states, int mixtures, int num
   model.mfcc.num_ceps = num_ceps;
   model.mfcc.dither = 0.5;
   model.mfcc.dither_seed = seed;
-  model.context = context;
+  model.context = ContextWindow::symmetric(context);
   FeatureNormalization norm;
   norm.mean = Eigen::VectorXd::NullaryExpr(num_ceps, [&] { return g(rng); });
   norm.stddev = Eigen::VectorXd::NullaryExpr(num_ceps, [&] { return 0.5 + std::abs(g(rng)); });

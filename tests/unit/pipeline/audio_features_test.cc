@@ -49,11 +49,13 @@ TEST(AudioObservations, StreamingEqualsOfflineAtAnyBlockSize) {
       norm.adapt_time_constant_frames = 20;
       norm.adapt_variance = true;
     }
-    auto offline = audio_observations(*mfcc, &norm, 3, projected ? &projection : nullptr);
+    // 7 stacked frames each: ±3, or 5 past and 1 future (the live model's shape).
+    const ContextWindow context = std::string(kind) == "adaptive" ? ContextWindow{5, 1} : ContextWindow{3, 3};
+    auto offline = audio_observations(*mfcc, &norm, context, projected ? &projection : nullptr);
     ASSERT_TRUE(offline.ok()) << offline.message();
     ASSERT_EQ(offline->cols(), projected ? 9 : 77);
     for (size_t block : {1u, 160u, 367u, 4096u}) {
-      auto stream = AudioObservationStream::Create(MfccOptions{}, rate, norm, 3,
+      auto stream = AudioObservationStream::Create(MfccOptions{}, rate, norm, context,
                                                    projected ? std::optional<FeatureProjection>(projection) : std::nullopt);
       ASSERT_TRUE(stream.ok()) << stream.message();
       ASSERT_EQ(stream->dim(), offline->cols());
@@ -85,11 +87,11 @@ TEST(AudioObservations, AdaptiveNormalisationFollowsAChannelGain) {
   FeatureNormalization norm = some_normalization(11);
   norm.adapt_prior_frames = 25;
   norm.adapt_time_constant_frames = 50;
-  auto a = audio_observations(mfcc, &norm, 0), b = audio_observations(shifted, &norm, 0);
+  auto a = audio_observations(mfcc, &norm, {0, 0}), b = audio_observations(shifted, &norm, {0, 0});
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_LT((a->bottomRows(100) - b->bottomRows(100)).cwiseAbs().maxCoeff(), 0.05);
   norm.adapt_time_constant_frames = 0;
-  auto c = audio_observations(mfcc, &norm, 0), d = audio_observations(shifted, &norm, 0);
+  auto c = audio_observations(mfcc, &norm, {0, 0}), d = audio_observations(shifted, &norm, {0, 0});
   EXPECT_GT((c->bottomRows(100) - d->bottomRows(100)).cwiseAbs().minCoeff(), 0.4);
 }
 
@@ -122,7 +124,7 @@ TEST(FeatureProjection, PcaKeepsTheDirectionsOfLargestVariance) {
 TEST(AudioObservations, NormalisesBeforeStacking) {
   Eigen::MatrixXd mfcc = Eigen::MatrixXd::Random(12, 11);
   const FeatureNormalization norm = some_normalization(11);
-  auto stacked = audio_observations(mfcc, &norm, 2);
+  auto stacked = audio_observations(mfcc, &norm, ContextWindow{2, 2});
   ASSERT_TRUE(stacked.ok());
   // Centre column block (k = tc) of row t is frame t, normalised.
   for (int t = 0; t < 12; ++t) {
@@ -130,7 +132,7 @@ TEST(AudioObservations, NormalisesBeforeStacking) {
     EXPECT_LT((stacked->row(t).segment(2 * 11, 11).transpose() - expected).norm(), 1e-14);
   }
   const FeatureNormalization wrong = some_normalization(5);
-  EXPECT_FALSE(audio_observations(mfcc, &wrong, 2).ok());
+  EXPECT_FALSE(audio_observations(mfcc, &wrong, ContextWindow{2, 2}).ok());
 }
 
 }  // namespace

@@ -87,7 +87,7 @@ Result<PreparedTraining> prepare_training(LoadedCorpus corpus, const MfccOptions
 }
 
 Result<std::vector<Eigen::MatrixXd>> audio_observations_of(const LoadedCorpus& corpus,
-                                                           const FeatureNormalization& normalization, int context,
+                                                           const FeatureNormalization& normalization, ContextWindow context,
                                                            const FeatureProjection* projection) {
   std::vector<Eigen::MatrixXd> out;
   for (const LoadedUtterance& u : corpus.utterances) {

@@ -34,7 +34,7 @@ struct HmmConfiguration {
   int states = 4;
   int mixtures = 2;
   CovarianceType covariance = CovarianceType::kFull;
-  int context = 5;
+  ContextWindow context = ContextWindow::symmetric(5);
   std::uint64_t seed = 1;
   int audio_dims = 0;  // > 0: PCA of the stacked audio to this many dimensions (frontend/feature_projection.h)
 };
@@ -47,7 +47,7 @@ Result<Model> train_model(const PreparedTraining& prepared, const HmmConfigurati
 
 // The audio observations o_at [T, Da] of every loaded utterance under a model's front end.
 Result<std::vector<Eigen::MatrixXd>> audio_observations_of(const LoadedCorpus& corpus,
-                                                           const FeatureNormalization& normalization, int context,
+                                                           const FeatureNormalization& normalization, ContextWindow context,
                                                            const FeatureProjection* projection = nullptr);
 
 const char* covariance_name(CovarianceType type);  // "full" | "diagonal"
