@@ -1,21 +1,26 @@
 #!/usr/bin/env bash
-# Rebuilds the shipped default model, models/default.json + models/default.bin, from the
-# real audio-visual speech in ../shared/data, byte for byte (`make model`):
+# Rebuilds the shipped models, models/default.{json,bin} (file mode, batch) and
+# models/live.{json,bin} (microphone mode), from the real audio-visual speech in
+# ../shared/data, byte for byte (`make model`):
 #   1. GRID speaker s1 (400 utterances, 25 fps video landmarks + 16 kHz audio) as a corpus;
 #   2. stage 1 on its training part (every 5th utterance held out, the split every figure of
 #      the README is measured on), with the configuration chosen on unheard voices
 #      (docs/reproduction.md, "Real voices"): c0 + c1..c11, adaptive mean and variance
-#      normalisation (2 s), context tc = 3, N = 8 states, M = 2 full-covariance mixtures, K = 2.
+#      normalisation (2 s), context tc = 3, N = 8 states, M = 2 full-covariance mixtures, K = 2;
+#   3. the live model: the same, with 3 past and 1 future frame of context and streaming lag
+#      L = 0, so the face trails the voice by 40 ms of look-ahead + 40 ms of half window = 80 ms
+#      (docs/reproduction.md, "Accuracy against latency").
 # There is no stage 2: re-estimating the audio part on the 389 speakers of speech_multi
 # lowered the lip-opening r of unheard voices with either feedback rule (docs/reproduction.md).
 # Training takes the portable distance kernel (--kernel portable): the same bits on every CPU,
 # where the default would take AVX2+FMA where present and round differently (~1e-15).
-# Environment: OUT (default models/default.json), WORK (build/model-work), GRID
+# Environment: OUT (default models/default.json), OUT_LIVE (models/live.json), WORK (build/model-work), GRID
 # (../shared/data/grid_s1), ITERATIONS (20), CLI (build/native/tools/avhmm).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 CLI=${CLI:-build/native/tools/avhmm}
 OUT=${OUT:-models/default.json}
+OUT_LIVE=${OUT_LIVE:-models/live.json}
 WORK=${WORK:-build/model-work}
 GRID=${GRID:-../shared/data/grid_s1}
 ITERATIONS=${ITERATIONS:-20}
@@ -32,4 +37,8 @@ mkdir -p "$WORK"
 "$CLI" corpus import grid "$GRID" -o "$WORK/grid" --force > "$WORK/import.log"
 "$CLI" train "$WORK/grid" --part train --every 5 -o "$OUT" --states 8 --mixtures 2 --covariance full --context 3 \
   --components 2 --c0 --adapt-seconds 2 --seed 1 --iterations "$ITERATIONS" --kernel portable --notice "$NOTICE" --quiet
+"$CLI" train "$WORK/grid" --part train --every 5 -o "$OUT_LIVE" --states 8 --mixtures 2 --covariance full \
+  --context 3:1 --streaming-lag 0 --components 2 --c0 --adapt-seconds 2 --seed 1 --iterations "$ITERATIONS" \
+  --kernel portable --notice "$NOTICE" --quiet
 "$CLI" info "$OUT" | head -20
+"$CLI" info "$OUT_LIVE" | head -4

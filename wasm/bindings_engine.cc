@@ -51,9 +51,9 @@ Status read_int(const val& js, const char* key, int lo, int hi, int& field) {
   return Status::Ok();
 }
 
-// {lag, history, iterations, tolerance} → engine options (defaults: the core's).
-Result<LipSyncEngineOptions> parse_engine_options(const val& js) {
-  LipSyncEngineOptions o;
+// {lag, history, iterations} → engine options (defaults: the core's, with the model's lag).
+Result<LipSyncEngineOptions> parse_engine_options(const val& js, const Model& model) {
+  LipSyncEngineOptions o = LipSyncEngineOptions::ForModel(model);
   if (!js.isUndefined() && !js.isNull() && js.typeOf().as<std::string>() != "object")
     return Status::Error("engine: options must be an object");
   AVHMM_RETURN_IF_ERROR(read_int(js, "lag", 0, 100000, o.inversion.lag_frames));
@@ -71,6 +71,10 @@ val model_info(const Model& m) {
   out.set("context", context_name(m.context));  // "tc" or "P:F"
   out.set("contextPast", m.context.past);
   out.set("contextFuture", m.context.future);
+  // The lag the model asks for (null: the engine's default) and the latency it then has.
+  const int lag = LipSyncEngineOptions::ForModel(m).inversion.lag_frames;
+  out.set("lagFrames", m.inversion.lag_frames ? val(*m.inversion.lag_frames) : val::null());
+  out.set("latencyMs", 1000 * streaming_latency_frames(m, lag) / m.mfcc.frame_rate_hz);
   out.set("audioDim", m.av.audio_dim);
   out.set("visualDim", m.av.visual_dim());
   out.set("frameRateHz", m.mfcc.frame_rate_hz);
@@ -103,7 +107,7 @@ class Engine {
       error_ = model.message();
       return;
     }
-    Result<LipSyncEngineOptions> parsed = parse_engine_options(options);
+    Result<LipSyncEngineOptions> parsed = parse_engine_options(options, *model);
     if (!parsed.ok()) {
       error_ = parsed.message();
       return;

@@ -14,6 +14,12 @@ inline std::string shared_dir() {
   return std::filesystem::is_directory(dir) ? std::filesystem::canonical(dir).string() : std::string();
 }
 
+// Whether ../shared/RELATIVE exists (for suite set-up; tests skip with AVHMM_REQUIRE_SHARED).
+inline bool shared_available(const std::string& relative) {
+  const std::string dir = shared_dir();
+  return !dir.empty() && std::filesystem::exists(dir + "/" + relative);
+}
+
 }  // namespace avhmm::test
 
 // Skips the current test with a clear message when ../shared/RELATIVE is missing.

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "avhmm/engine/lip_sync_engine.h"
 #include "avhmm/hmm/baum_welch.h"
 #include "avhmm/pipeline/dataset.h"
 #include "avhmm/pipeline/evaluate.h"
@@ -71,6 +72,7 @@ struct InversionFlags {
   std::string method = "hmmi", init = "audio";
   pipeline::EvaluationOptions options;
   CLI::Option* iterations = nullptr;
+  CLI::Option* lag = nullptr;
 
   void add(CLI::App* command) {
     command->add_option("--method", method, "hmmi, viterbi or mmse")
@@ -83,12 +85,16 @@ struct InversionFlags {
     iterations = command->add_option("--iterations", options.em.max_iterations,
                                      "EM iterations at most (streaming: per window, default 5)");
     command->add_flag("--streaming", options.streaming, "Fixed-lag streaming inversion (the live engine's)");
-    command->add_option("--lag", options.stream.lag_frames, "Streaming lag L in frames")->capture_default_str();
+    lag = command->add_option("--lag", options.stream.lag_frames,
+                              "Streaming lag L in frames (default: the model's own, else " +
+                                  std::to_string(StreamingInversionOptions{}.lag_frames) + ")");
     command->add_option("--history", options.stream.history_frames, "Streaming history H in frames")
         ->capture_default_str();
   }
-  pipeline::EvaluationOptions resolve() const {
+  // The options for `model`: its own streaming lag unless --lag was given.
+  pipeline::EvaluationOptions resolve(const Model& model) const {
     pipeline::EvaluationOptions out = options;
+    if (!lag || lag->count() == 0) out.stream.lag_frames = LipSyncEngineOptions::ForModel(model).inversion.lag_frames;
     out.method = check(parse_inversion_method(method));
     out.em.init = init == "random" ? InversionInit::kRandom : InversionInit::kAudio;
     // Streaming keeps the engine's own EM defaults (what the page runs) unless told otherwise.

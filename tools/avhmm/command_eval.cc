@@ -43,7 +43,10 @@ void run_opening(const Model& model, const Flags& flags, const pipeline::Utteran
   if (flags.json) {
     nlohmann::json out = {{"opening_r", result.mean_r}, {"level_r", result.mean_level_r}, {"scored", result.scored},
                           {"measured_lips", measured}, {"method", flags.inversion.method}, {"streaming", options.streaming}};
-    if (options.streaming) out["lag_frames"] = options.stream.lag_frames;
+    if (options.streaming) {
+      out["lag_frames"] = options.stream.lag_frames;
+      out["latency_ms"] = 1000 * streaming_latency_frames(model, options.stream.lag_frames) / model.mfcc.frame_rate_hz;
+    }
     out["utterances"] = nlohmann::json::array();
     const auto number = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
     for (const auto& u : result.utterances)
@@ -84,8 +87,8 @@ void add_eval_command(CLI::App& app) {
 
   command->callback([flags] {
     const pipeline::UtteranceSelection selection = flags->selection.resolve();
-    const pipeline::EvaluationOptions options = flags->inversion.resolve();
     const Model model = check(io::read_model_file(flags->model));
+    const pipeline::EvaluationOptions options = flags->inversion.resolve(model);
     if (flags->opening) {
       run_opening(model, *flags, selection, options);
       return;
@@ -110,7 +113,10 @@ void add_eval_command(CLI::App& app) {
     if (flags->json) {
       nlohmann::json out = {{"amse", result.pooled.amse}, {"acc", result.pooled.acc}, {"frames", result.frames},
                             {"method", flags->inversion.method}, {"streaming", options.streaming}};
-      if (options.streaming) out["lag_frames"] = options.stream.lag_frames;
+      if (options.streaming) {
+        out["lag_frames"] = options.stream.lag_frames;
+        out["latency_ms"] = 1000 * streaming_latency_frames(model, options.stream.lag_frames) / model.mfcc.frame_rate_hz;
+      }
       out["utterances"] = nlohmann::json::array();
       for (const auto& u : result.utterances) {
         nlohmann::json entry = {{"id", u.id}, {"frames", u.frames}};

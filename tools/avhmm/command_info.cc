@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "avhmm/engine/lip_sync_engine.h"
 #include "avhmm/io/model_file.h"
 #include "avhmm/model/model_summary.h"
 #include "commands.h"
@@ -13,16 +14,21 @@ namespace {
 
 std::string text(const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
-// "tc=3" (symmetric, as before P:F) or "P=5 past, F=1 future frames", then the front end's
-// look-ahead: F frames and half the MFCC window (what the context costs a live face).
+// "tc=3" (symmetric, as before P:F) or "P=5 past, F=1 future frames".
 std::string context_text(const nlohmann::json& s) {
   const int past = s["context_past"], future = s["context_future"];
-  std::string out = past == future ? "tc=" + std::to_string(past)
-                                   : "P=" + std::to_string(past) + " past, F=" + std::to_string(future) + " future frames";
-  const double look_ahead_s = future / s["mfcc"]["frame_rate_hz"].get<double>() + 0.5 * s["mfcc"]["window_length_s"].get<double>();
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), " (look-ahead %.0f ms)", 1000 * look_ahead_s);
-  return out + buffer;
+  return past == future ? "tc=" + std::to_string(past)
+                        : "P=" + std::to_string(past) + " past, F=" + std::to_string(future) + " future frames";
+}
+
+// "lag L=0 (the model's), algorithmic latency 80 ms": what a live engine pays with this model.
+std::string streaming_text(const Model& model) {
+  const int lag = LipSyncEngineOptions::ForModel(model).inversion.lag_frames;
+  char buffer[128];
+  std::snprintf(buffer, sizeof(buffer), "lag L=%d (%s), algorithmic latency %.0f ms", lag,
+                model.inversion.lag_frames ? "the model's" : "the engine's default",
+                1000 * streaming_latency_frames(model, lag) / model.mfcc.frame_rate_hz);
+  return buffer;
 }
 
 // ", adaptive (2 s, prior 2 s, mean + variance), PCA to 24 dimensions" or "".
@@ -41,7 +47,7 @@ std::string normalization_detail(const nlohmann::json& s) {
   return out;
 }
 
-void print_human(const std::string& path, const nlohmann::json& s) {
+void print_human(const std::string& path, const Model& model, const nlohmann::json& s) {
   std::cout << path << ": avhmm model, format version " << s["format_version"] << "\n"
             << "hmm:        N=" << s["states"] << " states, M=" << s["mixtures"] << " mixtures, "
             << text(s["covariance"]) << " covariance, D=" << s["dim"] << " (audio " << s["audio_dim"] << " + visual "
@@ -49,6 +55,7 @@ void print_human(const std::string& path, const nlohmann::json& s) {
             << "front end:  " << s["cepstra"] << " cepstra at " << s["mfcc"]["frame_rate_hz"] << " frames/s from "
             << s["mfcc"]["sample_rate_hz"] << " Hz audio, context " << context_text(s)
             << ", normalisation: " << text(s["normalization"]) << normalization_detail(s) << "\n"
+            << "streaming:  " << streaming_text(model) << "\n"
             << "basis:      K=" << s["basis"]["components"] << " components over " << s["basis"]["marks"] << " marks ("
             << s["basis"]["mark_dim"] << "-D), head motion " << text(s["basis"]["head_motion"]) << "\n";
   std::cout << "marks:      ";
@@ -83,7 +90,7 @@ void add_info_command(CLI::App& app) {
     if (*json) {
       std::cout << summary.dump(2) << "\n";
     } else {
-      print_human(*path, summary);
+      print_human(*path, model, summary);
     }
   });
 }

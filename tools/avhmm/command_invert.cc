@@ -58,8 +58,8 @@ void add_invert_command(CLI::App& app) {
   flags->inversion.add(command);
 
   command->callback([flags] {
-    const pipeline::EvaluationOptions options = flags->inversion.resolve();
     const Model model = check(io::read_model_file(flags->model));
+    const pipeline::EvaluationOptions options = flags->inversion.resolve(model);
     if (!flags->fap.empty() && !model.fap) {
       throw CommandFailure{flags->model + " has no FAP mapping (its corpus had no lip feature points), so --fap cannot be written"};
     }

@@ -27,6 +27,7 @@ void add_train_command(CLI::App& app) {
     MfccOptions mfcc;  // the front end's options the CLI exposes (the rest: MfccOptions defaults)
     bool adapt_mean_only = false;
     std::string notice;
+    int streaming_lag = -1;
   };
   auto flags = std::make_shared<Flags>();
   command->add_option("corpus", flags->corpus, "Corpus folder (docs/corpus.md)")->required();
@@ -66,6 +67,10 @@ void add_train_command(CLI::App& app) {
   command->add_option("--high-freq", flags->mfcc.high_freq_hz, "Upper edge of the mel filterbank (Hz)")
       ->capture_default_str();
   command->add_flag("--adapt-mean-only", flags->adapt_mean_only, "Adapt the mean only (CMN), keep the training variances");
+  command->add_option("--streaming-lag", flags->streaming_lag,
+                      "Store the streaming lag L (frames) the model is meant to run at; engines, the page and "
+                      "eval/invert --streaming then default to it (a live model: 0)")
+      ->check(CLI::Range(0, kMaxModelLagFrames));
   command->add_option("--notice", flags->notice,
                       "Attribution and licence of the training data, stored in the model's provenance");
   command->add_flag("--quiet,-q", flags->quiet, "No progress on stderr");
@@ -112,6 +117,7 @@ void add_train_command(CLI::App& app) {
     TrainingReport report;
     Model model = check(pipeline::train_model(prepared, flags->configuration, options, prepared.corpus.info.name, &report));
     model.provenance.notice = flags->notice;
+    if (flags->streaming_lag >= 0) model.inversion.lag_frames = flags->streaming_lag;
     check(io::write_model_file(flags->output, model));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::printf("wrote %s: N=%d M=%d %s context %s K=%d, %d sequences, %ld frames, log-likelihood %.6e, %s (%.1f s)\n",

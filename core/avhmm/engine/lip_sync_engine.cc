@@ -26,6 +26,19 @@ Result<LipSyncEngine> LipSyncEngine::Create(const Model& model, double input_sam
                        model.mfcc.frame_rate_hz);
 }
 
+LipSyncEngineOptions LipSyncEngineOptions::ForModel(const Model& model) {
+  LipSyncEngineOptions options;
+  if (model.inversion.lag_frames) options.inversion.lag_frames = *model.inversion.lag_frames;
+  return options;
+}
+
+double streaming_latency_frames(const Model& model, int lag_frames) {
+  // The framing's own window (in samples, at the model's rate) as the front end computes it.
+  const double window_s = model.mfcc.window_length_s > 0 ? model.mfcc.window_length_s : 2.0 / model.mfcc.frame_rate_hz;
+  const double hop_s = 1.0 / model.mfcc.frame_rate_hz;
+  return lag_frames + model.context.future + 0.5 * window_s / hop_s;
+}
+
 double LipSyncEngine::latency_frames() const { return inverter_.lag_frames() + audio_.lookahead_frames(); }
 
 Status LipSyncEngine::push(const float* samples, size_t n) {

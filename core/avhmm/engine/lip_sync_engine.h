@@ -27,7 +27,16 @@ namespace avhmm {
 struct LipSyncEngineOptions {
   StreamingInversionOptions inversion;  // lag L, history H, EM options
   bool compute_faps = true;             // when the model has a FAP mapping
+
+  // The defaults for a model: the core's, with the lag the model asks for (its "inversion"
+  // section; a live model trained for low latency asks for L = 0). Callers start from these
+  // and apply what their user set explicitly.
+  static LipSyncEngineOptions ForModel(const Model& model);
 };
+
+// The algorithmic latency of streaming `model` at lag L, in frames of its frame rate:
+// L + F + half the MFCC window (what LipSyncEngine::latency_frames() reports).
+double streaming_latency_frames(const Model& model, int lag_frames);
 
 struct LipSyncFrame {
   int64_t index = 0;         // video frame t (centred on t / frame_rate_hz seconds)

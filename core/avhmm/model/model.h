@@ -35,6 +35,17 @@ struct Provenance {
   std::string notice;                 // attribution and licence of the training data ("" = none)
 };
 
+// The largest streaming lag a model may ask for (frames; 4 s at 25 fps).
+inline constexpr int kMaxModelLagFrames = 100;
+
+// How a model is meant to be inverted, chosen with it (the "inversion" section). Unset
+// fields leave the choice to the engine's defaults (StreamingInversionOptions).
+struct InversionDefaults {
+  // L for streaming: a live model trained for low latency asks for 0, so whatever runs it
+  // (page, JS API, `avhmm eval/invert --streaming`) gets the latency it was measured at.
+  std::optional<int> lag_frames;
+};
+
 // Dimensions agree across the parts: av.audio_dim = (num_ceps + include_c0)·(P + F + 1),
 // or the projection's Dp when there is one (its input is that stacked dimension),
 // av.visual_dim() = basis K, normalisation (when present) of MFCC frames or stacked frames.
@@ -46,6 +57,7 @@ struct Model {
   VisualBasis basis;  // o_vt ↔ marks: f = f_0 + U o_vt
   std::optional<FapMapping> fap;  // marks ↔ MPEG-4 feature points, when the corpus has them
   AvHmm av;           // the joint audio-visual HMM, o_t = [o_at; o_vt]
+  InversionDefaults inversion;
   Provenance provenance;
 };
 

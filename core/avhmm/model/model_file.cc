@@ -51,6 +51,7 @@ Status validate_model(const Model& model) {
                                            : " (frontend.audio_dim = cepstra × (2·context + 1))"));
   AVHMM_RETURN_IF_ERROR(model_sections::validate_visual(model));
   AVHMM_RETURN_IF_ERROR(model_sections::validate_fap(model));
+  AVHMM_RETURN_IF_ERROR(model_sections::validate_inversion(model.inversion));
   return Status::Ok();
 }
 
@@ -63,6 +64,7 @@ Result<SerializedModel> serialize_model(const Model& model) {
   doc["visual"] = model_sections::write_visual(model.basis, blob);
   if (model.fap) doc["fap_mapping"] = model_sections::write_fap(*model.fap);
   doc["hmm"] = model_sections::write_hmm(model.av, blob);
+  if (model_sections::has_inversion(model.inversion)) doc["inversion"] = model_sections::write_inversion(model.inversion);
   doc["provenance"] = model_sections::write_provenance(model.provenance);
   doc["blob"] = {{"byte_length", blob.size()}, {"dtype", kDtype}};
   SerializedModel out;
@@ -102,6 +104,12 @@ Result<Model> load_model(std::string_view json, std::string_view blob_bytes) {
   Result<AvHmm> av = model_sections::read_hmm(**hmm_json, blob);
   if (!av.ok()) return av.status();
   model.av = std::move(*av);
+
+  if (const auto inversion = doc.find("inversion"); inversion != doc.end()) {
+    Result<InversionDefaults> defaults = model_sections::read_inversion(*inversion);
+    if (!defaults.ok()) return defaults.status();
+    model.inversion = *defaults;
+  }
 
   Result<const Json*> provenance_json = model_json::member(doc, "", "provenance");
   if (!provenance_json.ok()) return provenance_json.status();

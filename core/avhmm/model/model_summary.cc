@@ -24,6 +24,7 @@ nlohmann::json model_summary(const Model& model) {
   s["context"] = frontend["context"];  // tc, or {"past", "future"}, as in the file
   s["context_past"] = model.context.past;
   s["context_future"] = model.context.future;
+  s["lag_frames"] = model.inversion.lag_frames ? Json(*model.inversion.lag_frames) : Json(nullptr);
   s["cepstra"] = frontend["cepstra"];
   s["mfcc"] = frontend["mfcc"];
   s["normalization"] = !model.normalization ? "none"

@@ -31,14 +31,20 @@ Status validate_fap(const Model& model);
 Json write_provenance(const Provenance& provenance);
 Result<Provenance> read_provenance(const Json& section);
 
-// "frontend": MFCC options, context tc, optional normalisation statistics.
+// "frontend": MFCC options, context (tc or P:F), optional normalisation statistics.
 Json write_frontend(const Model& model, BlobWriter& blob);
 Status read_frontend(const Json& section, const BlobReader& blob, Model& model);
 Status validate_frontend(const Model& model);
-// The dimension of the stacked frames: cepstra × (2·tc + 1).
+// The dimension of the stacked frames: cepstra × (P + F + 1).
 int stacked_audio_dim(const Model& model);
 // The dimension of o_at the front end produces: the projection's Dp, else the stacked one.
 int observed_audio_dim(const Model& model);
+
+// "inversion" (optional): the streaming lag the model was chosen with.
+bool has_inversion(const InversionDefaults& defaults);  // false: the section is not written
+Json write_inversion(const InversionDefaults& defaults);
+Result<InversionDefaults> read_inversion(const Json& section);
+Status validate_inversion(const InversionDefaults& defaults);
 
 // "visual": mark names, f_0, U, head reference. Validation also checks K = hmm.visual_dim.
 Json write_visual(const VisualBasis& basis, BlobWriter& blob);

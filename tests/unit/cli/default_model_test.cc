@@ -1,8 +1,10 @@
-// The shipped default model: it loads, tools/make_model.sh rebuilds it from the GRID data in
-// ../shared (a clean clone reproduces models/default.*): byte for byte on the platform that
+// The shipped models (default: file mode; live: microphone mode): they load,
+// tools/make_model.sh rebuilds them from the GRID data in ../shared (a clean clone
+// reproduces models/default.* and models/live.*): byte for byte on the platform that
 // made it, and to rounding (1e-9 of each array's largest value) where libm or the CPU's
 // code paths round the last bits differently; and it follows real voices: held-out GRID
-// utterances and the EMA voices it never heard, better than the level meter.
+// utterances and the EMA voices it never heard, better than the level meter; the live model
+// within the accuracy bounds of issue "Live mode" at no more than 100 ms of latency.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -24,6 +26,7 @@ namespace {
 
 int run_make_model(const std::string& out, const std::string& work) {
   const std::string command = "GRID=" + test::shared_dir() + "/data/grid_s1 CLI=" + AVHMM_CLI_PATH + " OUT=" + out +
+                              " OUT_LIVE=" + std::filesystem::path(out).parent_path().string() + "/live.json" +
                               " WORK=" + work + " " + AVHMM_SOURCE_DIR + "/tools/make_model.sh > " + work + ".log 2>&1";
   return std::system(command.c_str());
 }
@@ -96,17 +99,19 @@ TEST(DefaultModel, RebuildsFromSources) {
   AVHMM_REQUIRE_SHARED("data/grid_s1");
   const std::string dir = test::make_temp_dir("avhmm-default-model");
   ASSERT_EQ(run_make_model(dir + "/default.json", dir + "/work"), 0) << test::read_file_bytes(dir + "/work.log");
-  const std::string shipped = std::string(AVHMM_SOURCE_DIR) + "/models/default";
-  const bool identical = test::read_file_bytes(dir + "/default.json") == test::read_file_bytes(shipped + ".json") &&
-                         test::read_file_bytes(dir + "/default.bin") == test::read_file_bytes(shipped + ".bin");
-  double largest = 0;
-  const std::string differences = identical ? "" : model_differences(dir + "/default", shipped, &largest);
-  EXPECT_EQ(differences, "") << "models/default.* differ from what tools/make_model.sh builds: run `make model` "
-                                "and commit if the change is meant";
-  if (!identical && differences.empty()) {
-    std::printf("note: the rebuilt model equals models/default.* to rounding (largest array difference %.2g of "
-                "its scale), not byte for byte: this platform rounds differently from the one that made it\n",
-                largest);
+  for (const std::string name : {"default", "live"}) {
+    const std::string shipped = std::string(AVHMM_SOURCE_DIR) + "/models/" + name, built = dir + "/" + name;
+    const bool identical = test::read_file_bytes(built + ".json") == test::read_file_bytes(shipped + ".json") &&
+                           test::read_file_bytes(built + ".bin") == test::read_file_bytes(shipped + ".bin");
+    double largest = 0;
+    const std::string differences = identical ? "" : model_differences(built, shipped, &largest);
+    EXPECT_EQ(differences, "") << "models/" << name << ".* differ from what tools/make_model.sh builds: run `make model` "
+                                  "and commit if the change is meant";
+    if (!identical && differences.empty()) {
+      std::printf("note: the rebuilt model equals models/%s.* to rounding (largest array difference %.2g of "
+                  "its scale), not byte for byte: this platform rounds differently from the one that made it\n",
+                  name.c_str(), largest);
+    }
   }
   std::filesystem::remove_all(dir);
 }
@@ -161,44 +166,91 @@ nlohmann::json eval_json(const std::string& args, std::string* log) {
 // voices (4 speakers, 5 utterances, none in training) the mouth follows the voice clearly
 // better than the level meter does on the same frames. The issue's target for the EMA
 // voices (0.55, +0.20) is not met yet: this guards what is (0.445 batch, 0.456 streaming, level 0.332).
-TEST(DefaultModel, FollowsRealVoicesBetterThanTheLevelMeter) {
-  AVHMM_REQUIRE_SHARED("data/grid_s1");
-  const std::string shared = test::shared_dir();
-  const std::string dir = test::make_temp_dir("avhmm-real-voices");
-  const std::string model = std::string(AVHMM_SOURCE_DIR) + "/models/default.json";
-  for (const auto& [corpus, source] : {std::pair<std::string, std::string>{"grid", "grid " + shared + "/data/grid_s1"},
-                                       {"haskins", "ema " + shared + "/data/haskins_ieee --sensors UL,LL,JAW --frame-rate 25"},
-                                       {"mocha", "ema " + shared + "/data/mocha_timit --sensors UL,LL,JAW --frame-rate 25"}}) {
-    const auto imported = test::run_cli("corpus import " + source + " -o " + dir + "/" + corpus);
-    ASSERT_EQ(imported.exit_code, 0) << imported.output;
+// The corpora of the real-voice figures, imported once for the tests below (GRID s1 and
+// the EMA voices from ../shared), and the figures of one model on them.
+class RealVoices : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!test::shared_available("data/grid_s1")) return;  // each test then skips
+    const std::string shared = test::shared_dir();
+    dir_ = test::make_temp_dir("avhmm-real-voices");
+    for (const auto& [corpus, source] :
+         {std::pair<std::string, std::string>{"grid", "grid " + shared + "/data/grid_s1"},
+          {"haskins", "ema " + shared + "/data/haskins_ieee --sensors UL,LL,JAW --frame-rate 25"},
+          {"mocha", "ema " + shared + "/data/mocha_timit --sensors UL,LL,JAW --frame-rate 25"}}) {
+      const auto imported = test::run_cli("corpus import " + source + " -o " + dir_ + "/" + corpus);
+      if (imported.exit_code != 0) import_error_ += imported.output;
+    }
   }
-  for (const std::string mode : {"", " --streaming"}) {
+  static void TearDownTestSuite() {
+    if (!dir_.empty()) std::filesystem::remove_all(dir_);
+  }
+  void SetUp() override {
+    AVHMM_REQUIRE_SHARED("data/grid_s1");
+    ASSERT_EQ(import_error_, "");
+  }
+
+  struct Scores {
+    double acc = 0, grid_r = 0, ema_r = 0, ema_level = 0, latency_ms = 0;
+  };
+  // GRID s1 held out (pooled ACC, opening r) and the 5 EMA utterances (mean opening r, and
+  // the level meter's on the same frames); `mode` is "" (batch) or " --streaming".
+  static Scores score(const std::string& model, const std::string& mode) {
+    Scores s;
     std::string log;
-    const nlohmann::json grid = eval_json(model + " " + dir + "/grid --part test" + mode, &log);
-    const nlohmann::json grid_opening = eval_json(model + " " + dir + "/grid --part test --opening" + mode, &log);
-    ASSERT_TRUE(grid.is_object() && grid_opening.is_object()) << log;
-    EXPECT_GE(grid["acc"].get<double>(), 0.739) << mode;
-    EXPECT_GE(grid_opening["opening_r"].get<double>(), 0.85) << mode;
-    double r = 0, level = 0;
+    const nlohmann::json grid = eval_json(model + " " + dir_ + "/grid --part test" + mode, &log);
+    const nlohmann::json grid_opening = eval_json(model + " " + dir_ + "/grid --part test --opening" + mode, &log);
+    EXPECT_TRUE(grid.is_object() && grid_opening.is_object()) << log;
+    if (!grid.is_object() || !grid_opening.is_object()) return s;
+    s.acc = grid["acc"];
+    s.grid_r = grid_opening["opening_r"];
+    if (grid.contains("latency_ms")) s.latency_ms = grid["latency_ms"];
     int utterances = 0;
     for (const std::string corpus : {"haskins", "mocha"}) {
-      const nlohmann::json ema = eval_json(model + " " + dir + "/" + corpus + " --opening" + mode, &log);
-      ASSERT_TRUE(ema.is_object()) << log;
+      const nlohmann::json ema = eval_json(model + " " + dir_ + "/" + corpus + " --opening" + mode, &log);
+      EXPECT_TRUE(ema.is_object()) << log;
+      if (!ema.is_object()) return s;
       EXPECT_EQ(ema["measured_lips"], "outer") << "the EMA lip sensors sit on the outer lips";
       for (const auto& u : ema["utterances"]) {
-        r += u["opening_r"].get<double>();
-        level += u["level_r"].get<double>();
+        s.ema_r += u["opening_r"].get<double>();
+        s.ema_level += u["level_r"].get<double>();
         ++utterances;
       }
     }
-    ASSERT_EQ(utterances, 5);
-    r /= utterances;
-    level /= utterances;
-    std::printf("default model%s: EMA voices lip-opening r %.3f, level meter %.3f; GRID held out r %.3f, ACC %.4f\n",
-                mode.c_str(), r, level, grid_opening["opening_r"].get<double>(), grid["acc"].get<double>());
-    EXPECT_GE(r, level + 0.10) << mode;
+    EXPECT_EQ(utterances, 5);
+    s.ema_r /= std::max(utterances, 1);
+    s.ema_level /= std::max(utterances, 1);
+    std::printf("%s%s: EMA voices lip-opening r %.3f, level meter %.3f; GRID held out r %.3f, ACC %.4f%s\n",
+                std::filesystem::path(model).stem().c_str(), mode.c_str(), s.ema_r, s.ema_level, s.grid_r, s.acc,
+                mode.empty() ? "" : (", latency " + std::to_string(std::lround(s.latency_ms)) + " ms").c_str());
+    return s;
   }
-  std::filesystem::remove_all(dir);
+  static std::string dir_, import_error_;
+};
+std::string RealVoices::dir_, RealVoices::import_error_;
+
+TEST_F(RealVoices, DefaultModelFollowsThemBetterThanTheLevelMeter) {
+  const std::string model = std::string(AVHMM_SOURCE_DIR) + "/models/default.json";
+  for (const std::string mode : {"", " --streaming"}) {
+    const Scores s = score(model, mode);
+    EXPECT_GE(s.acc, 0.739) << mode;
+    EXPECT_GE(s.grid_r, 0.85) << mode;
+    EXPECT_GE(s.ema_r, s.ema_level + 0.10) << mode;
+  }
+}
+
+// Issue "Live mode": at most 100 ms of algorithmic latency, within 0.02 ACC (GRID s1 held
+// out) and 0.03 lip-opening r (EMA voices) of the best tc = 5 batch model. That model is the
+// same recipe at tc = 5 (N = 8, M = 2, c0, adaptive 2 s), mean of seeds 1-3 as
+// docs/reproduction.md's "Accuracy against latency" measures it: ACC 0.749, EMA r 0.424.
+TEST_F(RealVoices, LiveModelIsWithinTheBoundsOfTheBatchModelAt80Ms) {
+  const std::string model = std::string(AVHMM_SOURCE_DIR) + "/models/live.json";
+  const Scores s = score(model, " --streaming");  // at the model's own lag (0)
+  EXPECT_GT(s.latency_ms, 0);
+  EXPECT_LE(s.latency_ms, 100.0);
+  EXPECT_GE(s.acc, 0.749 - 0.02);
+  EXPECT_GE(s.ema_r, 0.424 - 0.03);
+  EXPECT_GE(s.ema_r, s.ema_level + 0.05);
 }
 
 }  // namespace

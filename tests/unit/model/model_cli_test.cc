@@ -83,6 +83,29 @@ TEST_F(ModelCli, InfoDescribesTheModel) {
   EXPECT_EQ(summary["states"], 3);
   EXPECT_EQ(summary["covariance"], "full");
   EXPECT_EQ(summary["provenance"]["seed"], 21);
+  EXPECT_EQ(summary["context"], 0);
+  EXPECT_TRUE(summary["lag_frames"].is_null());
+  // 30 fps, window two hops: latency = (L 2 + F 0 + 1) / 30 s.
+  EXPECT_NE(run.output.find("lag L=2 (the engine's default), algorithmic latency 100 ms"), std::string::npos) << run.output;
+}
+
+TEST_F(ModelCli, InfoGivesALiveModelsContextLagAndLatency) {
+  // A live model: 2 past frames, none ahead, lag 1 → (1 + 0 + 1) / 30 s = 67 ms.
+  Model live = test::random_model(CovarianceType::kFull, 3, 2, 2, 1, 2, 22);  // 3 stacked frames
+  live.context = {2, 0};
+  live.inversion.lag_frames = 1;
+  const std::string path = (dir_ / "live.json").string();
+  ASSERT_TRUE(io::write_model_file(path, live).ok());
+  const CliRun run = run_cli("info " + path);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("context P=2 past, F=0 future frames"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("lag L=1 (the model's), algorithmic latency 67 ms"), std::string::npos) << run.output;
+  const nlohmann::json summary = nlohmann::json::parse(run_cli("info --json " + path).output, nullptr, false);
+  ASSERT_FALSE(summary.is_discarded());
+  EXPECT_EQ(summary["context"], nlohmann::json({{"past", 2}, {"future", 0}}));
+  EXPECT_EQ(summary["context_past"], 2);
+  EXPECT_EQ(summary["context_future"], 0);
+  EXPECT_EQ(summary["lag_frames"], 1);
 }
 
 TEST_F(ModelCli, InfoNamesTheFileAndFieldOfADamagedModel) {

@@ -24,6 +24,7 @@ bool bit_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 
 void expect_bit_equal(const Model& a, const Model& b) {
   EXPECT_EQ(a.context, b.context);
+  EXPECT_EQ(a.inversion.lag_frames, b.inversion.lag_frames);
   const MfccOptions &ma = a.mfcc, &mb = b.mfcc;
   EXPECT_EQ(std::memcmp(&ma.sample_rate_hz, &mb.sample_rate_hz, 8), 0);
   EXPECT_EQ(ma.num_ceps, mb.num_ceps);
@@ -162,6 +163,24 @@ TEST_P(RoundTrip, AsymmetricContext) {
   bad = doc;
   bad["frontend"]["context"]["past"] = 3;  // 4 frames: audio_dim no longer agrees
   EXPECT_NE(load_model(bad.dump(), blob).message().find("past + future + 1"), std::string::npos);
+}
+
+// The optional "inversion" section: written only when the model asks for a lag.
+TEST_P(RoundTrip, StreamingLag) {
+  Model model = test::random_model(GetParam(), 2, 2, 3, 1, 2, 11);
+  EXPECT_FALSE(Json::parse(serialize_model(model)->json).contains("inversion"));
+  model.inversion.lag_frames = 0;
+  expect_round_trip(model);
+  const Result<SerializedModel> file = serialize_model(model);
+  Json doc = Json::parse(file->json);
+  EXPECT_EQ(doc["inversion"], Json({{"lag_frames", 0}}));
+  EXPECT_EQ(load_model(doc.dump(), file->blob)->inversion.lag_frames, 0);
+  doc["inversion"]["lag_frames"] = 101;
+  EXPECT_NE(load_model(doc.dump(), file->blob).message().find("inversion.lag_frames"), std::string::npos);
+  doc["inversion"]["lag_frames"] = 1.5;
+  EXPECT_NE(load_model(doc.dump(), file->blob).message().find("inversion.lag_frames"), std::string::npos);
+  doc["inversion"] = 3;
+  EXPECT_NE(load_model(doc.dump(), file->blob).message().find("inversion"), std::string::npos);
 }
 
 TEST_P(RoundTrip, WithoutNormalization) {
