@@ -106,6 +106,13 @@ if [ -d "$SHARED/data/grid_s1" ] && [ -d "$SHARED/data/haskins_ieee" ] && [ -d "
 else
   log "real voices: needs $SHARED/data/{grid_s1,haskins_ieee,mocha_timit,speech_multi}, skipped"
 fi
+# --- Accuracy against latency: contexts P:F and lags for the live model ---------------------
+if [ -f "$W/grid/corpus.json" ] && [ -f "$W/haskins/corpus.json" ] && [ -f "$W/mocha/corpus.json" ]; then
+  log "accuracy against latency"
+  CLI="$CLI" W="$W" tools/reproduce_latency.sh
+else
+  log "accuracy against latency: needs the GRID and EMA corpora, skipped"
+fi
 "$CLI" plot "$W/synth_results.csv" -o "$W/figures_synth" > /dev/null
 
 ended=$(date +%s)

@@ -68,7 +68,15 @@ val model_info(const Model& m) {
   out.set("numStates", m.av.hmm.num_states());
   out.set("numMixtures", m.av.hmm.num_mixtures());
   out.set("covariance", std::string(m.av.hmm.covariance_type == CovarianceType::kFull ? "full" : "diagonal"));
-  out.set("context", context_name(m.context));  // "tc" or "P:F"
+  // As in the file: the number tc when symmetric, else {past, future}; both sides always.
+  if (m.context.is_symmetric()) {
+    out.set("context", m.context.past);
+  } else {
+    val context = val::object();
+    context.set("past", m.context.past);
+    context.set("future", m.context.future);
+    out.set("context", context);
+  }
   out.set("contextPast", m.context.past);
   out.set("contextFuture", m.context.future);
   // The lag the model asks for (null: the engine's default) and the latency it then has.

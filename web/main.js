@@ -3,7 +3,9 @@
 // scrolling plots, latency, engine CPU load and model info. Errors are shown on the page.
 //
 // URL parameters: ?input=mic (listen at once) · ?input=file&src=URL (play a file) ·
-// ?model=URL (a model NAME.json; default /models/default.json) · ?lag=L (frames) ·
+// ?model=URL (a model NAME.json for every mode; default /models/default.json for files and
+// /models/live.json, 80 ms, for the microphone) · ?live-model=URL (the microphone's only) ·
+// ?lag=L (frames; default: the model's own) ·
 // ?rate=Hz (the AudioContext rate in microphone mode; default the device's) ·
 // ?tap=S (keep the first S seconds the engine gets: avhmmApp.session.tap(), diagnostics).
 // For tests and embedding: window.avhmmApp (see README, "The page").
@@ -17,7 +19,7 @@ const MAIN_FAPS = [3, 4, 5, 6, 7, 12, 13];  // open_jaw, lower_t_midlip, raise_b
 const KEEP_FRAMES = 4096;                    // frames kept for tests and the display (~2.7 min at 25 fps)
 
 const app = {
-  state: 'loading', mode: 'idle', avhmm: null, model: null, engine: null, session: null,
+  state: 'loading', mode: 'idle', avhmm: null, model: null, liveModel: null, engine: null, session: null, sessionModel: null,
   face: null, fapTable: null, context: null, file: null, offlineFrames: null,
   frames: [], framesTotal: 0, listeners: new Set(), display: null, endToEnd: [],
   /** Calls cb(frame) for every frame the running input produces (live, file); returns unsubscribe. */
@@ -100,11 +102,18 @@ function stopInput() {
   setMode('idle');
 }
 
+/** The model a mode runs: the live one (low latency) for the microphone when there is one. */
+function modelFor(mode) {
+  return mode === 'mic' && app.liveModel ? app.liveModel : app.model;
+}
+
 async function startStreaming(source, mode) {
   stopInput();
   resetFrames();
+  const model = modelFor(mode);
+  app.sessionModel = model;
   const session = await startSession({
-    context: app.context, model: app.model, source, lag: params.has('lag') ? Number(params.get('lag')) : undefined,
+    context: app.context, model, source, lag: params.has('lag') ? Number(params.get('lag')) : undefined,
     tapSeconds: Number(params.get('tap') || 0),
     onError: (error) => { showMessage(`The engine stopped: ${error.message}`); stopInput(); },
   });
@@ -113,10 +122,12 @@ async function startStreaming(source, mode) {
   session.onEnd(() => { if (app.session === session) setMode('idle'); });
   // The face shows the frame of the sound being heard: capture time minus the latency.
   app.display = {
+    model,
     frames: () => app.frames,
     time: () => app.context.currentTime - outputDelay() - session.startTime - session.latencySeconds,
   };
   $('latency').textContent = `${Math.round(1000 * session.latencySeconds)} ms algorithmic`;
+  showModelInfo(model);
   setMode(mode);
 }
 
@@ -196,7 +207,7 @@ function clampForFace(faps) {
 /** The FAPs at signal time t, linearly between the two frames around it ({} before the first). */
 function fapsAt(frames, t) {
   if (!frames.length) return null;
-  const rate = app.model.info.frameRateHz;
+  const rate = (app.display?.model ?? app.model).info.frameRateHz;
   const first = frames[0].index;
   const x = Math.max(0, Math.min(t * rate - first, frames.length - 1));
   const i = Math.floor(x), w = x - i;
@@ -271,8 +282,10 @@ function showModelInfo(model) {
   const rows = [
     ['Model', model.url.split('/').pop()],
     ['States N', info.numStates], ['Mixtures M', info.numMixtures], ['Covariance', info.covariance],
-    ['Context tc', `±${info.context} frames`], ['Visual K', info.visualDim], ['Frame rate', `${info.frameRateHz} fps`],
+    ['Context', info.contextPast === info.contextFuture ? `±${info.contextPast} frames` : `${info.contextPast} past, ${info.contextFuture} ahead`], ['Visual K', info.visualDim], ['Frame rate', `${info.frameRateHz} fps`],
+    ['Streaming latency', `${Math.round(info.latencyMs)} ms`],
     ['FAPs', info.hasFaps ? 'yes' : 'no (no lip feature points in its corpus)'], ['Corpus', info.corpus || '–'],
+    ['Microphone runs', app.liveModel && app.liveModel !== model ? `${app.liveModel.url.split('/').pop()} (${Math.round(app.liveModel.info.latencyMs)} ms)` : 'this model'],
   ];
   const list = $('model-info');
   list.replaceChildren(...rows.flatMap(([k, v]) => {
@@ -299,6 +312,7 @@ async function loadModelFiles(files) {
   try {
     if (!json || !bin) throw new Error('choose both files of a model: NAME.json and NAME.bin');
     const model = { url: json.name, json: await json.text(), blob: new Uint8Array(await bin.arrayBuffer()) };
+    app.liveModel = null;  // a model the user chose runs in every mode
     try {
       model.info = app.avhmm.engineModelInfo(model);
     } catch (error) {
@@ -352,6 +366,15 @@ async function main() {
   app.fapTable = app.avhmm.fapTable();
   const face = startFace(app.fapTable);
   const modelUrl = params.get('model') || '/models/default.json';
+  // The microphone's low-latency model; ?model= alone means that model everywhere.
+  const liveUrl = params.get('live-model') || (params.has('model') ? null : '/models/live.json');
+  if (liveUrl) {
+    try {
+      app.liveModel = await loadModel(liveUrl, { avhmm: app.avhmm });
+    } catch (error) {
+      showMessage(`The live model failed to load (${error.message}); the microphone uses the file model, with more latency.`, 'notice');
+    }
+  }
   try {
     await useModel(await loadModel(modelUrl, { avhmm: app.avhmm }));
   } catch (error) {

@@ -2,7 +2,9 @@
 // 20 minutes of audio pushed through the page's JS API at full speed — the frame count is
 // what the engine's latency contract says at every minute, the wasm heap does not grow after
 // the first minute, the JS heap hardly does — then 25 s of real-time fake-microphone input
-// through the whole page: frames keep up with the audio clock and the ring never overruns.
+// through the whole page: frames keep up with the audio clock and the ring never overruns,
+// on the live model the page picks for the microphone (80 ms algorithmic), with a mean
+// end-to-end latency within issue "Live mode"'s 130 ms.
 // Needs no ../shared: the shipped default model and synthetic audio.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -75,6 +77,12 @@ test(`real time: ${LIVE_S} s of fake microphone through the page: every frame th
       (k * LIVE_S) / 5, { timeout: 120000, polling: 250 });
     const r = await liveState(page);
     samples.push(r);
+    if (k === 1) {
+      const used = await page.evaluate(() => ({ model: window.avhmmApp.sessionModel.url, shown: document.getElementById('latency').textContent }));
+      assert.equal(used.model, '/models/live.json', 'the microphone runs the live model');
+      assert.equal(Math.round(r.latencyMs), 80);
+      assert.match(used.shown, /^80 ms algorithmic/);
+    }
     console.log(`live ${r.audioS.toFixed(1)} s at ${r.rate} Hz: ${r.frames} frames (${r.due} due by the clock), overruns ${r.stats.overruns}, ` +
       `end to end mean ${r.e2eMeanMs.toFixed(0)} ms (max ${r.e2eMaxMs.toFixed(0)}), engine ${r.stats.msPerSecond.toFixed(2)} ms per s of audio`);
   }
@@ -86,6 +94,13 @@ test(`real time: ${LIVE_S} s of fake microphone through the page: every frame th
   // Keeping up: the engine took the audio as it came (a backlog beyond the ring is an
   // overrun), and what it took grew with the clock.
   assert.equal(samples.at(-1).stats.overruns, 0);
+  // End to end (the audio clock when a frame reaches the page minus the frame's time): the
+  // 80 ms the model waits for plus the worker's block and the message hop; the page shows it.
+  const last = samples.at(-1);
+  console.log(`end-to-end latency on the live model: mean ${last.e2eMeanMs.toFixed(0)} ms, max ${last.e2eMaxMs.toFixed(0)} ms (algorithmic ${last.latencyMs.toFixed(0)})`);
+  assert.ok(last.e2eMeanMs >= last.latencyMs - 1, `end to end ${last.e2eMeanMs} ms is below the algorithmic latency`);
+  assert.ok(last.e2eMeanMs <= 130, `end-to-end latency ${last.e2eMeanMs.toFixed(0)} ms, issue "Live mode" asks for at most 130`);
+  assert.match(await page.textContent('#latency'), /^80 ms algorithmic, \d+ ms end to end$/);
   assert.ok(samples.at(-1).stats.audioSeconds > samples[0].stats.audioSeconds + (3 * LIVE_S) / 5 - 1);
   assert.deepEqual(page.errors, []);
   await page.close();

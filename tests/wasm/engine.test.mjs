@@ -143,3 +143,34 @@ test('the shipped default model (adaptive normalisation): wasm streaming and bat
   assert.equal(batch.length, batchCli.visual.length);
   batch.forEach((f, t) => f.visual.forEach((v, k) => assertClosePrinted(v, batchCli.visual[t][k], `batch frame ${t} v${k + 1}`)));
 });
+
+// The shipped live model (3 past + 1 future frame, lag 0 stored in the model): the engine
+// takes the model's lag when none is given, reports 80 ms, and equals the CLI at that lag.
+test('the shipped live model: its own lag, 80 ms of latency, wasm streaming equals the CLI', { skip }, () => {
+  const json = path.join(root, 'models/live.json');
+  const live = { json: readFileSync(json, 'utf8'), blob: new Uint8Array(readFileSync(path.join(root, 'models/live.bin'))) };
+  const info = avhmm.engineModelInfo(live);
+  assert.deepEqual(info.context, { past: 3, future: 1 });
+  assert.equal(info.contextPast, 3);
+  assert.equal(info.contextFuture, 1);
+  assert.equal(info.lagFrames, 0);
+  assert.equal(info.latencyMs, 80);  // (L 0 + F 1 + half of a two-hop window) × 40 ms
+  const cli = cliInvert(json, gridWav(), path.join(work, 'live-stream.csv'), ['--streaming']);
+  assert.match(cli.stderr, /streaming: lag 0 frames, algorithmic latency 80 ms/);
+  const engine = avhmm.createLipSyncEngine(live, audio.sampleRateHz);
+  assert.equal(engine.latencySeconds, 0.08);
+  const frames = streamFrames(engine, audio.samples, 128);
+  engine.dispose();
+  assert.equal(frames.length, cli.visual.length);
+  frames.forEach((f, t) => f.visual.forEach((v, k) => assertClosePrinted(v, cli.visual[t][k], `streamed frame ${t} v${k + 1}`)));
+  // An explicit lag still wins over the model's.
+  const lagged = avhmm.createLipSyncEngine(live, audio.sampleRateHz, { lag: 2 });
+  assert.equal(Math.round(1000 * lagged.latencySeconds), 160);
+  lagged.dispose();
+  // The batch default model keeps the engine's default lag (2) and the symmetric context.
+  const batchInfo = avhmm.engineModelInfo({ json: readFileSync(path.join(root, 'models/default.json'), 'utf8'),
+    blob: new Uint8Array(readFileSync(path.join(root, 'models/default.bin'))) });
+  assert.equal(batchInfo.context, 3);
+  assert.equal(batchInfo.lagFrames, null);
+  assert.equal(batchInfo.latencyMs, 240);
+});

@@ -132,6 +132,71 @@ def real_voices_section(work):
     return out
 
 
+LATENCY_LABELS = {
+    "tc5-batch": "tc 5, batch (whole utterance: the reference)", "tc5-L2": "tc 5, streaming L 2",
+    "tc3-L2": "tc 3, L 2 (**models/default**, microphone before the live model)", "tc3-L0": "tc 3, L 0",
+    "5:1-L0": "P 5 : F 1, L 0", "3:1-L0": "P 3 : F 1, L 0 (**models/live**)", "2:1-L0": "P 2 : F 1, L 0",
+    "6:0-L1": "P 6 : F 0, L 1", "3:0-L0": "P 3 : F 0, L 0", "5:2-w40-L0": "P 5 : F 2, 40 ms window, L 0",
+}
+
+
+def latency_section(work, fig_dir):
+    """ACC and lip-opening r against algorithmic latency (tools/reproduce_latency.sh)."""
+    rows = read_csv(os.path.join(work, "latency_tradeoff.csv"))
+    if not rows:
+        return ["## Accuracy against latency", "", "(not run: needs ../shared/data/{grid_s1,haskins_ieee,mocha_timit})", ""]
+    configs = []
+    for r in rows:
+        if r["config"] not in configs:
+            configs.append(r["config"])
+    table = ["| configuration | algorithmic latency | GRID held out: pooled ACC | GRID: opening r | EMA voices: opening r | per seed (EMA r) |",
+             "|---|---|---|---|---|---|"]
+    points = []
+    for c in configs:
+        sel = [r for r in rows if r["config"] == c]
+        mean = lambda k: sum(float(r[k]) for r in sel) / len(sel)  # noqa: E731
+        latency = f"{float(sel[0]['latency_ms']):.0f} ms" if sel[0]["latency_ms"] else "offline"
+        per_seed = " ".join("%.2f" % float(r["ema_opening_r"]) for r in sel)
+        table.append(f"| {LATENCY_LABELS.get(c, c)} | {latency} | {mean('acc'):.4f} | {mean('grid_opening_r'):.3f} | "
+                     f"{mean('ema_opening_r'):.3f} | {per_seed} |")
+        if sel[0]["latency_ms"]:
+            points.append((float(sel[0]["latency_ms"]), mean("acc"), mean("ema_opening_r"), c))
+    level = sum(float(r["ema_level_r"]) for r in rows) / len(rows)
+    out = ["## Accuracy against latency", "",
+           "The shipped recipe (N = 8, M = 2 full, c0, adaptive CMVN 2 s, K = 2; GRID s1 train split)",
+           "with P past and F future frames of context, inverted as the live engine does at lag L",
+           "(`tools/reproduce_latency.sh`). Algorithmic latency = (L + F + half the 80 ms window) × 40 ms;",
+           f"means over seeds 1–3. Level meter on the EMA voices: r {level:.3f}.", ""] + table + [""]
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return out + ["(no matplotlib: the plot was not drawn)", ""]
+    ref = [r for r in rows if r["config"] == "tc5-batch"]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, key, label in ((axes[0], 1, "GRID s1 held out: pooled ACC"), (axes[1], 2, "EMA voices: lip-opening r")):
+        ax.scatter([p[0] for p in points], [p[key] for p in points])
+        for p in points:
+            ax.annotate(p[3], (p[0], p[key]), fontsize=7, xytext=(3, 3), textcoords="offset points")
+        if ref:
+            k = "acc" if key == 1 else "ema_opening_r"
+            v = sum(float(r[k]) for r in ref) / len(ref)
+            ax.axhline(v, color="gray", ls="--", lw=1, label="tc 5 batch")
+            ax.axhline(v - (0.02 if key == 1 else 0.03), color="gray", ls=":", lw=1, label="issue bound")
+        if key == 2:
+            ax.axhline(level, color="tab:red", ls="-.", lw=1, label="level meter")
+        ax.axvline(100, color="tab:green", lw=1, label="100 ms")
+        ax.set_xlabel("algorithmic latency (ms)")
+        ax.set_ylabel(label)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    for ext in ("png", "svg"):
+        fig.savefig(os.path.join(fig_dir, f"latency_tradeoff.{ext}"), dpi=110)
+    plt.close(fig)
+    return out + ["![accuracy against latency](figures/latency_tradeoff.png)", ""]
+
+
 def main():
     work, report, fig_dir = sys.argv[1:4]
     os.makedirs(fig_dir, exist_ok=True)
@@ -182,6 +247,7 @@ def main():
         if os.path.exists(path):
             out.append(f"- `{rule}`: " + open(path).read().strip())
     out += real_voices_section(work)
+    out += latency_section(work, fig_dir)
     out += ["", "## Reading these numbers", "",
             "- The synthetic corpus is easy for one voice (its lips are a deterministic function of the",
             "  phones) and hard across voices; GRID is real speech with tracked landmarks.",
