@@ -83,6 +83,7 @@ val model_info(const Model& m) {
   const int lag = LipSyncEngineOptions::ForModel(m).inversion.lag_frames;
   out.set("lagFrames", m.inversion.lag_frames ? val(*m.inversion.lag_frames) : val::null());
   out.set("latencyMs", 1000 * streaming_latency_frames(m, lag) / m.mfcc.frame_rate_hz);
+  out.set("smoothingSigmaFrames", m.inversion.smoothing_sigma_frames);
   out.set("audioDim", m.av.audio_dim);
   out.set("visualDim", m.av.visual_dim());
   out.set("frameRateHz", m.mfcc.frame_rate_hz);
@@ -205,7 +206,7 @@ val invert_batch_js(const std::string& json, const val& blob, const val& samples
                     const val& options) {
   Result<Model> model = model_from_js(json, blob);
   if (!model.ok()) return error_to_js(model.status());
-  InversionOptions em;
+  InversionOptions em = batch_inversion_options(*model);  // the model's smoothing, as the CLI
   if (has_key(options, "iterations")) {
     const Status s = read_int(options, "iterations", 1, 100000, em.max_iterations);
     if (!s.ok()) return error_to_js(s);

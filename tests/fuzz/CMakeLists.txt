@@ -26,6 +26,7 @@ file(GLOB AVHMM_FUZZ_CORE_SOURCES CONFIGURE_DEPENDS ${core}/model/*.cc ${core}/c
 list(APPEND AVHMM_FUZZ_CORE_SOURCES
   ${core}/hmm/gaussian.cc ${core}/hmm/gaussian_projection.cc
   ${core}/frontend/mfcc_options.cc ${core}/frontend/normalization.cc ${core}/frontend/feature_projection.cc
+  ${core}/frontend/context.cc ${core}/inversion/visual_smoothing.cc
   ${core}/visual/visual_basis.cc ${core}/visual/pca.cc ${core}/visual/fast_ica.cc ${core}/visual/head_normalization.cc)
 add_library(avhmm_core STATIC ${AVHMM_FUZZ_CORE_SOURCES})
 add_library(avhmm::core ALIAS avhmm_core)

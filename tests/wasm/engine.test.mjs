@@ -126,7 +126,8 @@ test('model info, and errors carry the core message', { skip }, () => {
 });
 
 // The shipped default model has the real-voice front end (c0, adaptive mean and variance
-// normalisation): the live engine and batch inversion in wasm give the native numbers.
+// normalisation) and smooths its output (σ = 1 frame): the live engine and batch inversion
+// in wasm give the native numbers.
 test('the shipped default model (adaptive normalisation): wasm streaming and batch equal the CLI', { skip }, () => {
   const json = path.join(root, 'models/default.json');
   const shipped = { json: readFileSync(json, 'utf8'), blob: new Uint8Array(readFileSync(path.join(root, 'models/default.bin'))) };
@@ -173,4 +174,6 @@ test('the shipped live model: its own lag, 80 ms of latency, wasm streaming equa
   assert.equal(batchInfo.context, 3);
   assert.equal(batchInfo.lagFrames, null);
   assert.equal(batchInfo.latencyMs, 240);
+  assert.equal(batchInfo.smoothingSigmaFrames, 1);
+  assert.equal(info.smoothingSigmaFrames, 0);
 });

@@ -8,6 +8,7 @@
 
 #include "avhmm/engine/lip_sync_engine.h"
 #include "avhmm/hmm/baum_welch.h"
+#include "avhmm/inversion/visual_smoothing.h"
 #include "avhmm/pipeline/dataset.h"
 #include "avhmm/pipeline/evaluate.h"
 #include "commands.h"
@@ -73,6 +74,7 @@ struct InversionFlags {
   pipeline::EvaluationOptions options;
   CLI::Option* iterations = nullptr;
   CLI::Option* lag = nullptr;
+  CLI::Option* smooth = nullptr;
 
   void add(CLI::App* command) {
     command->add_option("--method", method, "hmmi, viterbi or mmse")
@@ -88,6 +90,10 @@ struct InversionFlags {
     lag = command->add_option("--lag", options.stream.lag_frames,
                               "Streaming lag L in frames (default: the model's own, else " +
                                   std::to_string(StreamingInversionOptions{}.lag_frames) + ")");
+    smooth = command->add_option("--smooth", options.em.smoothing_sigma_frames,
+                                 "HMMI: Gaussian smoothing of the estimated track, sigma in frames (0 = none; "
+                                 "default: the model's own)")
+                 ->check(CLI::Range(0.0, kMaxSmoothingSigmaFrames));
     command->add_option("--history", options.stream.history_frames, "Streaming history H in frames")
         ->capture_default_str();
   }
@@ -95,11 +101,13 @@ struct InversionFlags {
   pipeline::EvaluationOptions resolve(const Model& model) const {
     pipeline::EvaluationOptions out = options;
     if (!lag || lag->count() == 0) out.stream.lag_frames = LipSyncEngineOptions::ForModel(model).inversion.lag_frames;
+    if (!smooth || smooth->count() == 0) out.em.smoothing_sigma_frames = batch_inversion_options(model).smoothing_sigma_frames;
     out.method = check(parse_inversion_method(method));
     out.em.init = init == "random" ? InversionInit::kRandom : InversionInit::kAudio;
     // Streaming keeps the engine's own EM defaults (what the page runs) unless told otherwise.
     out.stream.em.init = out.em.init;
     out.stream.em.seed = out.em.seed;
+    out.stream.em.smoothing_sigma_frames = out.em.smoothing_sigma_frames;
     if (iterations && iterations->count() > 0) out.stream.em.max_iterations = out.em.max_iterations;
     if (out.streaming && out.method != InversionMethod::kHmmi) throw CommandFailure{"--streaming works with --method hmmi only"};
     return out;

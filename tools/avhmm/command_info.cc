@@ -24,11 +24,17 @@ std::string context_text(const nlohmann::json& s) {
 // "lag L=0 (the model's), algorithmic latency 80 ms": what a live engine pays with this model.
 std::string streaming_text(const Model& model) {
   const int lag = LipSyncEngineOptions::ForModel(model).inversion.lag_frames;
-  char buffer[128];
+  char buffer[160];
   std::snprintf(buffer, sizeof(buffer), "lag L=%d (%s), algorithmic latency %.0f ms", lag,
                 model.inversion.lag_frames ? "the model's" : "the engine's default",
                 1000 * streaming_latency_frames(model, lag) / model.mfcc.frame_rate_hz);
-  return buffer;
+  std::string out = buffer;
+  if (model.inversion.smoothing_sigma_frames > 0) {
+    std::snprintf(buffer, sizeof(buffer), "; output smoothed, sigma %.3g frames (batch and streaming)",
+                  model.inversion.smoothing_sigma_frames);
+    out += buffer;
+  }
+  return out;
 }
 
 // ", adaptive (2 s, prior 2 s, mean + variance), PCA to 24 dimensions" or "".

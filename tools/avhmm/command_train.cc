@@ -28,6 +28,7 @@ void add_train_command(CLI::App& app) {
     bool adapt_mean_only = false;
     std::string notice;
     int streaming_lag = -1;
+    double smoothing = 0;
   };
   auto flags = std::make_shared<Flags>();
   command->add_option("corpus", flags->corpus, "Corpus folder (docs/corpus.md)")->required();
@@ -71,6 +72,11 @@ void add_train_command(CLI::App& app) {
                       "Store the streaming lag L (frames) the model is meant to run at; engines, the page and "
                       "eval/invert --streaming then default to it (a live model: 0)")
       ->check(CLI::Range(0, kMaxModelLagFrames));
+  command->add_option("--smoothing", flags->smoothing,
+                      "Store a Gaussian smoothing of the estimated track (sigma in frames) that batch and streaming "
+                      "inversion of the model then apply; 0 = none")
+      ->check(CLI::Range(0.0, kMaxSmoothingSigmaFrames))
+      ->capture_default_str();
   command->add_option("--notice", flags->notice,
                       "Attribution and licence of the training data, stored in the model's provenance");
   command->add_flag("--quiet,-q", flags->quiet, "No progress on stderr");
@@ -118,6 +124,7 @@ void add_train_command(CLI::App& app) {
     Model model = check(pipeline::train_model(prepared, flags->configuration, options, prepared.corpus.info.name, &report));
     model.provenance.notice = flags->notice;
     if (flags->streaming_lag >= 0) model.inversion.lag_frames = flags->streaming_lag;
+    model.inversion.smoothing_sigma_frames = flags->smoothing;
     check(io::write_model_file(flags->output, model));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::printf("wrote %s: N=%d M=%d %s context %s K=%d, %d sequences, %ld frames, log-likelihood %.6e, %s (%.1f s)\n",

@@ -29,6 +29,13 @@ Result<LipSyncEngine> LipSyncEngine::Create(const Model& model, double input_sam
 LipSyncEngineOptions LipSyncEngineOptions::ForModel(const Model& model) {
   LipSyncEngineOptions options;
   if (model.inversion.lag_frames) options.inversion.lag_frames = *model.inversion.lag_frames;
+  options.inversion.em.smoothing_sigma_frames = model.inversion.smoothing_sigma_frames;
+  return options;
+}
+
+InversionOptions batch_inversion_options(const Model& model) {
+  InversionOptions options;
+  options.smoothing_sigma_frames = model.inversion.smoothing_sigma_frames;
   return options;
 }
 

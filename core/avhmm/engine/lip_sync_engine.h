@@ -34,6 +34,9 @@ struct LipSyncEngineOptions {
   static LipSyncEngineOptions ForModel(const Model& model);
 };
 
+// Batch inversion options for a model: the core's defaults with the model's smoothing.
+InversionOptions batch_inversion_options(const Model& model);
+
 // The algorithmic latency of streaming `model` at lag L, in frames of its frame rate:
 // L + F + half the MFCC window (what LipSyncEngine::latency_frames() reports).
 double streaming_latency_frames(const Model& model, int lag_frames);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "avhmm/common/random.h"
+#include "avhmm/inversion/visual_smoothing.h"
 
 namespace avhmm {
 
@@ -74,9 +75,13 @@ Result<InversionResult> invert_window(const ConditionalModel& model, const Audio
 
 Result<InversionResult> invert_batch(const ConditionalModel& model, const AudioTerms& terms,
                                      const InversionOptions& options) {
+  AVHMM_RETURN_IF_ERROR(validate_smoothing_sigma(options.smoothing_sigma_frames));
   auto initial = initial_visual_estimate(model, terms, options);
   if (!initial.ok()) return initial.status();
-  return invert_window(model, terms, 0, terms.num_frames(), model.initial, std::move(initial).value(), options);
+  auto result = invert_window(model, terms, 0, terms.num_frames(), model.initial, std::move(initial).value(), options);
+  if (result.ok() && options.smoothing_sigma_frames > 0)
+    result->visual = smooth_track(result->visual.transpose(), options.smoothing_sigma_frames).transpose();
+  return result;
 }
 
 }  // namespace avhmm

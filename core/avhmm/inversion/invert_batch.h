@@ -28,11 +28,16 @@ struct InversionOptions {
   double tolerance = 1e-7;     // stop when no frame's estimate moves more than this (visual units)
   InversionInit init = InversionInit::kAudio;
   uint64_t seed = 1;           // for kRandom
+  // σ in frames of a Gaussian over the estimated track (inversion/visual_smoothing.h),
+  // applied by invert_batch after EM and by the streaming inverter as it emits frames;
+  // 0 = none (the paper's estimate). A model can ask for one (its "inversion" section).
+  double smoothing_sigma_frames = 0;
 };
 
 struct InversionResult {
-  Eigen::MatrixXd visual;               // O'_v [T, K]
-  // log P(O_a, O'_v | λ) at the initial estimate and after each iteration (non-decreasing).
+  Eigen::MatrixXd visual;               // O'_v [T, K] (smoothed when the options say so)
+  // log P(O_a, O'_v | λ) at the initial estimate and after each iteration (non-decreasing;
+  // of the EM estimate, before any smoothing).
   std::vector<double> log_likelihoods;
   int iterations = 0;
   bool converged = false;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <string>
 
+#include "avhmm/inversion/visual_smoothing.h"
+
 namespace avhmm {
 namespace {
 
@@ -16,6 +18,7 @@ void drop_first_column(Eigen::MatrixXd& m, int used) {
 Result<StreamingInverter> StreamingInverter::Create(ConditionalModel model, const StreamingInversionOptions& options) {
   if (options.lag_frames < 0) return Status::Error("streaming inversion: lag_frames must be >= 0");
   if (options.history_frames < 0) return Status::Error("streaming inversion: history_frames must be >= 0");
+  AVHMM_RETURN_IF_ERROR(validate_smoothing_sigma(options.em.smoothing_sigma_frames));
   StreamingInverter inverter(std::move(model), options);
   const Eigen::Index components = inverter.model_.num_components();
   inverter.window_terms_.weighted_audio_log_density.resize(components, 0);
@@ -86,7 +89,17 @@ Status StreamingInverter::decide(int through_frame) {
   while (window_start_ < frames_emitted_ - options_.history_frames) drop_oldest();
   AVHMM_RETURN_IF_ERROR(run_em(model_, window_terms_, 0, window_size_, prior_, window_visual_.leftCols(window_size_),
                                options_.em, em_scratch_));
-  for (int t = frames_emitted_; t <= through_frame; ++t) ready_.push_back(window_visual_.col(t - window_start_));
+  const double sigma = options_.em.smoothing_sigma_frames;
+  for (int t = frames_emitted_; t <= through_frame; ++t) {
+    if (sigma > 0) {
+      // The window's frames after t + L are not known yet when t is due (visual_smoothing.h).
+      Eigen::VectorXd smoothed(model_.visual_dim);
+      smooth_frame(window_visual_.leftCols(window_size_), t - window_start_, sigma, options_.lag_frames, smoothed);
+      ready_.push_back(std::move(smoothed));
+    } else {
+      ready_.push_back(window_visual_.col(t - window_start_));
+    }
+  }
   frames_emitted_ = through_frame + 1;
   return Status::Ok();
 }

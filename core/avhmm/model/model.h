@@ -44,6 +44,9 @@ struct InversionDefaults {
   // L for streaming: a live model trained for low latency asks for 0, so whatever runs it
   // (page, JS API, `avhmm eval/invert --streaming`) gets the latency it was measured at.
   std::optional<int> lag_frames;
+  // σ (frames) of the Gaussian smoothing of the estimated track, batch and streaming
+  // (inversion/visual_smoothing.h); 0 = none.
+  double smoothing_sigma_frames = 0;
 };
 
 // Dimensions agree across the parts: av.audio_dim = (num_ceps + include_c0)·(P + F + 1),

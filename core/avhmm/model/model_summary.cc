@@ -25,6 +25,7 @@ nlohmann::json model_summary(const Model& model) {
   s["context_past"] = model.context.past;
   s["context_future"] = model.context.future;
   s["lag_frames"] = model.inversion.lag_frames ? Json(*model.inversion.lag_frames) : Json(nullptr);
+  s["smoothing_sigma_frames"] = model.inversion.smoothing_sigma_frames;
   s["cepstra"] = frontend["cepstra"];
   s["mfcc"] = frontend["mfcc"];
   s["normalization"] = !model.normalization ? "none"

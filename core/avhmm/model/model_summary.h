@@ -11,7 +11,7 @@ namespace avhmm {
 
 // {"format_version", "states", "mixtures", "covariance", "dim", "audio_dim",
 //  "visual_dim", "context" (tc or {"past", "future"}), "context_past", "context_future",
-//  "lag_frames" (the streaming lag the model asks for, or null), "cepstra", "mfcc": {...}, "normalization": "none" | "mfcc" |
+//  "lag_frames" (the streaming lag the model asks for, or null), "smoothing_sigma_frames" (0 = none), "cepstra", "mfcc": {...}, "normalization": "none" | "mfcc" |
 //  "stacked", "basis": {"marks", "mark_dim", "components", "head_motion", "mark_names"},
 //  "fap_mapping": null | {"feature_points", "faps", "mns0", "mw0"}, "provenance": {...}}
 nlohmann::json model_summary(const Model& model);

@@ -160,12 +160,6 @@ nlohmann::json eval_json(const std::string& args, std::string* log) {
   return nlohmann::json::parse(run.output.substr(start == std::string::npos ? 0 : start), nullptr, false);
 }
 
-// Real voices, batch and streaming (the page's settings): on held-out GRID s1 utterances
-// (every 5th, never trained on) the lip opening follows the measured one closely and the
-// visual track scores at least the paper-configuration figure of ACC 0.739; on the EMA
-// voices (4 speakers, 5 utterances, none in training) the mouth follows the voice clearly
-// better than the level meter does on the same frames. The target for the EMA
-// voices (0.55, +0.20) is not met yet: this guards what is (0.445 batch, 0.456 streaming, level 0.332).
 // The corpora of the real-voice figures, imported once for the tests below (GRID s1 and
 // the EMA voices from ../shared), and the figures of one model on them.
 class RealVoices : public ::testing::Test {
@@ -229,13 +223,19 @@ class RealVoices : public ::testing::Test {
 };
 std::string RealVoices::dir_, RealVoices::import_error_;
 
+// Real voices, batch and streaming (the page's settings): on held-out GRID s1 utterances
+// (every 5th, never trained on) the lip opening follows the measured one closely and the
+// visual track scores at least the paper-configuration figure of ACC 0.739; on the EMA
+// voices (4 speakers, 5 utterances, none in training) the mouth follows the voice clearly
+// better than the level meter does on the same frames. The target for the EMA
+// voices (0.55, +0.20) is not met yet: this guards what is (0.485 batch, 0.492 streaming, level 0.332).
 TEST_F(RealVoices, DefaultModelFollowsThemBetterThanTheLevelMeter) {
   const std::string model = std::string(AVHMM_SOURCE_DIR) + "/models/default.json";
   for (const std::string mode : {"", " --streaming"}) {
     const Scores s = score(model, mode);
     EXPECT_GE(s.acc, 0.739) << mode;
     EXPECT_GE(s.grid_r, 0.85) << mode;
-    EXPECT_GE(s.ema_r, s.ema_level + 0.10) << mode;
+    EXPECT_GE(s.ema_r, s.ema_level + 0.13) << mode;
   }
 }
 

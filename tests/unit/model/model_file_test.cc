@@ -25,6 +25,7 @@ bool bit_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 void expect_bit_equal(const Model& a, const Model& b) {
   EXPECT_EQ(a.context, b.context);
   EXPECT_EQ(a.inversion.lag_frames, b.inversion.lag_frames);
+  EXPECT_EQ(a.inversion.smoothing_sigma_frames, b.inversion.smoothing_sigma_frames);
   const MfccOptions &ma = a.mfcc, &mb = b.mfcc;
   EXPECT_EQ(std::memcmp(&ma.sample_rate_hz, &mb.sample_rate_hz, 8), 0);
   EXPECT_EQ(ma.num_ceps, mb.num_ceps);
@@ -179,6 +180,15 @@ TEST_P(RoundTrip, StreamingLag) {
   EXPECT_NE(load_model(doc.dump(), file->blob).message().find("inversion.lag_frames"), std::string::npos);
   doc["inversion"]["lag_frames"] = 1.5;
   EXPECT_NE(load_model(doc.dump(), file->blob).message().find("inversion.lag_frames"), std::string::npos);
+  // Smoothing goes in the same section, and is checked.
+  Model smoothed = model;
+  smoothed.inversion.smoothing_sigma_frames = 1.0;
+  expect_round_trip(smoothed);
+  Json with_smoothing = Json::parse(serialize_model(smoothed)->json);
+  EXPECT_EQ(with_smoothing["inversion"]["smoothing_sigma_frames"], 1.0);
+  with_smoothing["inversion"]["smoothing_sigma_frames"] = -2;
+  EXPECT_NE(load_model(with_smoothing.dump(), file->blob).message().find("inversion.smoothing_sigma_frames"),
+            std::string::npos);
   doc["inversion"] = 3;
   EXPECT_NE(load_model(doc.dump(), file->blob).message().find("inversion"), std::string::npos);
 }
