@@ -91,17 +91,21 @@ if [ -d "$SHARED/data/grid_s1" ] && [ -d "$SHARED/data/haskins_ieee" ] && [ -d "
   "$CLI" train "$W/grid" -o "$W/rv_paper.json" --part train --quiet > /dev/null
   "$CLI" train "$W/grid" -o "$W/rv_c0.json" --part train "${shipped[@]}" --quiet > /dev/null
   for seed in 1 2 3; do
-    "$CLI" train "$W/grid" -o "$W/rv_shipped_s$seed.json" --part train "${shipped[@]}" --adapt-seconds 2 --seed "$seed" --quiet > /dev/null
+    "$CLI" train "$W/grid" -o "$W/rv_shipped_s$seed.json" --part train "${shipped[@]}" --adapt-seconds 2 --smoothing 1 \
+      --seed "$seed" --quiet > /dev/null
   done
   for rule in paper conditional; do
     "$CLI" adapt "$W/rv_shipped_s1.json" "$W/speech_multi" -o "$W/rv_stage2_$rule.json" --feedback "$rule" --kernel portable --quiet > /dev/null
   done
   log "real voices: scores"
-  for m in paper c0 shipped_s1 shipped_s2 shipped_s3 stage2_paper stage2_conditional; do
-    "$CLI" eval "$W/rv_$m.json" "$W/grid" --part test --json > "$W/rv_${m}_grid.json"
-    "$CLI" eval "$W/rv_$m.json" "$W/grid" --part test --opening --json > "$W/rv_${m}_grid_opening.json"
-    for c in haskins mocha; do "$CLI" eval "$W/rv_$m.json" "$W/$c" --opening --json > "$W/rv_${m}_$c.json"; done
-  done
+  score_rv() {  # score_rv NAME MODEL [eval flags]: GRID held out (ACC, opening) and the EMA voices
+    local name=$1 model=$2; shift 2
+    "$CLI" eval "$model" "$W/grid" --part test --json "$@" > "$W/rv_${name}_grid.json"
+    "$CLI" eval "$model" "$W/grid" --part test --opening --json "$@" > "$W/rv_${name}_grid_opening.json"
+    for c in haskins mocha; do "$CLI" eval "$model" "$W/$c" --opening --json "$@" > "$W/rv_${name}_$c.json"; done
+  }
+  for m in paper c0 shipped_s1 shipped_s2 shipped_s3 stage2_paper stage2_conditional; do score_rv "$m" "$W/rv_$m.json"; done
+  score_rv unsmoothed_s1 "$W/rv_shipped_s1.json" --smooth 0  # the shipped model without its output smoothing
   for c in haskins mocha; do "$CLI" eval "$W/rv_shipped_s1.json" "$W/$c" --opening --streaming --json > "$W/rv_shipped_s1_${c}_streaming.json"; done
 else
   log "real voices: needs $SHARED/data/{grid_s1,haskins_ieee,mocha_timit,speech_multi}, skipped"

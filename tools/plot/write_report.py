@@ -99,7 +99,8 @@ def real_voices_section(work):
         return sum(rs) / len(rs), sum(levels) / len(levels), rs
     models = (("paper", "the paper's configuration (N=4 M=2 full tc=5, c1..c11, global normalisation)"),
               ("c0", "c0 + c1..c11, N=8 M=2 full tc=3, global normalisation"),
-              ("shipped_s1", "**shipped**: the same + adaptive CMVN 2 s (seed 1 = models/default)"),
+              ("unsmoothed_s1", "the same + adaptive CMVN 2 s (seed 1), output not smoothed"),
+              ("shipped_s1", "**shipped**: the same, output smoothed (σ = 1 frame; seed 1 = models/default)"),
               ("shipped_s2", "the same, seed 2"), ("shipped_s3", "the same, seed 3"),
               ("stage2_paper", "shipped + stage 2 on speech_multi, paper feedback"),
               ("stage2_conditional", "shipped + stage 2 on speech_multi, conditional feedback"))
