@@ -135,7 +135,7 @@ def real_voices_section(work):
 
 LATENCY_LABELS = {
     "tc5-batch": "tc 5, batch (whole utterance: the reference)", "tc5-L2": "tc 5, streaming L 2",
-    "tc3-L2": "tc 3, L 2 (**models/default**, microphone before the live model)", "tc3-L0": "tc 3, L 0",
+    "tc3-L2": "tc 3, L 2 (models/default's recipe without its smoothing)", "tc3-L0": "tc 3, L 0",
     "5:1-L0": "P 5 : F 1, L 0", "3:1-L0": "P 3 : F 1, L 0 (**models/live**)", "2:1-L0": "P 2 : F 1, L 0",
     "6:0-L1": "P 6 : F 0, L 1", "3:0-L0": "P 3 : F 0, L 0", "5:2-w40-L0": "P 5 : F 2, 40 ms window, L 0",
 }
