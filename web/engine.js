@@ -6,8 +6,8 @@
 //   const engine = await createEngine({ model });             // or { model: '/models/x.json' }
 //   engine.onFrame((frame) => face.setFaps(frame.faps));      // {index, time, visual [K], faps {id: FAPU}}
 //   engine.push(float32Block, audioContext.sampleRate);       // any block size, mono ±1
-//   engine.latencySeconds;                                     // algorithmic latency (tc + lag + window/2)
-//   engine.stats;                                              // {audioSeconds, engineSeconds, msPerSecond}
+//   engine.latencySeconds;                                     // algorithmic latency (F + lag + window/2)
+//   engine.stats;                                              // {audioSeconds, engineSeconds, msPerSecond (last 10 s), totalMsPerSecond}
 //   const frames = engine.invertOffline(samples, sampleRate);  // batch inversion (`avhmm invert`)
 //   engine.dispose();
 //
@@ -15,6 +15,8 @@
 import { loadAvhmm } from '/wasm/avhmm.mjs';
 
 let avhmmPromise = null;
+// stats.msPerSecond is over this many seconds of the most recent audio.
+const METER_WINDOW_S = 10;
 
 /** The wasm module, instantiated once per realm. */
 export function getAvhmm() {
@@ -82,7 +84,11 @@ class Engine {
     this.sampleRate = 0;
     this.core = null;
     this.listeners = new Set();
-    this.stats = { audioSeconds: 0, engineSeconds: 0, msPerSecond: 0, frames: 0, maxPushMs: 0 };
+    // audioSeconds, engineSeconds: totals since creation; msPerSecond: the load now, over the
+    // last METER_WINDOW_S seconds of audio (the total average would keep a one-time start cost
+    // in the figure for minutes); totalMsPerSecond: 1000 · engineSeconds / audioSeconds.
+    this.stats = { audioSeconds: 0, engineSeconds: 0, msPerSecond: 0, totalMsPerSecond: 0, frames: 0, maxPushMs: 0 };
+    this._meter = { bucketAudio: 0, bucketEngine: 0, buckets: [] };  // 1 s buckets [audio s, engine s]
     // The latency does not depend on the input rate (it is in frames of the model's rate).
     const probe = avhmm.createLipSyncEngine(model, 48000, options);
     this.latencySeconds = probe.latencySeconds;
@@ -113,11 +119,47 @@ class Engine {
 
   _account(start, samples) {
     const ms = performance.now() - start;
-    const s = this.stats;
+    const s = this.stats, m = this._meter;
     s.engineSeconds += ms / 1000;
     s.audioSeconds += samples / this.sampleRate;
-    s.msPerSecond = s.audioSeconds > 0 ? (1000 * s.engineSeconds) / s.audioSeconds : 0;
+    s.totalMsPerSecond = s.audioSeconds > 0 ? (1000 * s.engineSeconds) / s.audioSeconds : 0;
     if (ms > s.maxPushMs) s.maxPushMs = ms;
+    m.bucketAudio += samples / this.sampleRate;
+    m.bucketEngine += ms / 1000;
+    if (m.bucketAudio >= 1) {  // close the bucket; keep the last METER_WINDOW_S (no allocation per push)
+      if (m.buckets.length >= METER_WINDOW_S) m.buckets.shift();
+      m.buckets.push([m.bucketAudio, m.bucketEngine]);
+      m.bucketAudio = m.bucketEngine = 0;
+    }
+    let audio = m.bucketAudio, engine = m.bucketEngine;
+    for (const [a, e] of m.buckets) { audio += a; engine += e; }
+    s.msPerSecond = audio > 0 ? (1000 * engine) / audio : 0;
+  }
+
+  /**
+   * Runs `seconds` of a synthetic voiced signal through a throwaway engine at sampleRate (this
+   * one and its stats are untouched), so that the wasm code the live path runs is compiled and
+   * warm before the first real push: in a fresh worker the first frame otherwise takes ~90 ms
+   * (lazy compilation) and the next seconds run on the baseline tier. Returns the ms it took.
+   */
+  warmUp(sampleRate, seconds = 2) {
+    const start = performance.now();
+    const core = this.avhmm.createLipSyncEngine(this.model, sampleRate, this.options);
+    try {
+      const block = 4096, total = Math.round(seconds * sampleRate);
+      for (let done = 0; done < total; done += block) {
+        const n = Math.min(block, total - done), input = core._inputView(n);
+        for (let i = 0; i < n; i++) {
+          const t = (done + i) / sampleRate;  // 120 Hz buzz, 3 Hz syllables
+          input[i] = 0.1 * Math.sin(2 * Math.PI * 3 * t) ** 2 * (Math.sin(2 * Math.PI * 120 * t) + 0.5 * Math.sin(2 * Math.PI * 840 * t));
+        }
+        core._frames(core._handle.push(n));
+      }
+      core._frames(core._handle.finish());
+    } finally {
+      core.dispose();
+    }
+    return performance.now() - start;
   }
 
   /** Mono samples at sampleRate → the frames that became ready (also given to onFrame listeners). */

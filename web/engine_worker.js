@@ -73,6 +73,9 @@ self.onmessage = async ({ data }) => {
       running = false;
       engine?.dispose();
       engine = await createEngine({ model: data.model, lag: data.lag });
+      // Compile and warm the push path before the microphone starts, off the meter and off
+      // the first frame's latency (a throwaway engine; this one starts clean).
+      engine.warmUp(data.sampleRate);
       views = ringViews(data.ring);
       sampleRate = data.sampleRate;
       overruns = 0;
