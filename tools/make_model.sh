@@ -10,7 +10,9 @@
 #      and the estimated track smoothed by a Gaussian of 1 frame (σ chosen on GRID's held-out
 #      ACC: 0 → 0.751, 1 → 0.765, 1.5 → 0.755, 2 → 0.739; it needs L ≥ 2 to be whole live);
 #   3. the live model: the same, with 3 past and 1 future frame of context, streaming lag
-#      L = 0 and no smoothing (at L = 0 it could only look back, which did not help), so the face trails the voice by 40 ms of look-ahead + 40 ms of half window = 80 ms
+#      L = 0 and no smoothing (at L = 0 it could only look back, which did not help), run with
+#      no history and one EM iteration per frame (the same held-out ACC as H = 10 and 5
+#      iterations, at a quarter of the inversion's cost), so the face trails the voice by 40 ms of look-ahead + 40 ms of half window = 80 ms
 #      (docs/reproduction.md, "Accuracy against latency").
 # There is no stage 2: re-estimating the audio part on the 389 speakers of speech_multi
 # lowered the lip-opening r of unheard voices with either feedback rule (docs/reproduction.md).
@@ -41,7 +43,7 @@ mkdir -p "$WORK"
   --components 2 --c0 --adapt-seconds 2 --smoothing 1 --seed 1 --iterations "$ITERATIONS" --kernel portable \
   --notice "$NOTICE" --quiet
 "$CLI" train "$WORK/grid" --part train --every 5 -o "$OUT_LIVE" --states 8 --mixtures 2 --covariance full \
-  --context 3:1 --streaming-lag 0 --components 2 --c0 --adapt-seconds 2 --seed 1 --iterations "$ITERATIONS" \
+  --context 3:1 --streaming-lag 0 --streaming-history 0 --streaming-iterations 1 --components 2 --c0 --adapt-seconds 2 --seed 1 --iterations "$ITERATIONS" \
   --kernel portable --notice "$NOTICE" --quiet
 "$CLI" info "$OUT" | head -20
 "$CLI" info "$OUT_LIVE" | head -4

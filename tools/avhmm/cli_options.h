@@ -75,6 +75,7 @@ struct InversionFlags {
   CLI::Option* iterations = nullptr;
   CLI::Option* lag = nullptr;
   CLI::Option* smooth = nullptr;
+  CLI::Option* history = nullptr;
 
   void add(CLI::App* command) {
     command->add_option("--method", method, "hmmi, viterbi or mmse")
@@ -85,7 +86,7 @@ struct InversionFlags {
         ->capture_default_str();
     command->add_option("--seed", options.em.seed, "Seed of --init random")->capture_default_str();
     iterations = command->add_option("--iterations", options.em.max_iterations,
-                                     "EM iterations at most (streaming: per window, default 5)");
+                                     "EM iterations at most (streaming: per window; default: the model's own, else 5)");
     command->add_flag("--streaming", options.streaming, "Fixed-lag streaming inversion (the live engine's)");
     lag = command->add_option("--lag", options.stream.lag_frames,
                               "Streaming lag L in frames (default: the model's own, else " +
@@ -94,13 +95,17 @@ struct InversionFlags {
                                  "HMMI: Gaussian smoothing of the estimated track, sigma in frames (0 = none; "
                                  "default: the model's own)")
                  ->check(CLI::Range(0.0, kMaxSmoothingSigmaFrames));
-    command->add_option("--history", options.stream.history_frames, "Streaming history H in frames")
-        ->capture_default_str();
+    history = command->add_option("--history", options.stream.history_frames,
+                                  "Streaming history H in frames (default: the model's own, else " +
+                                      std::to_string(StreamingInversionOptions{}.history_frames) + ")");
   }
   // The options for `model`: its own streaming lag unless --lag was given.
   pipeline::EvaluationOptions resolve(const Model& model) const {
     pipeline::EvaluationOptions out = options;
     if (!lag || lag->count() == 0) out.stream.lag_frames = LipSyncEngineOptions::ForModel(model).inversion.lag_frames;
+    const LipSyncEngineOptions model_stream = LipSyncEngineOptions::ForModel(model);
+    if (!history || history->count() == 0) out.stream.history_frames = model_stream.inversion.history_frames;
+    if (!iterations || iterations->count() == 0) out.stream.em.max_iterations = model_stream.inversion.em.max_iterations;
     if (!smooth || smooth->count() == 0) out.em.smoothing_sigma_frames = batch_inversion_options(model).smoothing_sigma_frames;
     out.method = check(parse_inversion_method(method));
     out.em.init = init == "random" ? InversionInit::kRandom : InversionInit::kAudio;

@@ -29,6 +29,10 @@ std::string streaming_text(const Model& model) {
                 model.inversion.lag_frames ? "the model's" : "the engine's default",
                 1000 * streaming_latency_frames(model, lag) / model.mfcc.frame_rate_hz);
   std::string out = buffer;
+  const LipSyncEngineOptions options = LipSyncEngineOptions::ForModel(model);
+  std::snprintf(buffer, sizeof(buffer), ", history H=%d, %d EM iteration%s per frame", options.inversion.history_frames,
+                options.inversion.em.max_iterations, options.inversion.em.max_iterations == 1 ? "" : "s");
+  out += buffer;
   if (model.inversion.smoothing_sigma_frames > 0) {
     std::snprintf(buffer, sizeof(buffer), "; output smoothed, sigma %.3g frames (batch and streaming)",
                   model.inversion.smoothing_sigma_frames);

@@ -27,7 +27,7 @@ void add_train_command(CLI::App& app) {
     MfccOptions mfcc;  // the front end's options the CLI exposes (the rest: MfccOptions defaults)
     bool adapt_mean_only = false;
     std::string notice;
-    int streaming_lag = -1;
+    int streaming_lag = -1, streaming_history = -1, streaming_iterations = -1;
     double smoothing = 0;
   };
   auto flags = std::make_shared<Flags>();
@@ -72,6 +72,12 @@ void add_train_command(CLI::App& app) {
                       "Store the streaming lag L (frames) the model is meant to run at; engines, the page and "
                       "eval/invert --streaming then default to it (a live model: 0)")
       ->check(CLI::Range(0, kMaxModelLagFrames));
+  command->add_option("--streaming-history", flags->streaming_history,
+                      "Store the streaming history H (frames) the model is meant to run with")
+      ->check(CLI::Range(0, kMaxModelLagFrames));
+  command->add_option("--streaming-iterations", flags->streaming_iterations,
+                      "Store the EM iterations per streaming window the model is meant to run with")
+      ->check(CLI::Range(1, 1000));
   command->add_option("--smoothing", flags->smoothing,
                       "Store a Gaussian smoothing of the estimated track (sigma in frames) that batch and streaming "
                       "inversion of the model then apply; 0 = none")
@@ -124,6 +130,8 @@ void add_train_command(CLI::App& app) {
     Model model = check(pipeline::train_model(prepared, flags->configuration, options, prepared.corpus.info.name, &report));
     model.provenance.notice = flags->notice;
     if (flags->streaming_lag >= 0) model.inversion.lag_frames = flags->streaming_lag;
+    if (flags->streaming_history >= 0) model.inversion.history_frames = flags->streaming_history;
+    if (flags->streaming_iterations >= 1) model.inversion.iterations = flags->streaming_iterations;
     model.inversion.smoothing_sigma_frames = flags->smoothing;
     check(io::write_model_file(flags->output, model));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -29,6 +29,8 @@ Result<LipSyncEngine> LipSyncEngine::Create(const Model& model, double input_sam
 LipSyncEngineOptions LipSyncEngineOptions::ForModel(const Model& model) {
   LipSyncEngineOptions options;
   if (model.inversion.lag_frames) options.inversion.lag_frames = *model.inversion.lag_frames;
+  if (model.inversion.history_frames) options.inversion.history_frames = *model.inversion.history_frames;
+  if (model.inversion.iterations) options.inversion.em.max_iterations = *model.inversion.iterations;
   options.inversion.em.smoothing_sigma_frames = model.inversion.smoothing_sigma_frames;
   return options;
 }

@@ -28,8 +28,9 @@ struct LipSyncEngineOptions {
   StreamingInversionOptions inversion;  // lag L, history H, EM options
   bool compute_faps = true;             // when the model has a FAP mapping
 
-  // The defaults for a model: the core's, with the lag the model asks for (its "inversion"
-  // section; a live model trained for low latency asks for L = 0). Callers start from these
+  // The defaults for a model: the core's, with the lag, history, EM iterations and smoothing
+  // the model asks for (its "inversion" section; a live model trained for low latency asks
+  // for L = 0). Callers start from these
   // and apply what their user set explicitly.
   static LipSyncEngineOptions ForModel(const Model& model);
 };

@@ -13,11 +13,15 @@ namespace {
 constexpr char kSection[] = "inversion";
 }  // namespace
 
-bool has_inversion(const InversionDefaults& d) { return d.lag_frames.has_value() || d.smoothing_sigma_frames > 0; }
+bool has_inversion(const InversionDefaults& d) {
+  return d.lag_frames || d.history_frames || d.iterations || d.smoothing_sigma_frames > 0;
+}
 
 Json write_inversion(const InversionDefaults& d) {
   Json s = Json::object();
   if (d.lag_frames) s["lag_frames"] = *d.lag_frames;
+  if (d.history_frames) s["history_frames"] = *d.history_frames;
+  if (d.iterations) s["iterations"] = *d.iterations;
   if (d.smoothing_sigma_frames > 0) s["smoothing_sigma_frames"] = d.smoothing_sigma_frames;
   return s;
 }
@@ -25,11 +29,16 @@ Json write_inversion(const InversionDefaults& d) {
 Result<InversionDefaults> read_inversion(const Json& section) {
   AVHMM_RETURN_IF_ERROR(model_json::expect_object(section, kSection));
   InversionDefaults d;
-  if (section.contains("lag_frames")) {
-    Result<std::int64_t> lag = model_json::read_int(section, kSection, "lag_frames", 0, kMaxModelLagFrames);
-    if (!lag.ok()) return lag.status();
-    d.lag_frames = static_cast<int>(*lag);
-  }
+  const auto optional_int = [&](const char* key, std::int64_t lo, std::int64_t hi, std::optional<int>& out) -> Status {
+    if (!section.contains(key)) return Status::Ok();
+    Result<std::int64_t> v = model_json::read_int(section, kSection, key, lo, hi);
+    if (!v.ok()) return v.status();
+    out = static_cast<int>(*v);
+    return Status::Ok();
+  };
+  AVHMM_RETURN_IF_ERROR(optional_int("lag_frames", 0, kMaxModelLagFrames, d.lag_frames));
+  AVHMM_RETURN_IF_ERROR(optional_int("history_frames", 0, kMaxModelLagFrames, d.history_frames));
+  AVHMM_RETURN_IF_ERROR(optional_int("iterations", 1, 1000, d.iterations));
   if (section.contains("smoothing_sigma_frames")) {
     Result<double> sigma = model_json::read_number(section, kSection, "smoothing_sigma_frames");
     if (!sigma.ok()) return sigma.status();
@@ -42,6 +51,11 @@ Status validate_inversion(const InversionDefaults& d) {
   if (d.lag_frames && (*d.lag_frames < 0 || *d.lag_frames > kMaxModelLagFrames))
     return Status::Error("inversion.lag_frames is " + std::to_string(*d.lag_frames) + ", expected 0 .. " +
                          std::to_string(kMaxModelLagFrames));
+  if (d.history_frames && (*d.history_frames < 0 || *d.history_frames > kMaxModelLagFrames))
+    return Status::Error("inversion.history_frames is " + std::to_string(*d.history_frames) + ", expected 0 .. " +
+                         std::to_string(kMaxModelLagFrames));
+  if (d.iterations && (*d.iterations < 1 || *d.iterations > 1000))
+    return Status::Error("inversion.iterations is " + std::to_string(*d.iterations) + ", expected 1 .. 1000");
   if (const Status s = validate_smoothing_sigma(d.smoothing_sigma_frames); !s.ok())
     return Status::Error("inversion.smoothing_sigma_frames: " + s.message());
   return Status::Ok();

@@ -44,6 +44,11 @@ struct InversionDefaults {
   // L for streaming: a live model trained for low latency asks for 0, so whatever runs it
   // (page, JS API, `avhmm eval/invert --streaming`) gets the latency it was measured at.
   std::optional<int> lag_frames;
+  // H and the EM iterations per window for streaming. At L = 0 the window's history did not
+  // change the live model's estimate (GRID held out: H 0..10 same ACC) and one iteration gave
+  // what five did, at a quarter of the engine's inversion cost.
+  std::optional<int> history_frames;
+  std::optional<int> iterations;
   // σ (frames) of the Gaussian smoothing of the estimated track, batch and streaming
   // (inversion/visual_smoothing.h); 0 = none.
   double smoothing_sigma_frames = 0;

@@ -86,7 +86,8 @@ TEST_F(ModelCli, InfoDescribesTheModel) {
   EXPECT_EQ(summary["context"], 0);
   EXPECT_TRUE(summary["lag_frames"].is_null());
   // 30 fps, window two hops: latency = (L 2 + F 0 + 1) / 30 s.
-  EXPECT_NE(run.output.find("lag L=2 (the engine's default), algorithmic latency 100 ms"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("lag L=2 (the engine's default), algorithmic latency 100 ms, history H=10, 5 EM iterations per frame"),
+            std::string::npos) << run.output;
 }
 
 TEST_F(ModelCli, InfoGivesALiveModelsContextLagAndLatency) {
@@ -94,12 +95,15 @@ TEST_F(ModelCli, InfoGivesALiveModelsContextLagAndLatency) {
   Model live = test::random_model(CovarianceType::kFull, 3, 2, 2, 1, 2, 22);  // 3 stacked frames
   live.context = {2, 0};
   live.inversion.lag_frames = 1;
+  live.inversion.history_frames = 0;
+  live.inversion.iterations = 1;
   const std::string path = (dir_ / "live.json").string();
   ASSERT_TRUE(io::write_model_file(path, live).ok());
   const CliRun run = run_cli("info " + path);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("context P=2 past, F=0 future frames"), std::string::npos) << run.output;
-  EXPECT_NE(run.output.find("lag L=1 (the model's), algorithmic latency 67 ms"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("lag L=1 (the model's), algorithmic latency 67 ms, history H=0, 1 EM iteration per frame"),
+            std::string::npos) << run.output;
   const nlohmann::json summary = nlohmann::json::parse(run_cli("info --json " + path).output, nullptr, false);
   ASSERT_FALSE(summary.is_discarded());
   EXPECT_EQ(summary["context"], nlohmann::json({{"past", 2}, {"future", 0}}));

@@ -25,6 +25,8 @@ bool bit_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 void expect_bit_equal(const Model& a, const Model& b) {
   EXPECT_EQ(a.context, b.context);
   EXPECT_EQ(a.inversion.lag_frames, b.inversion.lag_frames);
+  EXPECT_EQ(a.inversion.history_frames, b.inversion.history_frames);
+  EXPECT_EQ(a.inversion.iterations, b.inversion.iterations);
   EXPECT_EQ(a.inversion.smoothing_sigma_frames, b.inversion.smoothing_sigma_frames);
   const MfccOptions &ma = a.mfcc, &mb = b.mfcc;
   EXPECT_EQ(std::memcmp(&ma.sample_rate_hz, &mb.sample_rate_hz, 8), 0);
@@ -172,6 +174,16 @@ TEST_P(RoundTrip, StreamingLag) {
   EXPECT_FALSE(Json::parse(serialize_model(model)->json).contains("inversion"));
   model.inversion.lag_frames = 0;
   expect_round_trip(model);
+  Model full = model;
+  full.inversion.history_frames = 0;
+  full.inversion.iterations = 1;
+  expect_round_trip(full);
+  const Json full_doc = Json::parse(serialize_model(full)->json);
+  EXPECT_EQ(full_doc["inversion"], Json({{"lag_frames", 0}, {"history_frames", 0}, {"iterations", 1}}));
+  Json bad_iterations = full_doc;
+  bad_iterations["inversion"]["iterations"] = 0;
+  EXPECT_NE(load_model(bad_iterations.dump(), serialize_model(full)->blob).message().find("inversion.iterations"),
+            std::string::npos);
   const Result<SerializedModel> file = serialize_model(model);
   Json doc = Json::parse(file->json);
   EXPECT_EQ(doc["inversion"], Json({{"lag_frames", 0}}));
