@@ -1,7 +1,8 @@
 #!/usr/bin/env node
 // Benchmark (not a test): the lip-sync engine in the page (headless Chromium, wasm).
 //   1. engine CPU time per second of audio, through the page's JS API (createEngine/push in
-//      128-sample blocks at 48 kHz), for the GRID model and for an N=19 M=3 diagonal one
+//      128-sample blocks at 48 kHz), for the shipped models (models/live: the microphone's;
+//      models/default: files'), the GRID paper-configuration model and an N=19 M=3 diagonal one
 //      (after a warm-up pass, the fastest of three);
 //   2. algorithmic latency and measured end-to-end latency (audio clock at the moment a frame
 //      reaches the page minus the frame's time) with the fake microphone, real time;
@@ -27,10 +28,10 @@ const big = ensureGridModel({ name: 'bench_n19_m3_diag', limit: 400,
 const site = await serveForTest({ mounts: [['/bench-models/', grid.dir], ['/bench-audio/', path.dirname(gridWav())]] });
 const wav = gridWav();
 
-async function cpuPerSecond(page, name) {
-  return page.evaluate(async ({ name, wavUrl }) => {
+async function cpuPerSecond(page, name, url) {
+  return page.evaluate(async ({ name, url, wavUrl }) => {
     const { createEngine } = await import('/engine.js');
-    const engine = await createEngine({ model: `/bench-models/${name}.json` });
+    const engine = await createEngine({ model: url });
     // 20 s of speech at 48 kHz: one GRID utterance decoded by the browser, repeated.
     const context = new OfflineAudioContext(1, 48000, 48000);
     const buffer = await context.decodeAudioData(await (await fetch(wavUrl)).arrayBuffer());
@@ -62,15 +63,16 @@ async function cpuPerSecond(page, name) {
       latencyMs: 1000 * engine.latencySeconds };
     engine.dispose();
     return result;
-  }, { name, wavUrl: `/bench-audio/${path.basename(wav)}` });
+  }, { name, url, wavUrl: `/bench-audio/${path.basename(wav)}` });
 }
 
 const browser = await launchBrowser({ fakeAudio: wav, extraArgs: soakBrowserArgs });
 try {
   const page = await openPage(browser, `${site.url}player.html`);
-  for (const name of ['bench_grid', 'bench_n19_m3_diag']) {
-    const r = await cpuPerSecond(page, name);
-    console.log(`engine CPU, ${name} (N=${r.info.numStates} M=${r.info.numMixtures} ${r.info.covariance} tc=${r.info.context} K=${r.info.visualDim}): ` +
+  for (const [name, url] of [['models/live', '/models/live.json'], ['models/default', '/models/default.json'],
+    ['bench_grid', '/bench-models/bench_grid.json'], ['bench_n19_m3_diag', '/bench-models/bench_n19_m3_diag.json']]) {
+    const r = await cpuPerSecond(page, name, url);
+    console.log(`engine CPU, ${name} (N=${r.info.numStates} M=${r.info.numMixtures} ${r.info.covariance} context ${r.info.contextPast}:${r.info.contextFuture} K=${r.info.visualDim}): ` +
       `${r.msPerSecond.toFixed(2)} ms per s of audio (${(r.msPerSecond / 10).toFixed(2)} % of a core; fastest of 3 warm passes, median ${r.medianMsPerSecond.toFixed(2)}), ` +
       `worst 128-sample push ${r.worstBlockMs.toFixed(1)} ms, ` +
       `algorithmic latency ${r.latencyMs.toFixed(0)} ms`);
@@ -85,8 +87,9 @@ try {
   });
   await page.close();
 
-  // Real time through the whole page: fake microphone → worklet → ring → worker → page.
-  const live = await openPage(browser, `${site.url}?model=/bench-models/bench_grid.json&input=mic`);
+  // Real time through the whole page: fake microphone → worklet → ring → worker → page, on
+  // the page's own microphone model (models/live).
+  const live = await openPage(browser, `${site.url}?input=mic`);
   await live.waitForFunction(() => window.avhmmApp?.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 60000 });
   const t0 = Date.now();
   while (Date.now() - t0 < 1000 * soakLiveS) {
