@@ -12,14 +12,15 @@
 #   3. the live model: the same, with 3 past and 1 future frame of context, streaming lag
 #      L = 0 and no smoothing (at L = 0 it could only look back, which did not help), run with
 #      no history and one EM iteration per frame (the same held-out ACC as H = 10 and 5
-#      iterations, at a quarter of the inversion's cost), so the face trails the voice by 40 ms of look-ahead + 40 ms of half window = 80 ms
-#      (docs/reproduction.md, "Accuracy against latency").
+#      iterations, at a quarter of the inversion's cost), so the face trails the voice by
+#      40 ms of look-ahead + 40 ms of half window = 80 ms (docs/reproduction.md, "Accuracy
+#      against latency").
 # There is no stage 2: re-estimating the audio part on the 389 speakers of speech_multi
 # lowered the lip-opening r of unheard voices with either feedback rule (docs/reproduction.md).
 # Training takes the portable distance kernel (--kernel portable): the same bits on every CPU,
 # where the default would take AVX2+FMA where present and round differently (~1e-15).
-# Environment: OUT (default models/default.json), OUT_LIVE (models/live.json), WORK (build/model-work), GRID
-# (../shared/data/grid_s1), ITERATIONS (20), CLI (build/native/tools/avhmm).
+# Environment: OUT (default models/default.json), OUT_LIVE (models/live.json), WORK
+# (build/model-work), GRID (../shared/data/grid_s1), ITERATIONS (20), CLI (build/native/tools/avhmm).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 CLI=${CLI:-build/native/tools/avhmm}
@@ -43,7 +44,7 @@ mkdir -p "$WORK"
   --components 2 --c0 --adapt-seconds 2 --smoothing 1 --seed 1 --iterations "$ITERATIONS" --kernel portable \
   --notice "$NOTICE" --quiet
 "$CLI" train "$WORK/grid" --part train --every 5 -o "$OUT_LIVE" --states 8 --mixtures 2 --covariance full \
-  --context 3:1 --streaming-lag 0 --streaming-history 0 --streaming-iterations 1 --components 2 --c0 --adapt-seconds 2 --seed 1 --iterations "$ITERATIONS" \
-  --kernel portable --notice "$NOTICE" --quiet
+  --context 3:1 --streaming-lag 0 --streaming-history 0 --streaming-iterations 1 --components 2 --c0 --adapt-seconds 2 \
+  --seed 1 --iterations "$ITERATIONS" --kernel portable --notice "$NOTICE" --quiet
 "$CLI" info "$OUT" | head -20
 "$CLI" info "$OUT_LIVE" | head -4

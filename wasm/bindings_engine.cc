@@ -82,7 +82,7 @@ val model_info(const Model& m) {
   // The lag the model asks for (null: the engine's default) and the latency it then has.
   const int lag = LipSyncEngineOptions::ForModel(m).inversion.lag_frames;
   out.set("lagFrames", m.inversion.lag_frames ? val(*m.inversion.lag_frames) : val::null());
-  out.set("latencyMs", 1000 * streaming_latency_frames(m, lag) / m.mfcc.frame_rate_hz);
+  out.set("latencyMs", 1000 * streaming_latency_seconds(m, lag));
   out.set("smoothingSigmaFrames", m.inversion.smoothing_sigma_frames);
   out.set("audioDim", m.av.audio_dim);
   out.set("visualDim", m.av.visual_dim());

@@ -338,22 +338,17 @@ int main(int argc, char** argv) {
       line("marks (f0 + U o_v) + FAPs", t, audio_s);
     }
     // The whole engine, as the binding drives it (push 128 samples, take every ready frame).
-    const Timing t_engine = timing_of([&] {
-      auto e = LipSyncEngine::Create(model, rate, defaults);
-      for (size_t i = 0; i < n; i += 128) {
-        (void)e->push(x.data() + i, std::min<size_t>(128, n - i));
-        while (e->frames_ready()) sink += e->take_frame().visual[0];
-      }
-    });
-    line("LipSyncEngine::push, 128-sample blocks (all of it)", t_engine, audio_s);
-    const Timing t_engine512 = timing_of([&] {
-      auto e = LipSyncEngine::Create(model, rate, defaults);
-      for (size_t i = 0; i < n; i += 512) {
-        (void)e->push(x.data() + i, std::min<size_t>(512, n - i));
-        while (e->frames_ready()) sink += e->take_frame().visual[0];
-      }
-    });
-    line("LipSyncEngine::push, 512-sample blocks", t_engine512, audio_s);
+    const auto whole_engine = [&](size_t block) {
+      return timing_of([&] {
+        auto e = LipSyncEngine::Create(model, rate, defaults);
+        for (size_t i = 0; i < n; i += block) {
+          (void)e->push(x.data() + i, std::min(block, n - i));
+          while (e->frames_ready()) sink += e->take_frame().visual[0];
+        }
+      });
+    };
+    line("LipSyncEngine::push, 128-sample blocks (all of it)", whole_engine(128), audio_s);
+    line("LipSyncEngine::push, 512-sample blocks", whole_engine(512), audio_s);
 
     // Decimation before the front end (prototype): factor D, taps, cut-off.
     if (rate > 22050) {

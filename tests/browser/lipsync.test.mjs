@@ -13,6 +13,7 @@ import path from 'node:path';
 import { launchBrowser, openPage, serveForTest, artifactPath } from '../support/browser.mjs';
 import { importAvhmm, needsShared } from '../support/paths.mjs';
 import { cliInvert, ensureGridModel, gridWav, readWav16, wav16, wavFloat32 } from '../support/test_model.mjs';
+import { pearson } from '../support/stats.mjs';
 import { ensureCanonicalFaceMesh } from '../../tools/face/extract_face_mesh.mjs';
 
 const skip = needsShared('data/grid_s1');
@@ -63,14 +64,6 @@ after(async () => {
   await site?.close();
   if (work) rmSync(work, { recursive: true, force: true });
 });
-
-function pearson(a, b) {
-  const n = a.length;
-  const ma = a.reduce((s, x) => s + x, 0) / n, mb = b.reduce((s, x) => s + x, 0) / n;
-  let sab = 0, saa = 0, sbb = 0;
-  for (let i = 0; i < n; i++) { sab += (a[i] - ma) * (b[i] - mb); saa += (a[i] - ma) ** 2; sbb += (b[i] - mb) ** 2; }
-  return sab / Math.sqrt(saa * sbb);
-}
 
 /**
  * Correlation of the page's frames with a reference at loop shift k (page frame j ↔

@@ -19,6 +19,7 @@ import path from 'node:path';
 import { launchBrowser, openPage, serveForTest } from '../support/browser.mjs';
 import { cliPath, importAvhmm, needsShared, root, sharedDir } from '../support/paths.mjs';
 import { readWav16, wav16 } from '../support/test_model.mjs';
+import { pearson } from '../support/stats.mjs';
 
 const skip = needsShared('data/haskins_ieee');
 const GAP_S = 0.3;
@@ -63,13 +64,6 @@ after(async () => {
   await site?.close();
   if (work) rmSync(work, { recursive: true, force: true });
 });
-
-function pearson(a, b) {
-  const n = a.length, ma = a.reduce((s, x) => s + x, 0) / n, mb = b.reduce((s, x) => s + x, 0) / n;
-  let sab = 0, saa = 0, sbb = 0;
-  for (let i = 0; i < n; i++) { sab += (a[i] - ma) * (b[i] - mb); saa += (a[i] - ma) ** 2; sbb += (b[i] - mb) ** 2; }
-  return sab / Math.sqrt(saa * sbb);
-}
 
 /** log RMS energy per 10 ms of x at `rate`. */
 function envelope(x, rate) {

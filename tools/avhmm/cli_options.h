@@ -99,14 +99,16 @@ struct InversionFlags {
                                   "Streaming history H in frames (default: the model's own, else " +
                                       std::to_string(StreamingInversionOptions{}.history_frames) + ")");
   }
-  // The options for `model`: its own streaming lag unless --lag was given.
+  // The options for `model`: its own streaming lag, history, EM iterations and smoothing
+  // where the flags did not set them.
   pipeline::EvaluationOptions resolve(const Model& model) const {
     pipeline::EvaluationOptions out = options;
-    if (!lag || lag->count() == 0) out.stream.lag_frames = LipSyncEngineOptions::ForModel(model).inversion.lag_frames;
-    const LipSyncEngineOptions model_stream = LipSyncEngineOptions::ForModel(model);
-    if (!history || history->count() == 0) out.stream.history_frames = model_stream.inversion.history_frames;
-    if (!iterations || iterations->count() == 0) out.stream.em.max_iterations = model_stream.inversion.em.max_iterations;
-    if (!smooth || smooth->count() == 0) out.em.smoothing_sigma_frames = batch_inversion_options(model).smoothing_sigma_frames;
+    const auto unset = [](const CLI::Option* flag) { return !flag || flag->count() == 0; };
+    const StreamingInversionOptions own = LipSyncEngineOptions::ForModel(model).inversion;
+    if (unset(lag)) out.stream.lag_frames = own.lag_frames;
+    if (unset(history)) out.stream.history_frames = own.history_frames;
+    if (unset(iterations)) out.stream.em.max_iterations = own.em.max_iterations;
+    if (unset(smooth)) out.em.smoothing_sigma_frames = own.em.smoothing_sigma_frames;
     out.method = check(parse_inversion_method(method));
     out.em.init = init == "random" ? InversionInit::kRandom : InversionInit::kAudio;
     // Streaming keeps the engine's own EM defaults (what the page runs) unless told otherwise.

@@ -45,7 +45,7 @@ void run_opening(const Model& model, const Flags& flags, const pipeline::Utteran
                           {"measured_lips", measured}, {"method", flags.inversion.method}, {"streaming", options.streaming}};
     if (options.streaming) {
       out["lag_frames"] = options.stream.lag_frames;
-      out["latency_ms"] = 1000 * streaming_latency_frames(model, options.stream.lag_frames) / model.mfcc.frame_rate_hz;
+      out["latency_ms"] = 1000 * streaming_latency_seconds(model, options.stream.lag_frames);
     }
     out["utterances"] = nlohmann::json::array();
     const auto number = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
@@ -115,7 +115,7 @@ void add_eval_command(CLI::App& app) {
                             {"method", flags->inversion.method}, {"streaming", options.streaming}};
       if (options.streaming) {
         out["lag_frames"] = options.stream.lag_frames;
-        out["latency_ms"] = 1000 * streaming_latency_frames(model, options.stream.lag_frames) / model.mfcc.frame_rate_hz;
+        out["latency_ms"] = 1000 * streaming_latency_seconds(model, options.stream.lag_frames);
       }
       out["utterances"] = nlohmann::json::array();
       for (const auto& u : result.utterances) {

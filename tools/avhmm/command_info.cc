@@ -23,16 +23,13 @@ std::string context_text(const nlohmann::json& s) {
 
 // "lag L=0 (the model's), algorithmic latency 80 ms": what a live engine pays with this model.
 std::string streaming_text(const Model& model) {
-  const int lag = LipSyncEngineOptions::ForModel(model).inversion.lag_frames;
+  const StreamingInversionOptions s = LipSyncEngineOptions::ForModel(model).inversion;
   char buffer[160];
-  std::snprintf(buffer, sizeof(buffer), "lag L=%d (%s), algorithmic latency %.0f ms", lag,
-                model.inversion.lag_frames ? "the model's" : "the engine's default",
-                1000 * streaming_latency_frames(model, lag) / model.mfcc.frame_rate_hz);
+  std::snprintf(buffer, sizeof(buffer), "lag L=%d (%s), algorithmic latency %.0f ms, history H=%d, %d EM iteration%s per frame",
+                s.lag_frames, model.inversion.lag_frames ? "the model's" : "the engine's default",
+                1000 * streaming_latency_seconds(model, s.lag_frames), s.history_frames, s.em.max_iterations,
+                s.em.max_iterations == 1 ? "" : "s");
   std::string out = buffer;
-  const LipSyncEngineOptions options = LipSyncEngineOptions::ForModel(model);
-  std::snprintf(buffer, sizeof(buffer), ", history H=%d, %d EM iteration%s per frame", options.inversion.history_frames,
-                options.inversion.em.max_iterations, options.inversion.em.max_iterations == 1 ? "" : "s");
-  out += buffer;
   if (model.inversion.smoothing_sigma_frames > 0) {
     std::snprintf(buffer, sizeof(buffer), "; output smoothed, sigma %.3g frames (batch and streaming)",
                   model.inversion.smoothing_sigma_frames);

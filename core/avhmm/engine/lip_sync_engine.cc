@@ -1,5 +1,6 @@
 #include "avhmm/engine/lip_sync_engine.h"
 
+#include <cassert>
 #include <string>
 
 #include "avhmm/fap/fap_compute.h"
@@ -42,10 +43,11 @@ InversionOptions batch_inversion_options(const Model& model) {
 }
 
 double streaming_latency_frames(const Model& model, int lag_frames) {
-  // The framing's own window (in samples, at the model's rate) as the front end computes it.
-  const double window_s = model.mfcc.window_length_s > 0 ? model.mfcc.window_length_s : 2.0 / model.mfcc.frame_rate_hz;
-  const double hop_s = 1.0 / model.mfcc.frame_rate_hz;
-  return lag_frames + model.context.future + 0.5 * window_s / hop_s;
+  // The front end's own framing at the model's rate (the window's rounding to samples, its
+  // default of two hops); a model passed validation, so its options frame.
+  const Result<MfccFraming> framing = make_framing(model.mfcc);
+  assert(framing.ok());
+  return lag_frames + model.context.future + 0.5 * framing->window_length / framing->hop_samples;
 }
 
 double LipSyncEngine::latency_frames() const { return inverter_.lag_frames() + audio_.lookahead_frames(); }

@@ -30,8 +30,7 @@ struct LipSyncEngineOptions {
 
   // The defaults for a model: the core's, with the lag, history, EM iterations and smoothing
   // the model asks for (its "inversion" section; a live model trained for low latency asks
-  // for L = 0). Callers start from these
-  // and apply what their user set explicitly.
+  // for L = 0). Callers start from these and apply what their user set explicitly.
   static LipSyncEngineOptions ForModel(const Model& model);
 };
 
@@ -39,8 +38,12 @@ struct LipSyncEngineOptions {
 InversionOptions batch_inversion_options(const Model& model);
 
 // The algorithmic latency of streaming `model` at lag L, in frames of its frame rate:
-// L + F + half the MFCC window (what LipSyncEngine::latency_frames() reports).
+// L + F + half the MFCC window (what LipSyncEngine::latency_frames() reports, there with the
+// window rounded at the input's rate), and in seconds.
 double streaming_latency_frames(const Model& model, int lag_frames);
+inline double streaming_latency_seconds(const Model& model, int lag_frames) {
+  return streaming_latency_frames(model, lag_frames) / model.mfcc.frame_rate_hz;
+}
 
 struct LipSyncFrame {
   int64_t index = 0;         // video frame t (centred on t / frame_rate_hz seconds)

@@ -5,10 +5,10 @@
 // not known yet), and the sums cut at the utterance's (or the window's) edges.
 //
 // Why: HMM inversion switches between a few states' regressions, so its track has steps a
-// real mouth does not make. On GRID-trained models, σ = 1 frame raised the lip-opening r of
-// voices the model never heard by about 0.03 and left GRID's own held-out figures as they
-// were (docs/reproduction.md, "Real voices"); a one-sided (past-only) kernel lowered both,
-// so a model streamed at L = 0 should not smooth. The principled alternative is visual
+// real mouth does not make. On the shipped GRID model, σ = 1 frame raised GRID's own held-out
+// ACC from 0.751 to 0.765 (σ 1.5 and 2 less) and the lip-opening r of voices it never heard
+// from 0.445 to 0.485 (docs/reproduction.md, "Real voices"); a one-sided (past-only) kernel
+// did not help the live model at L = 0, so a model streamed at L = 0 should not smooth. The principled alternative is visual
 // dynamics in the model (issue "ACC ≥ 0.78"); this is the cheap one.
 //
 // Shapes: tracks are [K, T] (one frame per column), as the inversion keeps them.

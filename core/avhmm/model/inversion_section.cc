@@ -1,6 +1,7 @@
-// The "inversion" section (optional): how the model is meant to be inverted live, chosen
-// with it by measurement — today the streaming lag L. Absent in models that leave it to the
-// engine's default, so files written before it existed read and write as they were.
+// The "inversion" section (optional): how the model is meant to be inverted, chosen with it
+// by measurement — the streaming lag L, history H and EM iterations, and the smoothing of the
+// estimated track. Absent in models that leave all of it to the defaults, so files written
+// before it existed read and write as they were.
 #include <string>
 
 #include "avhmm/inversion/visual_smoothing.h"
@@ -48,14 +49,14 @@ Result<InversionDefaults> read_inversion(const Json& section) {
 }
 
 Status validate_inversion(const InversionDefaults& d) {
-  if (d.lag_frames && (*d.lag_frames < 0 || *d.lag_frames > kMaxModelLagFrames))
-    return Status::Error("inversion.lag_frames is " + std::to_string(*d.lag_frames) + ", expected 0 .. " +
-                         std::to_string(kMaxModelLagFrames));
-  if (d.history_frames && (*d.history_frames < 0 || *d.history_frames > kMaxModelLagFrames))
-    return Status::Error("inversion.history_frames is " + std::to_string(*d.history_frames) + ", expected 0 .. " +
-                         std::to_string(kMaxModelLagFrames));
-  if (d.iterations && (*d.iterations < 1 || *d.iterations > 1000))
-    return Status::Error("inversion.iterations is " + std::to_string(*d.iterations) + ", expected 1 .. 1000");
+  const auto in_range = [](const char* key, const std::optional<int>& v, int lo, int hi) {
+    if (!v || (*v >= lo && *v <= hi)) return Status::Ok();
+    return Status::Error(std::string("inversion.") + key + " is " + std::to_string(*v) + ", expected " +
+                         std::to_string(lo) + " .. " + std::to_string(hi));
+  };
+  AVHMM_RETURN_IF_ERROR(in_range("lag_frames", d.lag_frames, 0, kMaxModelLagFrames));
+  AVHMM_RETURN_IF_ERROR(in_range("history_frames", d.history_frames, 0, kMaxModelLagFrames));
+  AVHMM_RETURN_IF_ERROR(in_range("iterations", d.iterations, 1, 1000));
   if (const Status s = validate_smoothing_sigma(d.smoothing_sigma_frames); !s.ok())
     return Status::Error("inversion.smoothing_sigma_frames: " + s.message());
   return Status::Ok();
