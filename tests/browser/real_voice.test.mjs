@@ -24,7 +24,7 @@ import { pearson } from '../support/stats.mjs';
 const skip = needsShared('data/haskins_ieee');
 const GAP_S = 0.3;
 // The face is sampled when the page renders (8–9 updates per s under SwiftShader), so its r
-// moves from run to run; the guards sit far below the figures measured (0.27–0.43 and 0.35–0.37, pooled
+// moves from run to run; the guards sit far below the figures measured (0.27–0.43 and 0.31–0.37, pooled
 // over the four voices) and far above what a wrong sign, clock or alignment gives (≈ 0).
 const GUARD = { default: 0.15, live: 0.15 };
 const LOOPS = 2;
