@@ -86,6 +86,9 @@ if [ -d "$SHARED/data/grid_s1" ] && [ -d "$SHARED/data/haskins_ieee" ] && [ -d "
   "$CLI" corpus import ema "$SHARED/data/mocha_timit" -o "$W/mocha" --sensors UL,LL,JAW --frame-rate 25 --force 2> /dev/null
   "$CLI" corpus import speech "$SHARED/data/speech_multi/librispeech" "$SHARED/data/speech_multi/speechocean762" \
     -o "$W/speech_multi" --name speech_multi --force 2> /dev/null
+  if [ -d "$SHARED/data/talking_pd" ]; then  # development and evaluation only (its SOURCE.txt)
+    "$CLI" corpus import landmarks68 "$SHARED/data/talking_pd" -o "$W/talking_pd" --frame-rate 25 --force 2> /dev/null
+  fi
   log "real voices: models"
   shipped=(--states 8 --mixtures 2 --context 3 --c0 --kernel portable)  # tools/make_model.sh's, less its notice
   "$CLI" train "$W/grid" -o "$W/rv_paper.json" --part train --quiet > /dev/null
@@ -103,10 +106,17 @@ if [ -d "$SHARED/data/grid_s1" ] && [ -d "$SHARED/data/haskins_ieee" ] && [ -d "
     "$CLI" eval "$model" "$W/grid" --part test --json "$@" > "$W/rv_${name}_grid.json"
     "$CLI" eval "$model" "$W/grid" --part test --opening --json "$@" > "$W/rv_${name}_grid_opening.json"
     for c in haskins mocha; do "$CLI" eval "$model" "$W/$c" --opening --json "$@" > "$W/rv_${name}_$c.json"; done
+    if [ -f "$W/talking_pd/corpus.json" ]; then  # 9 more speakers, continuous speech; sound ~120 ms late
+      "$CLI" eval "$model" "$W/talking_pd" --opening --json "$@" > "$W/rv_${name}_talking_pd.json"
+      "$CLI" eval "$model" "$W/talking_pd" --opening --json --av-offset-ms 120 "$@" > "$W/rv_${name}_talking_pd_120.json"
+    fi
   }
   for m in paper c0 shipped_s1 shipped_s2 shipped_s3 stage2_paper stage2_conditional; do score_rv "$m" "$W/rv_$m.json"; done
   score_rv unsmoothed_s1 "$W/rv_shipped_s1.json" --smooth 0  # the shipped model without its output smoothing
   for c in haskins mocha; do "$CLI" eval "$W/rv_shipped_s1.json" "$W/$c" --opening --streaming --json > "$W/rv_shipped_s1_${c}_streaming.json"; done
+  if [ -f "$W/talking_pd/corpus.json" ]; then
+    "$CLI" eval "$W/rv_shipped_s1.json" "$W/talking_pd" --opening --scan-offsets 280 > "$W/rv_talking_pd_offsets.txt"
+  fi
 else
   log "real voices: needs $SHARED/data/{grid_s1,haskins_ieee,mocha_timit,speech_multi}, skipped"
 fi

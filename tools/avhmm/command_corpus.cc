@@ -1,4 +1,4 @@
-// `avhmm corpus import grid|ema|csv`, `avhmm corpus info`, `avhmm corpus synth`: making
+// `avhmm corpus import grid|landmarks68|ema|csv`, `avhmm corpus info`, `avhmm corpus synth`: making
 // and inspecting corpus folders (docs/corpus.md).
 #include <iomanip>
 #include <iostream>
@@ -47,6 +47,21 @@ void add_import(CLI::App& corpus) {
     corpus::ImportReport report;
     check(corpus::import_grid(grid_args->dir, grid_args->out, grid_args->force, *grid, &report));
     print_report(grid_args->out, report);
+  });
+
+  auto l68_args = std::make_shared<ImportArgs>();
+  auto l68 = std::make_shared<corpus::Landmarks68ImportOptions>();
+  CLI::App* l = import->add_subcommand(
+      "landmarks68", "Folder in grid_s1's layout with speakers.txt (../shared/data/talking_pd): iBUG-68 landmarks, any fps");
+  add_common(l, *l68_args);
+  l->add_option("--frame-rate", l68->frame_rate_hz, "Corpus frame rate; clips at other rates are resampled (default: the clips' one rate)");
+  l->add_option("--ids", l68->ids, "Import exactly these clip ids")->delimiter(',');
+  l->add_option("--name", l68->name, "Corpus name (default: the folder's name)");
+  l->add_option("--licence", l68->licence, "Licence text (default: see DIR/SOURCE.txt)");
+  l->callback([l68_args, l68] {
+    corpus::ImportReport report;
+    check(corpus::import_landmarks68(l68_args->dir, l68_args->out, l68_args->force, *l68, &report));
+    print_report(l68_args->out, report);
   });
 
   auto ema_args = std::make_shared<ImportArgs>();

@@ -26,7 +26,29 @@ void run_opening(const Model& model, const Flags& flags, const pipeline::Utteran
   check(pipeline::corpus_lip_opening_marks(info));  // before any audio is read
   const bool same_marks = info.marks.names == model.basis.marks.names && info.marks.dim == model.basis.marks.dim;
   const auto test = check(pipeline::load_corpus(flags.corpus, selection, model.mfcc, same_marks ? &model.basis.head : nullptr));
-  const auto result = check(pipeline::evaluate_opening(model, test, options));
+  auto result = check(pipeline::evaluate_opening(model, test, options));
+  const double frame_ms = 1000 / model.mfcc.frame_rate_hz;
+  if (flags.scan_offsets_ms > 0) {
+    // Model-free sync check first: where the level meter peaks is the recording's offset.
+    const int reach = static_cast<int>(std::floor(flags.scan_offsets_ms / frame_ms + 1e-9));
+    int best_model = 0, best_level = 0;
+    double peak_model = -2, peak_level = -2;
+    std::printf("A/V offset scan on %s (+ = the sound comes after the lips): mean r over utterances\n", flags.corpus.c_str());
+    std::printf("  offset_ms   model   level meter\n");
+    for (int k = -reach; k <= reach; ++k) {
+      check(pipeline::score_opening(&result, k));
+      std::printf("  %+9.0f  %+.3f  %+.3f\n", k * frame_ms, result.mean_r, result.mean_level_r);
+      if (result.mean_r > peak_model) peak_model = result.mean_r, best_model = k;
+      if (result.mean_level_r > peak_level) peak_level = result.mean_level_r, best_level = k;
+    }
+    // The level meter's peak does not depend on the model; a sharp peak away from 0 in both
+    // columns says the sound track is shifted. Score there with --av-offset-ms.
+    std::printf("peaks: model %+.0f ms (r %+.3f), level meter %+.0f ms (r %+.3f)\n", best_model * frame_ms, peak_model,
+                best_level * frame_ms, peak_level);
+    return;
+  }
+  const int offset = static_cast<int>(std::lround(flags.av_offset_ms / frame_ms));
+  if (offset != 0) check(pipeline::score_opening(&result, offset));
   const char* measured = result.measured_inner ? "inner" : "outer";
   if (!flags.dump.empty()) {
     std::filesystem::create_directories(flags.dump);
@@ -42,6 +64,7 @@ void run_opening(const Model& model, const Flags& flags, const pipeline::Utteran
   }
   if (flags.json) {
     nlohmann::json out = {{"opening_r", result.mean_r}, {"level_r", result.mean_level_r}, {"scored", result.scored},
+                          {"av_offset_ms", offset * frame_ms},
                           {"measured_lips", measured}, {"method", flags.inversion.method}, {"streaming", options.streaming}};
     if (options.streaming) {
       out["lag_frames"] = options.stream.lag_frames;
@@ -57,6 +80,7 @@ void run_opening(const Model& model, const Flags& flags, const pipeline::Utteran
   std::printf("lip opening, %s on %s: %zu utterances, measured from the %s-lip midpoints%s\n",
               flags.inversion.method.c_str(), flags.corpus.c_str(), result.utterances.size(), measured,
               result.measured_inner ? "" : " (the corpus has no inner-lip marks)");
+  if (offset != 0) std::printf("scored with the sound %+.0f ms after the lips (--av-offset-ms)\n", offset * frame_ms);
   for (const auto& u : result.utterances)
     std::printf("  %-24s %5d frames  r %+.3f  level meter %+.3f\n", u.id.c_str(), u.frames, u.r, u.level_r);
   std::printf("mean over %d     r %+.3f  level meter %+.3f\n", result.scored, result.mean_r, result.mean_level_r);
@@ -73,6 +97,7 @@ void add_eval_command(CLI::App& app) {
     bool json = false;
     bool opening = false;
     std::string dump;
+    double av_offset_ms = 0, scan_offsets_ms = 0;
   };
   auto flags = std::make_shared<Flags>();
   command->add_option("model", flags->model, "Model file NAME.json")->required();
@@ -82,6 +107,13 @@ void add_eval_command(CLI::App& app) {
   command->add_flag("--opening", flags->opening,
                     "Score the lip opening instead (any corpus with lip midpoints: other marks, speakers, rates): per "
                     "utterance Pearson r of estimated vs measured opening, beside the level meter's r");
+  command->add_option("--av-offset-ms", flags->av_offset_ms,
+                      "With --opening: score as if the sound came this long after the lips (a delayed sound track; "
+                      "rounded to frames)");
+  command->add_option("--scan-offsets", flags->scan_offsets_ms,
+                      "With --opening: print the mean r of the model and the level meter at every offset within "
+                      "+-MS and where the level meter peaks (a model-free check of the recording's sync)")
+      ->check(CLI::NonNegativeNumber);
   command->add_option("--dump", flags->dump, "Write DIR/ID.csv per utterance: t_s,true_v1..K,est_v1..K");
   flags->selection.add(command, "all");
 
@@ -89,6 +121,8 @@ void add_eval_command(CLI::App& app) {
     const pipeline::UtteranceSelection selection = flags->selection.resolve();
     const Model model = check(io::read_model_file(flags->model));
     const pipeline::EvaluationOptions options = flags->inversion.resolve(model);
+    if (!flags->opening && (flags->av_offset_ms != 0 || flags->scan_offsets_ms > 0))
+      check(Status::Error("--av-offset-ms and --scan-offsets score the lip opening: add --opening"));
     if (flags->opening) {
       run_opening(model, *flags, selection, options);
       return;

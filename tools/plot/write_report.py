@@ -104,28 +104,44 @@ def real_voices_section(work):
               ("shipped_s2", "the same, seed 2"), ("shipped_s3", "the same, seed 3"),
               ("stage2_paper", "shipped + stage 2 on speech_multi, paper feedback"),
               ("stage2_conditional", "shipped + stage 2 on speech_multi, conditional feedback"))
-    rows = ["| model (all trained on GRID s1, every 5th utterance held out) | GRID held out: pooled ACC | GRID held out: opening r | EMA voices: opening r | per utterance (F01 fast, F01, M01, M04, fsew0) |",
-            "|---|---|---|---|---|"]
+    def tpd(name):
+        a, b = (read_json(os.path.join(work, f"rv_{name}_talking_pd{s}.json")) for s in ("", "_120"))
+        return (a, b) if a and b else None
+    rows = ["| model (all trained on GRID s1, every 5th utterance held out) | GRID held out: pooled ACC | GRID held out: opening r | EMA voices: opening r | per utterance (F01 fast, F01, M01, M04, fsew0) | talking_pd: r at 0 / +120 ms |",
+            "|---|---|---|---|---|---|"]
     level = None
     for name, label in models:
         g, go, e = read_json(os.path.join(work, f"rv_{name}_grid.json")), read_json(os.path.join(work, f"rv_{name}_grid_opening.json")), ema(name)
         if not (g and go and e):
             continue
-        level = (go["level_r"], e[1])
-        rows.append(f"| {label} | {g['acc']:.4f} | {go['opening_r']:.3f} | {e[0]:.3f} | {' '.join(f'{r:.2f}' for r in e[2])} |")
+        t = tpd(name)
+        level = (go["level_r"], e[1], t)
+        tcell = f"{t[0]['opening_r']:.3f} / {t[1]['opening_r']:.3f}" if t else ""
+        rows.append(f"| {label} | {g['acc']:.4f} | {go['opening_r']:.3f} | {e[0]:.3f} | {' '.join(f'{r:.2f}' for r in e[2])} | {tcell} |")
     if level is None:
         return ["## Real voices", "", "Skipped: needs ../shared/data/{grid_s1,haskins_ieee,mocha_timit,speech_multi}.", ""]
-    rows.append(f"| level meter (log RMS energy, 25 ms) | | {level[0]:.3f} | {level[1]:.3f} | |")
+    tlevel = f"{level[2][0]['level_r']:.3f} / {level[2][1]['level_r']:.3f}" if level[2] else ""
+    rows.append(f"| level meter (log RMS energy, 25 ms) | | {level[0]:.3f} | {level[1]:.3f} | | {tlevel} |")
     streaming = [read_json(os.path.join(work, f"rv_shipped_s1_{c}_streaming.json")) for c in ("haskins", "mocha")]
     out = ["## Real voices: GRID-trained models on voices they never heard", "",
            "Lip-opening r (`avhmm eval --opening`): per utterance, Pearson r between the opening of the",
            "estimated face and the measured one (GRID: inner-lip landmarks 62/66; EMA: the UL–LL",
            "sensor distance), mean over utterances. EMA voices: Haskins F01 (normal and fast), M01, M04",
            "and MOCHA fsew0, none in any training set. speech_multi: 1119 utterances of 387 real",
-           "speakers (LibriSpeech, speechocean762), audio only.", ""] + rows + [""]
+           "speakers (LibriSpeech, speechocean762), audio only. talking_pd: 11 clips of 9 more speakers",
+           "(`corpus import landmarks68 --frame-rate 25`; continuous speech, tracked inner lips 62/66),",
+           "development and evaluation only, scored as recorded and with the sound taken 120 ms later",
+           "(`--av-offset-ms 120`, the scan below).", ""] + rows + [""]
     if all(streaming):
         rs = [u["opening_r"] for j in streaming for u in j["utterances"]]
         out += [f"Streaming (the page's engine, lag 2) with the shipped model: EMA voices r {sum(rs) / len(rs):.3f}.", ""]
+    scan = os.path.join(work, "rv_talking_pd_offsets.txt")
+    if os.path.exists(scan):
+        out += ["talking_pd's sync, `avhmm eval models/default.json TALKING_PD --opening --scan-offsets 280`",
+                "(+ = the sound comes after the lips). On GRID the same scan peaks at 0 for both columns; here the",
+                "model-free level meter climbs to a plateau from +120 ms and the model peaks at +80..+120 ms, as",
+                "the folder's SOURCE.txt found with other measures (+80..+200 ms): its sound tracks are late.", "", "```"]
+        out += open(scan).read().rstrip("\n").split("\n") + ["```", ""]
     out += ["Stage 2 on real speech raises the EMA figure a little with the conditional rule but costs",
             "the held-out GRID accuracy far more (the audio Gaussians move to the many speakers while the",
             "visual regressions stay the training speaker's); the paper's rule costs both. The shipped",

@@ -34,6 +34,19 @@ struct GridImportOptions {
 Status import_grid(const std::string& dir, const std::string& out, bool overwrite, const GridImportOptions& options,
                    ImportReport* report);
 
+// Any other folder in grid_s1's layout (../shared/data/talking_pd): landmarks68/ID.csv,
+// audio/ID.wav and speakers.txt ("id speaker fps" per line). Marks as GRID's; neutral face:
+// the first/last 3 frames (no alignments). Clips at another rate than the corpus's are
+// linearly resampled to it; video frames past the end of the audio are dropped.
+struct Landmarks68ImportOptions {
+  double frame_rate_hz = 0;      // 0: the clips' own rate, which must then be one
+  std::vector<std::string> ids;  // import exactly these (default: all)
+  std::string name;              // corpus name (default: the folder's name)
+  std::string licence;           // default: "see DIR/SOURCE.txt"
+};
+Status import_landmarks68(const std::string& dir, const std::string& out, bool overwrite,
+                          const Landmarks68ImportOptions& options, ImportReport* report);
+
 // Haskins IEEE EMA (../shared/data/haskins_ieee): ID_ema.csv at 100 Hz, ID.wav,
 // ID_phones.lab, ID.txt. Marks: the chosen 3-D sensors, resampled to frame_rate_hz
 // (binomial [1 2 1]/4 smoothing, then linear interpolation at f / frame_rate_hz).

@@ -132,7 +132,6 @@ Result<OpeningEvaluation> evaluate_opening(const Model& model, const LoadedCorpu
   OpeningEvaluation out;
   out.measured_inner = measured_marks->inner;
   out.estimated_inner = estimated_marks->inner;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const LoadedUtterance& u : test.utterances) {
     UtteranceOpening e;
     e.id = u.id;
@@ -143,9 +142,30 @@ Result<OpeningEvaluation> evaluate_opening(const Model& model, const LoadedCorpu
     e.measured = resample_linear(lip_opening(test.info.marks, *measured_marks, u.faces), test.info.frame_rate_hz,
                                  model.mfcc.frame_rate_hz, frames);
     e.level = u.level.head(frames);
-    for (Eigen::Index t = 0; t < frames; ++t) e.frames += std::isfinite(e.measured(t)) ? 1 : 0;
-    auto r = pearson_correlation(e.estimated, e.measured);
-    auto level_r = pearson_correlation(e.level, e.measured);
+    out.utterances.push_back(std::move(e));
+  }
+  const Status scored = score_opening(&out, 0);
+  if (!scored.ok()) return Status::Error("corpus " + test.info.name + ": " + scored.message());
+  return out;
+}
+
+Status score_opening(OpeningEvaluation* evaluation, int offset_frames) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  OpeningEvaluation& out = *evaluation;
+  out.offset_frames = offset_frames;
+  out.mean_r = out.mean_level_r = 0;
+  out.scored = 0;
+  for (UtteranceOpening& e : out.utterances) {
+    const Eigen::Index frames = e.measured.size();
+    // Audio-side tracks at t + k against the measured opening at t, over the frames both have.
+    const Eigen::Index k = offset_frames, begin = std::max<Eigen::Index>(0, -k),
+                       end = std::min<Eigen::Index>(frames, frames - k), n = std::max<Eigen::Index>(0, end - begin);
+    const Eigen::VectorXd measured = e.measured.segment(begin, n);
+    const Eigen::VectorXd estimated = e.estimated.segment(begin + k, n), level = e.level.segment(begin + k, n);
+    e.frames = 0;
+    for (Eigen::Index t = 0; t < n; ++t) e.frames += std::isfinite(measured(t)) ? 1 : 0;
+    auto r = pearson_correlation(estimated, measured);
+    auto level_r = pearson_correlation(level, measured);
     e.r = r.ok() ? *r : nan;
     e.level_r = level_r.ok() ? *level_r : nan;
     if (r.ok() && level_r.ok()) {
@@ -153,12 +173,11 @@ Result<OpeningEvaluation> evaluate_opening(const Model& model, const LoadedCorpu
       out.mean_level_r += e.level_r;
       ++out.scored;
     }
-    out.utterances.push_back(std::move(e));
   }
-  if (out.scored == 0) return Status::Error("corpus " + test.info.name + ": no utterance could be scored (still mouths?)");
+  if (out.scored == 0) return Status::Error("no utterance could be scored (still mouths?)");
   out.mean_r /= out.scored;
   out.mean_level_r /= out.scored;
-  return out;
+  return Status::Ok();
 }
 
 }  // namespace avhmm::pipeline

@@ -63,6 +63,7 @@ struct OpeningEvaluation {
   bool estimated_inner = true;
   double mean_r = 0, mean_level_r = 0;  // over the scored utterances
   int scored = 0;
+  int offset_frames = 0;  // the A/V offset the scores are at (score_opening)
   std::vector<UtteranceOpening> utterances;
 };
 
@@ -73,5 +74,12 @@ Result<LipOpeningMarks> corpus_lip_opening_marks(const corpus::CorpusInfo& info)
 // `test` loaded with the model's MFCC options (any head reference). Fails naming what is
 // missing when the model's or the corpus's marks have no lip midpoints.
 Result<OpeningEvaluation> evaluate_opening(const Model& model, const LoadedCorpus& test, const EvaluationOptions& options);
+
+// Rescores `evaluation` (r, level_r, frames, the means) at an A/V offset of k frames: the
+// estimated and level tracks at t + k against the measured opening at t, over the frames
+// both have. k > 0 is a recording whose sound comes k frames after the lips that made it
+// (a delayed sound track); the level meter's r peaks there whatever the model, so a scan
+// over k is a model-free check of a corpus's sync. Fails when no utterance can be scored.
+Status score_opening(OpeningEvaluation* evaluation, int offset_frames);
 
 }  // namespace avhmm::pipeline
