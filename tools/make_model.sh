@@ -4,7 +4,7 @@
 # ../shared/data, byte for byte (`make model`):
 #   1. GRID speaker s1 (400 utterances, 25 fps video landmarks + 16 kHz audio) as a corpus;
 #   2. stage 1 on its training part (every 5th utterance held out, the split every figure of
-#      the README is measured on), with the configuration chosen on unheard voices
+#      the figures in docs/accuracy.md are measured on), with the configuration chosen on unheard voices
 #      (docs/reproduction.md, "Real voices"): c0 + c1..c11, adaptive mean and variance
 #      normalisation (2 s), context tc = 3, N = 8 states, M = 2 full-covariance mixtures, K = 2,
 #      and the estimated track smoothed by a Gaussian of 1 frame (σ chosen on GRID's held-out

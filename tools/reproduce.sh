@@ -11,7 +11,7 @@
 #     real speech of many speakers) scored by lip-opening r on EMA voices they never heard.
 # Default: a reduced grid (N ∈ {2,4,8}, M ∈ {1,2,3}, tc = 5; minutes on 2 cores).
 # REPRODUCE_FULL=1: the paper's grid N 3..20, M 2..19, tc 2..5 (2592 trainings: a cluster job,
-# see README "Reproducing the paper").
+# see docs/accuracy.md, "Reproducing the paper").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 CLI=${CLI:-build/native/tools/avhmm}

@@ -1,7 +1,7 @@
 // The engine worker: drains the capture ring (web/capture_worklet.js) into the lip-sync
 // engine (web/engine.js) and posts the frames to the page. The engine runs here, not in the
 // audio thread: a frame's EM can take longer than one 128-sample render quantum (2.7 ms at
-// 48 kHz), which would glitch the audio if it ran in the worklet (see README, Performance).
+// 48 kHz), which would glitch the audio if it ran in the worklet (see docs/performance.md).
 //
 // Messages in: {type: 'start', model, sampleRate, ring, lag?, tapSeconds?} · {type: 'finish', samples} (end
 //              of a file of that many samples) · {type: 'tap'} (→ {type: 'tap', samples}: the first tapSeconds pushed)

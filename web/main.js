@@ -8,7 +8,7 @@
 // ?lag=L (frames; default: the model's own) ·
 // ?rate=Hz (the AudioContext rate in microphone mode; default the device's) ·
 // ?tap=S (keep the first S seconds the engine gets: avhmmApp.session.tap(), diagnostics).
-// For tests and embedding: window.avhmmApp (see README, "The page").
+// For tests and embedding: window.avhmmApp (see docs/web.md, "The page").
 import { getAvhmm, loadModel, createEngine } from './engine.js';
 import { checkSupport, decodePcm16Wav, monoSamples, openMicrophone, playBuffer, startSession, wavSampleRate } from './app/audio.js';
 import { ScrollingPlot } from './app/plot.js';

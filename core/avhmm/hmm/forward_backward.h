@@ -12,8 +12,8 @@
 //                            (its true value may yet dominate), or what still underflows,
 //                            fails, naming the frame and pointing to the log version. Not
 //                            detected: one state lost while the frame's sum stays in range,
-//                            which the other pass then favours beyond double's range (README,
-//                            "Known limitation").
+//                            which the other pass then favours beyond double's range (docs/known-issues.md,
+//                            "Scaled forward-backward can give wrong posteriors silently").
 // Both give γ [T, N], Σ_t ξ_t [N, N] and log P(O | λ).
 #pragma once
 

@@ -25,12 +25,12 @@ namespace avhmm {
 
 struct StreamingInversionOptions {
   // L: output delay in frames. On GRID (25 fps, N=4 M=2 full, tc=5) pooled ACC moved by
-  // < 0.001 between L = 0 and L = T (README, "Streaming"): the 121-dimensional audio decides
+  // < 0.001 between L = 0 and L = T (docs/accuracy.md, "Streaming"): the 121-dimensional audio decides
   // the posteriors almost alone, so a short lag suffices; 2 frames keep a margin for state
   // changes at little latency (tc dominates it).
   int lag_frames = 2;
   // H: decided frames kept in the window as context. 10 and 30 gave the same GRID ACC
-  // (README, "Streaming"); each frame of H costs EM work on every new frame.
+  // (docs/accuracy.md, "Streaming"); each frame of H costs EM work on every new frame.
   int history_frames = 10;
   // EM options for every window (init applies to batch-equivalent runs). Warm-started
   // windows move little, so 5 iterations suffice (GRID: same ACC as 30 to 4 decimals).
