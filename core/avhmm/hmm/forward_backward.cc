@@ -197,15 +197,41 @@ Status underflow_at(Eigen::Index t, double c) {
                        "forward_backward_log (log-domain) instead");
 }
 
+// The underflow certificate. Scaled recursions lose to underflow only what falls below the
+// smallest double d (denorm_min): in units of the frame's normalised α̂, at most
+//   forward   ε_f(t) = ((N·max_j b_j(t) + 1)·d) / c_t + d
+// (α̂_{t-1}(i) a_ij terms of the prediction, the product with b, the division by c_t), and
+// of the backward pass's β̂_t, ε_b(t) = (N + 1)·d / s_t + d (s_t its normaliser; 1 with the
+// forward factors). Taking mass ε from (t, j) changes every posterior by at most the weight
+// of the paths through it, ε·β̂_t(j) / Σ_k α̂_t(k) β̂_t(k) (resp. ε·α̂_t(j) / …), so
+//   C = Σ_t (ε_f(t)·Σ_j β̂_t(j) + ε_b(t)·Σ_j α̂_t(j)) / Σ_k α̂_t(k) β̂_t(k)
+// bounds how far γ and ξ/P can be from the exact ones. Ordinary sequences give C ~ 1e-300;
+// C > kPosteriorTolerance is a state lost to underflow that the other pass favours, and
+// the caller must use the log domain (the case the support masks cannot see).
+constexpr double kPosteriorTolerance = 1e-12;
+constexpr double kDenormMin = std::numeric_limits<double>::denorm_min();
+
+double forward_loss(Eigen::Index n, double max_emission, double scale) {
+  return (static_cast<double>(n) * std::max(1.0, max_emission) + 1) * kDenormMin / scale + kDenormMin;
+}
+
+Status certificate_exceeded(double bound) {
+  return Status::Error("forward_backward_scaled: underflow may have moved up to " + std::to_string(bound) +
+                       " of the posterior mass (a state lost in one pass that the other favours); use "
+                       "forward_backward_log (log-domain) instead");
+}
+
 // The forward pass of both scaled versions: α̂_t = α_t / Π_{s<=t} c_s, Σ_j α̂_t(j) = 1, on
 // emissions b_j(o_t) = shape(j,t) · exp(offset(j,t)). Each frame is made linear relative to
 // m_t = max_j offset(j,t) into linear [N, T] (what the backward pass then uses). Where that
 // underflows — the states the frame favours are ruled out by the transitions — the frame is
 // redone relative to max_j offset(j,t) + log p_t(j), p_t the predicted distribution, which
-// makes c_t ≥ the shape of that state (≥ 1 for a max-shifted mixture). Every buffer must be sized; m [T] receives the m_t used.
+// makes c_t ≥ the shape of that state (≥ 1 for a max-shifted mixture). Every buffer must be sized; m [T] receives the m_t used,
+// lost [T] the forward loss bound ε_f(t) of the certificate above.
 Status scaled_forward(const Eigen::Ref<const Eigen::MatrixXd>& shape, const Eigen::Ref<const Eigen::MatrixXd>& offset,
                       const Eigen::VectorXd& initial, const Eigen::MatrixXd& at, Eigen::MatrixXd& linear,
-                      Eigen::MatrixXd& alpha, Eigen::VectorXd& scale, Eigen::VectorXd& m, Eigen::VectorXd& predicted) {
+                      Eigen::MatrixXd& alpha, Eigen::VectorXd& scale, Eigen::VectorXd& m, Eigen::VectorXd& predicted,
+                      Eigen::VectorXd& lost) {
   const Eigen::Index n = shape.rows();
   const StateSupport support(at);
   std::uint64_t reachable = 0;  // S_t
@@ -225,11 +251,12 @@ Status scaled_forward(const Eigen::Ref<const Eigen::MatrixXd>& shape, const Eige
       return Status::Error("forward_backward_scaled: frame " + std::to_string(t) +
                            " has zero likelihood in every state (the sequence has zero probability)");
     }
-    double sum = 0;
+    double sum = 0, max_b = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
       b[j] = linear_emission(o[j] - mt, h[j]);
       a[j] = predicted[j] * b[j];
       sum += a[j];
+      max_b = std::max(max_b, b[j]);
     }
     if (!(sum >= std::numeric_limits<double>::min()) && std::isfinite(sum)) {
       // Re-shifting gives up the states that predict 0. Exact if the transitions rule them
@@ -250,16 +277,19 @@ Status scaled_forward(const Eigen::Ref<const Eigen::MatrixXd>& shape, const Eige
       // which changes no posterior: no state with α̂_{t-1} > 0 leads to them.
       mt = rescue;
       sum = 0;
+      max_b = 0;
       for (Eigen::Index j = 0; j < n; ++j) {
         b[j] = predicted[j] > 0 ? std::exp(o[j] - mt) * h[j] : 0.0;
         a[j] = predicted[j] * b[j];
         sum += a[j];
+        max_b = std::max(max_b, b[j]);
       }
     }
     m[t] = mt;
     scale[t] = sum;
     if (!(sum >= std::numeric_limits<double>::min()) || !std::isfinite(sum)) return underflow_at(t, sum);
     for (Eigen::Index j = 0; j < n; ++j) a[j] /= sum;
+    lost[t] = forward_loss(n, max_b, sum);
   }
   return Status::Ok();
 }
@@ -275,8 +305,8 @@ Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::Ma
   const Eigen::MatrixXd shape = (offset.array() > kLogZero).cast<double>();
   const Eigen::MatrixXd at = transition.transpose();
   Eigen::MatrixXd b(N, T), alpha(N, T), beta(N, T);  // b: b_j(o_t) / exp(m_t)
-  Eigen::VectorXd scale(T), frame_offset(T), predicted(N);
-  AVHMM_RETURN_IF_ERROR(scaled_forward(shape, offset, initial, at, b, alpha, scale, frame_offset, predicted));
+  Eigen::VectorXd scale(T), frame_offset(T), predicted(N), lost(T);
+  AVHMM_RETURN_IF_ERROR(scaled_forward(shape, offset, initial, at, b, alpha, scale, frame_offset, predicted, lost));
   // Backward with the same scale factors: β̂_t = A (b_{t+1} ∘ β̂_{t+1}) / c_{t+1}.
   beta.col(T - 1).setOnes();
   Eigen::MatrixXd weighted(N, T);  // b_t ∘ β̂_t / c_t, reused for ξ
@@ -287,11 +317,15 @@ Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::Ma
   }
   ForwardBackward out;
   Eigen::MatrixXd gamma = alpha.cwiseProduct(beta);
+  const double backward_loss = (static_cast<double>(N) + 1) * kDenormMin + kDenormMin;  // β̂ is not normalised
+  double certificate = 0;
   for (Eigen::Index t = 0; t < T; ++t) {
     const double s = gamma.col(t).sum();
     if (!(s > 0) || !std::isfinite(s)) return underflow_at(t, s);
     gamma.col(t) /= s;
+    certificate += (lost[t] * beta.col(t).sum() + (t + 1 < T ? backward_loss : 0.0)) / s;
   }
+  if (!(certificate <= kPosteriorTolerance)) return certificate_exceeded(certificate);
   out.state_posteriors = gamma.transpose();
   // Σ_t ξ_t = A ∘ (Σ_t α̂_t (b_{t+1} ∘ β̂_{t+1} / c_{t+1})ᵀ): one matrix product.
   if (T > 1)
@@ -325,12 +359,15 @@ Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>
   out.next.resize(N);
   out.state_posteriors.resize(N, T);
   out.transition_transposed = transition.transpose();
+  out.lost.resize(T);
   AVHMM_RETURN_IF_ERROR(scaled_forward(shape, offset, initial, out.transition_transposed, out.linear, out.alpha,
-                                       out.scale, out.frame_offset, out.next));
+                                       out.scale, out.frame_offset, out.next, out.lost));
   // Backward normalised by its own sum: β̂_t ∝ A (b_{t+1} ∘ β̂_{t+1}). With the forward
   // factors instead (forward_backward_scaled) β̂ overflows for a state the forward pass made
   // nearly impossible and the future makes likely; γ only needs β up to a factor per frame.
-  auto gamma_of = [&](Eigen::Index t) -> Status {
+  // Both α̂_t and β̂_t sum to 1 here, so the certificate's frame term is (ε_f + ε_b) / Σ α̂β̂.
+  double certificate = 0;
+  auto gamma_of = [&](Eigen::Index t, double backward_loss) -> Status {
     double* gamma = &out.state_posteriors(0, t);
     const double* a = &out.alpha(0, t);
     const double* b = out.beta.data();
@@ -341,10 +378,11 @@ Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>
     }
     if (!(s > 0) || !std::isfinite(s)) return underflow_at(t, s);
     for (Eigen::Index j = 0; j < N; ++j) gamma[j] /= s;
+    certificate += (out.lost[t] + backward_loss) / s;
     return Status::Ok();
   };
   out.beta.setConstant(1.0 / static_cast<double>(N));
-  AVHMM_RETURN_IF_ERROR(gamma_of(T - 1));
+  AVHMM_RETURN_IF_ERROR(gamma_of(T - 1, 0.0));
   const StateSupport support(transition);
   std::uint64_t continuing = N < 64 ? (std::uint64_t{1} << N) - 1 : ~std::uint64_t{0};  // B_{t+1}
   for (Eigen::Index t = T - 2; t >= 0; --t) {
@@ -375,8 +413,9 @@ Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>
     if (!(s >= std::numeric_limits<double>::min()) || !std::isfinite(s)) return underflow_at(t, s);
     for (Eigen::Index j = 0; j < N; ++j) out.beta[j] /= s;
     if (support.usable()) continuing = support.step(continuing & emitting);
-    AVHMM_RETURN_IF_ERROR(gamma_of(t));
+    AVHMM_RETURN_IF_ERROR(gamma_of(t, (static_cast<double>(N) + 1) * kDenormMin / s + kDenormMin));
   }
+  if (!(certificate <= kPosteriorTolerance)) return certificate_exceeded(certificate);
   out.log_likelihood = out.scale.array().log().sum() + out.frame_offset.sum();
   return Status::Ok();
 }

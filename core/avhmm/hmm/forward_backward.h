@@ -10,10 +10,12 @@
 //                            re-shifted by the predicted state distribution; a frame whose
 //                            sum underflows while a state the transitions allow underflowed
 //                            (its true value may yet dominate), or what still underflows,
-//                            fails, naming the frame and pointing to the log version. Not
-//                            detected: one state lost while the frame's sum stays in range,
-//                            which the other pass then favours beyond double's range (docs/known-issues.md,
-//                            "Scaled forward-backward can give wrong posteriors silently").
+//                            fails, naming the frame and pointing to the log version. A
+//                            state lost to underflow while the frame's sum stays in range
+//                            is caught by a certificate: the posterior mass underflow can
+//                            have moved, Σ_t (ε_f(t)·Σβ̂_t + ε_b(t)·Σα̂_t) / Σ α̂_t β̂_t with ε
+//                            the losses below the smallest double (forward_backward.cc),
+//                            must stay ≤ 1e-12, else it fails the same way. O(N) a frame.
 // Both give γ [T, N], Σ_t ξ_t [N, N] and log P(O | λ).
 #pragma once
 
@@ -54,6 +56,7 @@ struct ScaledRecursions {
   Eigen::VectorXd frame_offset;           // m_t [T]
   Eigen::MatrixXd alpha;                  // α̂ [N, T], columns sum to 1
   Eigen::VectorXd scale;                  // c_t [T]
+  Eigen::VectorXd lost;                   // forward underflow bound ε_f(t) [T] (forward_backward.cc)
   Eigen::VectorXd beta, beta_next, next;  // scratch [N]
   Eigen::MatrixXd transition_transposed;  // Aᵀ [N, N]: the forward pass runs down its columns
   Eigen::MatrixXd state_posteriors;       // γ [N, T]: frames are columns here

@@ -217,5 +217,86 @@ TEST(ForwardBackward, ScaledEmissionsMatchPathEnumeration) {
   EXPECT_LT((sc.state_posteriors.transpose() - gamma).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+// The case the support masks cannot see: one state's α̂ underflows while the frame's sum
+// stays in range, and the backward pass favours that state beyond double's range. The
+// scaled γ₁ would put 1 on state 2; the truth is ⅔ on state 1. The underflow certificate
+// refuses it, and the log domain (what every caller falls back to) has the answer.
+TEST(ForwardBackward, ScaledRecursionsRefuseAStateLostWhileTheFrameSumStaysInRange) {
+  Problem p;
+  p.initial = Eigen::Vector3d(0.25, 0.75, 0.0);
+  p.transition.resize(3, 3);
+  p.transition << 0.0, 0.5, 0.5, 1.0, 0.0, 0.0, 0.0, 0.5, 0.5;
+  p.log_emission.resize(3, 3);
+  p.log_emission << -700, -300, -720, -720, -700, -300, -300, -700, -720;
+  // By hand: the two best paths, (0, 1, 0) with 1/8 and (0, 2, 1) with 1/16 of e^-1700; the
+  // rest are e^-20 behind.
+  auto lg = forward_backward_log(p.log_emission, p.initial, p.transition);
+  ASSERT_TRUE(lg.ok()) << lg.message();
+  EXPECT_NEAR(lg->state_posteriors(1, 1), 2.0 / 3.0, 1e-8);
+  EXPECT_NEAR(lg->state_posteriors(1, 2), 1.0 / 3.0, 1e-8);
+  ScaledRecursions sc;
+  const Status status = forward_backward_scaled_emissions(Eigen::MatrixXd::Ones(3, 3), p.log_emission.transpose(),
+                                                          p.initial, p.transition, sc);
+  ASSERT_FALSE(status.ok()) << "scaled gave gamma_1 = " << sc.state_posteriors.col(1).transpose();
+  EXPECT_NE(status.message().find("forward_backward_log"), std::string::npos) << status.message();
+  auto textbook = forward_backward_scaled(p.log_emission, p.initial, p.transition);
+  ASSERT_FALSE(textbook.ok()) << "scaled gave gamma_1 = " << textbook->state_posteriors.row(1);
+  EXPECT_NE(textbook.message().find("forward_backward_log"), std::string::npos) << textbook.message();
+}
+
+// A random search for silent wrong answers: 10^5 small problems with sparse transitions and
+// per-frame emission gaps of 300-2000 nats (where states underflow), plus dense ordinary
+// ones. Whenever a scaled version answers, its γ (and the textbook version's ξ/T) equal the
+// log domain's within 1e-9; ordinary problems must all be answered (the fallback is rare).
+TEST(ForwardBackward, RandomSearchFindsNoScaledAnswerThatDiffersFromTheLogDomain) {
+  std::mt19937 rng(2026);
+  std::uniform_int_distribution<int> states(2, 4), frames(2, 6), coin(0, 2);
+  std::uniform_real_distribution<double> u(0.0, 1.0), gap(300.0, 2000.0), small(-3.0, 0.0);
+  long answered = 0, refused = 0, ordinary_refused = 0, worst_at = -1;
+  double worst = 0;
+  for (long trial = 0; trial < 100000; ++trial) {
+    const bool ordinary = trial % 10 == 0;
+    const int N = states(rng), T = frames(rng);
+    Problem p;
+    p.initial.resize(N);
+    p.transition.resize(N, N);
+    for (int i = 0; i < N; ++i) p.initial[i] = ordinary || coin(rng) ? u(rng) + 0.01 : 0.0;
+    if (p.initial.sum() == 0) p.initial[0] = 1;
+    p.initial /= p.initial.sum();
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) p.transition(i, j) = ordinary || coin(rng) ? u(rng) + 0.01 : 0.0;
+      if (p.transition.row(i).sum() == 0) p.transition(i, i) = 1;
+      p.transition.row(i) /= p.transition.row(i).sum();
+    }
+    p.log_emission.resize(T, N);
+    for (int t = 0; t < T; ++t)
+      for (int j = 0; j < N; ++j) p.log_emission(t, j) = ordinary ? small(rng) : -gap(rng) * (coin(rng) ? 1.0 : 0.0);
+    auto lg = forward_backward_log(p.log_emission, p.initial, p.transition);
+    if (!lg.ok()) continue;  // a sequence of zero probability
+    ScaledRecursions sc;
+    const Status s = forward_backward_scaled_emissions(Eigen::MatrixXd::Ones(N, T), p.log_emission.transpose(),
+                                                       p.initial, p.transition, sc);
+    auto textbook = forward_backward_scaled(p.log_emission, p.initial, p.transition);
+    if (s.ok()) {
+      ++answered;
+      const double d = (sc.state_posteriors.transpose() - lg->state_posteriors).cwiseAbs().maxCoeff();
+      if (d > worst) worst = d, worst_at = trial;
+    } else {
+      ++refused;
+      ordinary_refused += ordinary;
+    }
+    if (textbook.ok()) {
+      const double d = std::max((textbook->state_posteriors - lg->state_posteriors).cwiseAbs().maxCoeff(),
+                                (textbook->transition_counts - lg->transition_counts).cwiseAbs().maxCoeff() / T);
+      if (d > worst) worst = d, worst_at = trial;
+    } else {
+      ordinary_refused += ordinary;
+    }
+  }
+  EXPECT_LT(worst, 1e-9) << "trial " << worst_at;
+  EXPECT_EQ(ordinary_refused, 0);
+  EXPECT_GT(answered, 50000) << refused << " refused";  // the fast path still answers most
+}
+
 }  // namespace
 }  // namespace avhmm
