@@ -17,11 +17,8 @@
 #include <vector>
 
 #include "avhmm/engine/lip_sync_engine.h"
-#include "avhmm/fap/fap_compute.h"
-#include "avhmm/inversion/baselines.h"
-#include "avhmm/inversion/conditional_model.h"
+#include "avhmm/engine/offline_lip_sync.h"
 #include "avhmm/model/model.h"
-#include "avhmm/pipeline/audio_features.h"
 #include "result_to_js.h"
 
 namespace avhmm::wasm {
@@ -206,42 +203,28 @@ val invert_batch_js(const std::string& json, const val& blob, const val& samples
                     const val& options) {
   Result<Model> model = model_from_js(json, blob);
   if (!model.ok()) return error_to_js(model.status());
-  InversionOptions em = batch_inversion_options(*model);  // the model's smoothing, as the CLI
+  OfflineLipSyncOptions batch = OfflineLipSyncOptions::ForModel(*model);  // the model's smoothing, as the CLI
   if (has_key(options, "iterations")) {
-    const Status s = read_int(options, "iterations", 1, 100000, em.max_iterations);
+    const Status s = read_int(options, "iterations", 1, 100000, batch.em.max_iterations);
     if (!s.ok()) return error_to_js(s);
   }
   // tolerance < 0 runs exactly `iterations` EM updates (benchmarks).
-  if (has_key(options, "tolerance")) em.tolerance = options["tolerance"].as<double>();
+  if (has_key(options, "tolerance")) batch.em.tolerance = options["tolerance"].as<double>();
   const std::vector<float> x = emscripten::convertJSArrayToNumberVector<float>(samples);
-  auto mfcc = mfcc_at_rate(x.data(), x.size(), sample_rate_hz, model->mfcc);
-  if (!mfcc.ok()) return error_to_js(mfcc.status());
-  auto observations = audio_observations(std::move(mfcc).value(),
-                                         model->normalization ? &*model->normalization : nullptr, model->context,
-                                         model->projection ? &*model->projection : nullptr);
-  if (!observations.ok()) return error_to_js(observations.status());
-  auto conditional = make_conditional_model(model->av);
-  if (!conditional.ok()) return error_to_js(conditional.status());
-  auto terms = compute_audio_terms(*conditional, *observations);
-  if (!terms.ok()) return error_to_js(terms.status());
-  auto visual = estimate_visual(InversionMethod::kHmmi, *conditional, *terms, em);
-  if (!visual.ok()) return error_to_js(visual.status());
-  const Eigen::MatrixXd faces = reconstruct_faces(model->basis, *visual);
-  const int K = static_cast<int>(visual->cols());
+  auto frames = lip_sync_offline(*model, x.data(), x.size(), sample_rate_hz, batch);
+  if (!frames.ok()) return error_to_js(Status::Error("invert: " + frames.message()));
+  const Eigen::MatrixXd& visual = frames->visual;
+  const int K = static_cast<int>(visual.cols());
   const int stride = 2 + K + kFapSlots;
-  std::vector<double> data(static_cast<size_t>(visual->rows()) * stride);
-  const double rate = model->mfcc.frame_rate_hz;
-  for (Eigen::Index t = 0; t < visual->rows(); ++t) {
-    std::optional<FapValues> faps;
-    if (model->fap) {
-      auto f = compute_faps(*model->fap, faces.row(t).transpose());
-      if (!f.ok()) return error_to_js(Status::Error("invert: frame " + std::to_string(t) + ": " + f.message()));
-      faps = *f;
-    }
-    write_record(data.data() + t * stride, t, static_cast<double>(t) / rate, visual->row(t).transpose(), faps);
+  std::vector<double> data(static_cast<size_t>(visual.rows()) * stride);
+  const double rate = frames->frame_rate_hz;
+  const std::optional<FapValues> none;
+  for (Eigen::Index t = 0; t < visual.rows(); ++t) {
+    const auto& faps = frames->faps.empty() ? none : frames->faps[static_cast<size_t>(t)];
+    write_record(data.data() + t * stride, t, static_cast<double>(t) / rate, visual.row(t).transpose(), faps);
   }
   val out = val::object();
-  out.set("frames", static_cast<double>(visual->rows()));
+  out.set("frames", static_cast<double>(visual.rows()));
   out.set("dim", K);
   out.set("stride", stride);
   out.set("frameRateHz", rate);

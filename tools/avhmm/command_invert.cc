@@ -4,12 +4,12 @@
 
 #include "avhmm/corpus/corpus.h"
 #include "avhmm/engine/lip_sync_engine.h"
+#include "avhmm/engine/offline_lip_sync.h"
 #include "avhmm/fap/fap_compute.h"
 #include "avhmm/io/atomic_file.h"
 #include "avhmm/io/audio_file.h"
 #include "avhmm/io/csv_table.h"
 #include "avhmm/io/model_file.h"
-#include "avhmm/pipeline/audio_features.h"
 #include "avhmm/pipeline/evaluate.h"
 #include "cli_options.h"
 #include "commands.h"
@@ -71,9 +71,9 @@ void add_invert_command(CLI::App& app) {
       std::fprintf(stderr, "streaming: lag %d frames, algorithmic latency %.0f ms\n", options.stream.lag_frames,
                    1000 * latency_s);
     } else {
-      const auto mfcc = check(mfcc_at_rate(audio.samples.data(), audio.samples.size(), audio.sample_rate_hz, model.mfcc));
-      const auto conditional = check(make_conditional_model(model.av));
-      visual = check(pipeline::estimate_track(model, conditional, mfcc, options));
+      pipeline::EvaluationOptions batch = options;
+      batch.compute_faps = false;  // --fap writes the quantised .fap text from the marks below
+      visual = check(lip_sync_offline(model, audio.samples.data(), audio.samples.size(), audio.sample_rate_hz, batch)).visual;
     }
     if (!visual.allFinite()) throw CommandFailure{"the estimate has non-finite values (please report this with the input)"};
     const double frame_rate = model.mfcc.frame_rate_hz;

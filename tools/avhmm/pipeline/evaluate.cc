@@ -10,32 +10,6 @@
 
 namespace avhmm::pipeline {
 
-Result<Eigen::MatrixXd> estimate_track(const Model& model, const ConditionalModel& conditional,
-                                       const Eigen::MatrixXd& mfcc, const EvaluationOptions& options) {
-  auto observations = audio_observations(mfcc, model.normalization ? &*model.normalization : nullptr, model.context,
-                                         model.projection ? &*model.projection : nullptr);
-  if (!observations.ok()) return observations.status();
-  if (!options.streaming) {
-    auto terms = compute_audio_terms(conditional, *observations);
-    if (!terms.ok()) return terms.status();
-    return estimate_visual(options.method, conditional, *terms, options.em);
-  }
-  if (options.method != InversionMethod::kHmmi) {
-    return Status::Error(std::string("streaming is implemented for hmmi only, not ") + inversion_method_name(options.method));
-  }
-  auto inverter = StreamingInverter::Create(conditional, options.stream);
-  if (!inverter.ok()) return inverter.status();
-  Eigen::MatrixXd out(observations->rows(), conditional.visual_dim);
-  Eigen::Index taken = 0;
-  for (Eigen::Index t = 0; t < observations->rows(); ++t) {
-    AVHMM_RETURN_IF_ERROR(inverter->accept(observations->row(t).transpose()));
-    while (inverter->frames_ready() > 0) out.row(taken++) = inverter->take_frame().transpose();
-  }
-  AVHMM_RETURN_IF_ERROR(inverter->finish());
-  while (inverter->frames_ready() > 0) out.row(taken++) = inverter->take_frame().transpose();
-  return out;
-}
-
 Result<Evaluation> evaluate(const Model& model, const LoadedCorpus& test, const EvaluationOptions& options) {
   if (test.info.audio_only) return Status::Error(test.info.name + " is audio-only: evaluation needs marks");
   auto conditional = make_conditional_model(model.av);
@@ -45,7 +19,7 @@ Result<Evaluation> evaluate(const Model& model, const LoadedCorpus& test, const 
   for (const LoadedUtterance& u : test.utterances) {
     UtteranceEvaluation e;
     e.id = u.id;
-    auto estimate = estimate_track(model, *conditional, u.mfcc, options);
+    auto estimate = invert_mfcc(model, *conditional, u.mfcc, options);
     if (!estimate.ok()) return Status::Error("utterance " + u.id + ": " + estimate.message());
     auto truth = fit_coefficients(model.basis, u.faces, u.neutral);
     if (!truth.ok()) return Status::Error("utterance " + u.id + ": " + truth.message());
@@ -135,7 +109,7 @@ Result<OpeningEvaluation> evaluate_opening(const Model& model, const LoadedCorpu
   for (const LoadedUtterance& u : test.utterances) {
     UtteranceOpening e;
     e.id = u.id;
-    auto estimate = estimate_track(model, *conditional, u.mfcc, options);
+    auto estimate = invert_mfcc(model, *conditional, u.mfcc, options);
     if (!estimate.ok()) return Status::Error("utterance " + u.id + ": " + estimate.message());
     const Eigen::Index frames = estimate->rows();
     e.estimated = lip_opening(model.basis.marks, *estimated_marks, reconstruct_faces(model.basis, *estimate));

@@ -13,16 +13,14 @@
 #include "avhmm/inversion/streaming_inverter.h"
 #include "avhmm/model/model.h"
 #include "avhmm/pipeline/dataset.h"
+#include "avhmm/engine/offline_lip_sync.h"
 #include "avhmm/visual/lip_opening.h"
 
 namespace avhmm::pipeline {
 
-struct EvaluationOptions {
-  InversionMethod method = InversionMethod::kHmmi;
-  InversionOptions em;     // batch inversion
-  bool streaming = false;  // fixed-lag streaming inversion (hmmi only)
-  StreamingInversionOptions stream;  // its own EM options: stream.em
-};
+// How the tracks are estimated: the core's offline pipeline options (method, batch EM,
+// streaming); evaluation runs its invert_mfcc on the corpus's MFCC frames.
+using EvaluationOptions = OfflineLipSyncOptions;
 
 struct UtteranceEvaluation {
   std::string id;
@@ -38,10 +36,6 @@ struct Evaluation {
   int frames = 0;
   std::vector<UtteranceEvaluation> utterances;
 };
-
-// The estimated visual track [T_a, K] of one utterance's MFCC frames under `model`.
-Result<Eigen::MatrixXd> estimate_track(const Model& model, const ConditionalModel& conditional,
-                                       const Eigen::MatrixXd& mfcc, const EvaluationOptions& options);
 
 // `test` must have been loaded with the model's MFCC options and head reference.
 Result<Evaluation> evaluate(const Model& model, const LoadedCorpus& test, const EvaluationOptions& options);
