@@ -9,7 +9,9 @@ if(NOT AVHMM_EIGEN_DIR)
   message(FATAL_ERROR "Eigen 3 not found (Debian: apt-get install libeigen3-dev)")
 endif()
 add_library(avhmm_eigen INTERFACE)
-target_include_directories(avhmm_eigen SYSTEM INTERFACE ${AVHMM_EIGEN_DIR})
+target_include_directories(avhmm_eigen SYSTEM INTERFACE $<BUILD_INTERFACE:${AVHMM_EIGEN_DIR}>)
+# Installed, the consumer's own Eigen 3 (the package config finds it).
+target_link_libraries(avhmm_eigen INTERFACE $<INSTALL_INTERFACE:Eigen3::Eigen>)
 
 find_path(AVHMM_NLOHMANN_DIR nlohmann/json.hpp
   PATHS /usr/include /usr/local/include
@@ -23,6 +25,6 @@ if(NOT EXISTS ${AVHMM_PRIVATE_INCLUDE}/nlohmann)
   file(CREATE_LINK ${AVHMM_NLOHMANN_DIR}/nlohmann ${AVHMM_PRIVATE_INCLUDE}/nlohmann SYMBOLIC)
 endif()
 add_library(avhmm_json INTERFACE)
-target_include_directories(avhmm_json SYSTEM INTERFACE ${AVHMM_PRIVATE_INCLUDE})
+target_include_directories(avhmm_json SYSTEM INTERFACE $<BUILD_INTERFACE:${AVHMM_PRIVATE_INCLUDE}>)
 # The core has no exceptions: parse errors are reported by value, never thrown.
 target_compile_definitions(avhmm_json INTERFACE JSON_NOEXCEPTION)

@@ -2,7 +2,7 @@
 file(GLOB_RECURSE AVHMM_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/avhmm/*.cc)
 add_library(avhmm_core STATIC ${AVHMM_CORE_SOURCES})
 add_library(avhmm::core ALIAS avhmm_core)
-target_include_directories(avhmm_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(avhmm_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
 target_link_libraries(avhmm_core PUBLIC avhmm_eigen avhmm_json)
 target_compile_options(avhmm_core PRIVATE -fno-exceptions -Wall -Wextra -Wpedantic)
 # The FFT alone gets fast-math: std::complex products otherwise carry NaN/Inf recovery
@@ -15,4 +15,25 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/avhmm/frontend/real_fft.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/avhmm/hmm/gaussian_projection.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 if(EMSCRIPTEN)
   target_compile_options(avhmm_core PUBLIC -msimd128)
+endif()
+
+# Installed for C++ embedders (`find_package(avhmm)`, target avhmm::core; examples/):
+# `cmake --install build/native --prefix P --component avhmm`. The package's config finds
+# Eigen 3 (its headers are in the core's API); the JSON parser stays inside the library.
+if(NOT EMSCRIPTEN)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  set_target_properties(avhmm_core PROPERTIES EXPORT_NAME core)
+  install(TARGETS avhmm_core avhmm_eigen avhmm_json EXPORT avhmmTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT avhmm)
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/avhmm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    COMPONENT avhmm FILES_MATCHING PATTERN "*.h")
+  set(AVHMM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/avhmm)
+  install(EXPORT avhmmTargets NAMESPACE avhmm:: DESTINATION ${AVHMM_CMAKE_DIR} COMPONENT avhmm)
+  configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/avhmmConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/avhmmConfig.cmake INSTALL_DESTINATION ${AVHMM_CMAKE_DIR})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/avhmmConfigVersion.cmake
+    VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/avhmmConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/avhmmConfigVersion.cmake
+    DESTINATION ${AVHMM_CMAKE_DIR} COMPONENT avhmm)
 endif()

@@ -218,9 +218,9 @@ val invert_batch_js(const std::string& json, const val& blob, const val& samples
   const int stride = 2 + K + kFapSlots;
   std::vector<double> data(static_cast<size_t>(visual.rows()) * stride);
   const double rate = frames->frame_rate_hz;
-  const std::optional<FapValues> none;
   for (Eigen::Index t = 0; t < visual.rows(); ++t) {
-    const auto& faps = frames->faps.empty() ? none : frames->faps[static_cast<size_t>(t)];
+    std::optional<FapValues> faps;
+    if (!frames->faps.empty()) faps = frames->faps[static_cast<size_t>(t)];
     write_record(data.data() + t * stride, t, static_cast<double>(t) / rate, visual.row(t).transpose(), faps);
   }
   val out = val::object();

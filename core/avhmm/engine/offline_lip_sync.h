@@ -40,7 +40,7 @@ struct OfflineLipSyncFrames {
   double frame_rate_hz = 0;
   Eigen::MatrixXd visual;                      // o'_vt [T, K]
   Eigen::MatrixXd faces;                       // f_0 + U o'_vt [T, P·dim], in the basis's head frame
-  std::vector<std::optional<FapValues>> faps;  // [T]; empty without a mapping or compute_faps
+  std::vector<FapValues> faps;                 // [T]; empty without a mapping or compute_faps
 };
 
 // The visual track [T, K] of MFCC frames [T, C] (computed with the model's options) under
