@@ -27,6 +27,7 @@ void add_train_command(CLI::App& app) {
     MfccOptions mfcc;  // the front end's options the CLI exposes (the rest: MfccOptions defaults)
     bool adapt_mean_only = false;
     std::string notice;
+    std::vector<double> augment_warp;
     int streaming_lag = -1, streaming_history = -1, streaming_iterations = -1;
     double smoothing = 0;
   };
@@ -83,6 +84,11 @@ void add_train_command(CLI::App& app) {
                       "inversion of the model then apply; 0 = none")
       ->check(CLI::Range(0.0, kMaxSmoothingSigmaFrames))
       ->capture_default_str();
+  command->add_option("--augment-warp", flags->augment_warp,
+                      "Also train on copies of the corpus with the filterbank warped by these factors (linear VTLN, "
+                      "e.g. 0.9,1.1): the same faces heard as from longer and shorter vocal tracts")
+      ->delimiter(',')
+      ->check(CLI::Range(0.7, 1.4));
   command->add_option("--notice", flags->notice,
                       "Attribution and licence of the training data, stored in the model's provenance");
   command->add_flag("--quiet,-q", flags->quiet, "No progress on stderr");
@@ -102,6 +108,16 @@ void add_train_command(CLI::App& app) {
       if (!quiet && done == total) std::fprintf(stderr, "\n");
     };
     auto loaded = check(pipeline::load_corpus(flags->corpus, selection, mfcc, nullptr, progress));
+    for (double warp : flags->augment_warp) {
+      // The model's own front end stays unwarped; only these copies' features are.
+      MfccOptions warped = mfcc;
+      warped.warp_factor = warp;
+      auto copy = check(pipeline::load_corpus(flags->corpus, selection, warped, nullptr, progress));
+      for (pipeline::LoadedUtterance& u : copy.utterances) {
+        u.id += "@warp" + std::to_string(warp).substr(0, 4);
+        loaded.utterances.push_back(std::move(u));
+      }
+    }
     VisualBasisOptions basis_options;
     basis_options.num_components = flags->components;
     basis_options.ica.seed = flags->configuration.seed;

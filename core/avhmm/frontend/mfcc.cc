@@ -149,7 +149,7 @@ Status make_filterbank(const MfccOptions& o, int nfft, std::vector<int>& begin, 
   for (int j = 0; j < nf; ++j) {
     std::vector<double> w;
     for (int k = 1; k <= nfft / 2 - 1; ++k) {
-      const double m = hz_to_mel(k * fs / nfft);
+      const double m = hz_to_mel(o.warp_factor * k * fs / nfft);
       if (m < mel_lo || m > mel_hi) continue;
       const double up = (m - centre[j]) / (centre[j + 1] - centre[j]);
       const double down = (centre[j + 2] - m) / (centre[j + 2] - centre[j + 1]);

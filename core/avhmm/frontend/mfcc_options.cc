@@ -57,6 +57,11 @@ Status validate(const MfccOptions& o) {
   if (!std::isfinite(o.reference_sample_rate_hz) || o.reference_sample_rate_hz < 0.0)
     return bad("reference_sample_rate_hz", o.reference_sample_rate_hz, "0 (no rescaling) or a rate > 0");
   if (!std::isfinite(o.dither) || o.dither < 0.0) return bad("dither", o.dither, "0 (off) or a standard deviation > 0");
+  if (!std::isfinite(o.warp_factor) || o.warp_factor < 0.7 || o.warp_factor > 1.4)
+    return bad("warp_factor", o.warp_factor, "0.7..1.4 (1 = no warp)");
+  if (o.warp_factor < 1 && o.sample_rate_hz < 2.0 * o.high_freq_hz / o.warp_factor)
+    return Status::Error("mfcc: warp_factor " + num(o.warp_factor) + " reads up to " + num(o.high_freq_hz / o.warp_factor) +
+                         " Hz, above the Nyquist frequency " + num(o.sample_rate_hz / 2) + " Hz");
   return Status::Ok();
 }
 

@@ -73,6 +73,11 @@ struct MfccOptions {
   // streaming and offline agree exactly.
   double dither = 0.0;
   uint64_t dither_seed = 0;
+  // Vocal-tract-length warp of the filterbank (linear VTLN): FFT bin k at f_k Hz is placed
+  // on the mel axis at α·f_k, so α > 1 reads a shorter vocal tract's formants where this
+  // one's would be. 1 = off. Training augmentation only (`train --augment-warp`): models
+  // store 1 and the file format has no field for it. α < 1 reads up to high_freq_hz / α.
+  double warp_factor = 1.0;
 };
 
 // Checks every field; the message names the field, its value and what was expected, e.g.

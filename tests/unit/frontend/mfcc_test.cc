@@ -179,5 +179,44 @@ TEST(MfccBadInput, ClearErrors) {
   EXPECT_NE(narrow.message().find("covers no FFT bin"), std::string::npos) << narrow.message();
 }
 
+// Linear VTLN: warping the filterbank by α reads the samples as if they had been recorded
+// at α·fs, so (HTK mode, the same window and FFT in samples) it must equal the unwarped
+// analysis of the same samples declared at α·fs with α times the frame rate.
+TEST(MfccWarp, WarpingByAlphaEqualsReadingTheSamplesAtAlphaTimesTheRate) {
+  const std::vector<float> x = noise_signal(16000, 7);
+  for (double alpha : {0.875, 1.125}) {  // exact in binary, so α·fs and α·25 are too
+    MfccOptions warped;
+    warped.sample_rate_hz = 16000;
+    warped.frame_rate_hz = 25;
+    warped.window_length_s = 1280.0 / 16000;
+    warped.fft_length = 2048;
+    warped.reference_sample_rate_hz = 0;
+    warped.include_c0 = true;
+    warped.warp_factor = alpha;
+    MfccOptions declared = warped;
+    declared.warp_factor = 1;
+    declared.sample_rate_hz = 16000 * alpha;
+    declared.frame_rate_hz = 25 * alpha;
+    declared.window_length_s = 1280.0 / declared.sample_rate_hz;
+    auto a = compute_mfcc(x.data(), x.size(), warped);
+    auto b = compute_mfcc(x.data(), x.size(), declared);
+    ASSERT_TRUE(a.ok()) << a.message();
+    ASSERT_TRUE(b.ok()) << b.message();
+    ASSERT_EQ(a->rows(), b->rows());
+    EXPECT_LT((*a - *b).cwiseAbs().maxCoeff(), 1e-9) << "alpha " << alpha;
+    MfccOptions plain = warped;
+    plain.warp_factor = 1;
+    auto c = compute_mfcc(x.data(), x.size(), plain);
+    ASSERT_TRUE(c.ok());
+    EXPECT_GT((*a - *c).cwiseAbs().maxCoeff(), 0.1) << "the warp changes the features";
+  }
+  MfccOptions bad;  // 11025 Hz: Nyquist 5512.5, the top edge 5512.5 / 0.9 above it
+  bad.warp_factor = 0.9;
+  const Status s = validate(bad);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("warp_factor 0.9"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("Nyquist"), std::string::npos) << s.message();
+}
+
 }  // namespace
 }  // namespace avhmm
