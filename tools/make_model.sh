@@ -8,8 +8,15 @@
 #      (docs/reproduction.md, "Real voices"): c0 + c1..c11, adaptive mean and variance
 #      normalisation (2 s), context tc = 3, N = 8 states, M = 2 full-covariance mixtures, K = 2,
 #      and the estimated track smoothed by a Gaussian of 1 frame (σ chosen on GRID's held-out
-#      ACC: 0 → 0.751, 1 → 0.765, 1.5 → 0.755, 2 → 0.739; it needs L ≥ 2 to be whole live);
-#   3. the live model: the same, with 3 past and 1 future frame of context, streaming lag
+#      ACC: 0 → 0.751, 1 → 0.765, 1.5 → 0.755, 2 → 0.739; it needs L ≥ 2 to be whole live),
+#      trained also on copies of the audio with the filterbank warped by 0.9 and 1.1 (linear
+#      VTLN: the one speaker heard as from longer and shorter vocal tracts; of the warp sets
+#      tried, the best on both talking_pd's 9 speakers and the EMA voices, at no cost on GRID),
+#      seed 3: of seeds 1-3, the best on talking_pd (docs/reproduction.md, "Real voices"; the
+#      EMA voices and GRID's held-out utterances had no say);
+#   3. the live model: the same without the warped copies (at L = 0 they gained 0.01 on
+#      unheard voices and cost 0.007 ACC, within the seeds' spread) and seed 1, with 3 past
+#      and 1 future frame of context, streaming lag
 #      L = 0 and no smoothing (at L = 0 it could only look back, which did not help), run with
 #      no history and one EM iteration per frame (the same held-out ACC as H = 10 and 5
 #      iterations, at a quarter of the inversion's cost), so the face trails the voice by
@@ -41,8 +48,8 @@ An audio-visual corpus for speech perception and automatic speech recognition, J
 mkdir -p "$WORK"
 "$CLI" corpus import grid "$GRID" -o "$WORK/grid" --force > "$WORK/import.log"
 "$CLI" train "$WORK/grid" --part train --every 5 -o "$OUT" --states 8 --mixtures 2 --covariance full --context 3 \
-  --components 2 --c0 --adapt-seconds 2 --smoothing 1 --seed 1 --iterations "$ITERATIONS" --kernel portable \
-  --notice "$NOTICE" --quiet
+  --components 2 --c0 --adapt-seconds 2 --smoothing 1 --augment-warp 0.9,1.1 --seed 3 --iterations "$ITERATIONS" \
+  --kernel portable --notice "$NOTICE" --quiet
 "$CLI" train "$WORK/grid" --part train --every 5 -o "$OUT_LIVE" --states 8 --mixtures 2 --covariance full \
   --context 3:1 --streaming-lag 0 --streaming-history 0 --streaming-iterations 1 --components 2 --c0 --adapt-seconds 2 \
   --seed 1 --iterations "$ITERATIONS" --kernel portable --notice "$NOTICE" --quiet

@@ -94,11 +94,17 @@ if [ -d "$SHARED/data/grid_s1" ] && [ -d "$SHARED/data/haskins_ieee" ] && [ -d "
   "$CLI" train "$W/grid" -o "$W/rv_paper.json" --part train --quiet > /dev/null
   "$CLI" train "$W/grid" -o "$W/rv_c0.json" --part train "${shipped[@]}" --quiet > /dev/null
   for seed in 1 2 3; do
-    "$CLI" train "$W/grid" -o "$W/rv_shipped_s$seed.json" --part train "${shipped[@]}" --adapt-seconds 2 --smoothing 1 \
+    "$CLI" train "$W/grid" -o "$W/rv_adaptive_s$seed.json" --part train "${shipped[@]}" --adapt-seconds 2 --smoothing 1 \
       --seed "$seed" --quiet > /dev/null
+    # The same heard as from other vocal-tract lengths (train --augment-warp); 0.9,1.1 is shipped.
+    for warps in 0.9,1.1 0.85,1.15 0.9,0.95,1.05,1.1 0.8,0.9,1.1,1.2; do
+      "$CLI" train "$W/grid" -o "$W/rv_warp${warps//,/_}_s$seed.json" --part train "${shipped[@]}" --adapt-seconds 2 \
+        --smoothing 1 --augment-warp "$warps" --seed "$seed" --quiet > /dev/null
+    done
   done
+  cp "$W/rv_warp0.9_1.1_s3.json" "$W/rv_shipped.json"; cp "$W/rv_warp0.9_1.1_s3.bin" "$W/rv_shipped.bin"  # = models/default
   for rule in paper conditional; do
-    "$CLI" adapt "$W/rv_shipped_s1.json" "$W/speech_multi" -o "$W/rv_stage2_$rule.json" --feedback "$rule" --kernel portable --quiet > /dev/null
+    "$CLI" adapt "$W/rv_shipped.json" "$W/speech_multi" -o "$W/rv_stage2_$rule.json" --feedback "$rule" --kernel portable --quiet > /dev/null
   done
   log "real voices: scores"
   score_rv() {  # score_rv NAME MODEL [eval flags]: GRID held out (ACC, opening) and the EMA voices
@@ -111,11 +117,15 @@ if [ -d "$SHARED/data/grid_s1" ] && [ -d "$SHARED/data/haskins_ieee" ] && [ -d "
       "$CLI" eval "$model" "$W/talking_pd" --opening --json --av-offset-ms 120 "$@" > "$W/rv_${name}_talking_pd_120.json"
     fi
   }
-  for m in paper c0 shipped_s1 shipped_s2 shipped_s3 stage2_paper stage2_conditional; do score_rv "$m" "$W/rv_$m.json"; done
-  score_rv unsmoothed_s1 "$W/rv_shipped_s1.json" --smooth 0  # the shipped model without its output smoothing
-  for c in haskins mocha; do "$CLI" eval "$W/rv_shipped_s1.json" "$W/$c" --opening --streaming --json > "$W/rv_shipped_s1_${c}_streaming.json"; done
+  for m in paper c0 stage2_paper stage2_conditional; do score_rv "$m" "$W/rv_$m.json"; done
+  for seed in 1 2 3; do
+    score_rv "adaptive_s$seed" "$W/rv_adaptive_s$seed.json"
+    for warps in 0.9_1.1 0.85_1.15 0.9_0.95_1.05_1.1 0.8_0.9_1.1_1.2; do score_rv "warp${warps}_s$seed" "$W/rv_warp${warps}_s$seed.json"; done
+  done
+  score_rv unsmoothed_s1 "$W/rv_adaptive_s1.json" --smooth 0  # adaptive CMVN without the output smoothing
+  score_rv shipped_streaming "$W/rv_shipped.json" --streaming  # the page's engine (lag 2)
   if [ -f "$W/talking_pd/corpus.json" ]; then
-    "$CLI" eval "$W/rv_shipped_s1.json" "$W/talking_pd" --opening --scan-offsets 280 > "$W/rv_talking_pd_offsets.txt"
+    "$CLI" eval "$W/rv_shipped.json" "$W/talking_pd" --opening --scan-offsets 280 > "$W/rv_talking_pd_offsets.txt"
   fi
 else
   log "real voices: needs $SHARED/data/{grid_s1,haskins_ieee,mocha_timit,speech_multi}, skipped"

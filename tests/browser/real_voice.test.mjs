@@ -3,9 +3,9 @@
 // one after another with 0.3 s of silence between, the page animates the face, and the inner-lip opening of the face (from the FAPs the face was
 // given, with the FAP table's own signs and jaw coupling) is correlated with the opening the
 // EMA sensors measured on the speaker's lips (upper-lower lip distance, `avhmm eval --opening
-// --dump`) at every face update, on the file's clock. Issue "Real voices" asks for r >= 0.5;
-// the engine itself reaches 0.45 (default) and 0.38 (live) on these four (per-utterance
-// means, `avhmm eval --opening --streaming`), so the assertions guard the figures reached.
+// --dump`) at every face update, on the file's clock. Issue "Real voices" asks for r >= 0.5:
+// the default model's face gives 0.51-0.57 over runs (the engine itself 0.59 on these four,
+// per-utterance means of `avhmm eval --opening --streaming`), the live model's 0.31-0.40.
 //
 // The capture starts anywhere in the looped file: its position is found from the tap (the
 // samples the engine got) by matching 10 ms energy envelopes, to 10 ms.
@@ -24,9 +24,9 @@ import { pearson } from '../support/stats.mjs';
 const skip = needsShared('data/haskins_ieee');
 const GAP_S = 0.3;
 // The face is sampled when the page renders (8–9 updates per s under SwiftShader), so its r
-// moves from run to run; the guards sit far below the figures measured (0.27–0.43 and 0.31–0.37, pooled
-// over the four voices) and far above what a wrong sign, clock or alignment gives (≈ 0).
-const GUARD = { default: 0.15, live: 0.15 };
+// moves from run to run; the guards sit below the figures measured (pooled over the four voices)
+// and far above what a wrong sign, clock or alignment gives (≈ 0).
+const GUARD = { default: 0.35, live: 0.15 };
 const LOOPS = 2;
 let work, site, audio, measured, fapTable;
 

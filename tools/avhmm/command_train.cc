@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include "avhmm/io/model_file.h"
 #include "avhmm/io/thread_pool.h"
@@ -145,6 +146,15 @@ void add_train_command(CLI::App& app) {
     TrainingReport report;
     Model model = check(pipeline::train_model(prepared, flags->configuration, options, prepared.corpus.info.name, &report));
     model.provenance.notice = flags->notice;
+    if (!flags->augment_warp.empty()) {
+      std::string factors;
+      for (double w : flags->augment_warp) {
+        std::ostringstream f;
+        f << w;
+        factors += (factors.empty() ? "" : ", ") + f.str();
+      }
+      model.provenance.corpus += " + copies with the filterbank warped by " + factors;
+    }
     if (flags->streaming_lag >= 0) model.inversion.lag_frames = flags->streaming_lag;
     if (flags->streaming_history >= 0) model.inversion.history_frames = flags->streaming_history;
     if (flags->streaming_iterations >= 1) model.inversion.iterations = flags->streaming_iterations;

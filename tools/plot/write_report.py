@@ -87,42 +87,74 @@ def results_section(title, rows, figures, fig_dir, prefix):
 
 
 def real_voices_section(work):
-    """GRID-trained models on held-out GRID and on the EMA voices (lip-opening r, level meter)."""
+    """GRID-trained models on held-out GRID, the EMA voices and talking_pd (lip-opening r, level meter)."""
     def ema(name):
         rs, levels = [], []
         for c in ("haskins", "mocha"):
-            j = read_json(os.path.join(work, f"rv_{name}.json".replace(".json", f"_{c}.json")))
+            j = read_json(os.path.join(work, f"rv_{name}_{c}.json"))
             if not j:
                 return None
             rs += [u["opening_r"] for u in j["utterances"]]
             levels += [u["level_r"] for u in j["utterances"]]
         return sum(rs) / len(rs), sum(levels) / len(levels), rs
-    models = (("paper", "the paper's configuration (N=4 M=2 full tc=5, c1..c11, global normalisation)"),
-              ("c0", "c0 + c1..c11, N=8 M=2 full tc=3, global normalisation"),
-              ("unsmoothed_s1", "the same + adaptive CMVN 2 s (seed 1), output not smoothed"),
-              ("shipped_s1", "**shipped**: the same, output smoothed (σ = 1 frame; seed 1 = models/default)"),
-              ("shipped_s2", "the same, seed 2"), ("shipped_s3", "the same, seed 3"),
-              ("stage2_paper", "shipped + stage 2 on speech_multi, paper feedback"),
-              ("stage2_conditional", "shipped + stage 2 on speech_multi, conditional feedback"))
+
     def tpd(name):
         a, b = (read_json(os.path.join(work, f"rv_{name}_talking_pd{s}.json")) for s in ("", "_120"))
         return (a, b) if a and b else None
+
+    def figures(name):
+        g, go, e = read_json(os.path.join(work, f"rv_{name}_grid.json")), read_json(os.path.join(work, f"rv_{name}_grid_opening.json")), ema(name)
+        if not (g and go and e):
+            return None
+        t = tpd(name)
+        return {"acc": g["acc"], "grid_r": go["opening_r"], "grid_level": go["level_r"], "ema": e[0], "ema_level": e[1],
+                "ema_utts": e[2], "tpd0": t[0]["opening_r"] if t else None, "tpd120": t[1]["opening_r"] if t else None,
+                "tpd_level": (t[0]["level_r"], t[1]["level_r"]) if t else None}
+
+    def mean(rows):
+        out = {k: sum(r[k] for r in rows) / len(rows) for k in ("acc", "grid_r", "ema")}
+        for k in ("tpd0", "tpd120"):
+            out[k] = sum(r[k] for r in rows) / len(rows) if all(r[k] is not None for r in rows) else None
+        return out
+
+    seeds = ("s1", "s2", "s3")
+    models = [("paper", "the paper's configuration (N=4 M=2 full tc=5, c1..c11, global normalisation)"),
+              ("c0", "c0 + c1..c11, N=8 M=2 full tc=3, global normalisation"),
+              ("unsmoothed_s1", "the same + adaptive CMVN 2 s (seed 1), output not smoothed"),
+              ("adaptive_s1", "the same, output smoothed (σ = 1 frame), seed 1: the model shipped before the warped copies"),
+              ("adaptive_s2", "the same, seed 2"), ("adaptive_s3", "the same, seed 3"),
+              (["adaptive_" + s for s in seeds], "the same, mean of seeds 1-3"),
+              ("warp0.9_1.1_s1", "the same + copies warped by 0.9 and 1.1 (`--augment-warp 0.9,1.1`), seed 1"),
+              ("warp0.9_1.1_s2", "the same, seed 2"),
+              ("warp0.9_1.1_s3", "**shipped** (models/default): the same, seed 3, the best of 1-3 on talking_pd"),
+              (["warp0.9_1.1_" + s for s in seeds], "the same, mean of seeds 1-3"),
+              (["warp0.85_1.15_" + s for s in seeds], "warped by 0.85 and 1.15 instead, mean of seeds 1-3"),
+              (["warp0.9_0.95_1.05_1.1_" + s for s in seeds], "warped by 0.9, 0.95, 1.05, 1.1, mean of seeds 1-3"),
+              (["warp0.8_0.9_1.1_1.2_" + s for s in seeds], "warped by 0.8, 0.9, 1.1, 1.2, mean of seeds 1-3"),
+              ("stage2_paper", "shipped + stage 2 on speech_multi, paper feedback"),
+              ("stage2_conditional", "shipped + stage 2 on speech_multi, conditional feedback")]
     rows = ["| model (all trained on GRID s1, every 5th utterance held out) | GRID held out: pooled ACC | GRID held out: opening r | EMA voices: opening r | per utterance (F01 fast, F01, M01, M04, fsew0) | talking_pd: r at 0 / +120 ms |",
             "|---|---|---|---|---|---|"]
     level = None
     for name, label in models:
-        g, go, e = read_json(os.path.join(work, f"rv_{name}_grid.json")), read_json(os.path.join(work, f"rv_{name}_grid_opening.json")), ema(name)
-        if not (g and go and e):
-            continue
-        t = tpd(name)
-        level = (go["level_r"], e[1], t)
-        tcell = f"{t[0]['opening_r']:.3f} / {t[1]['opening_r']:.3f}" if t else ""
-        rows.append(f"| {label} | {g['acc']:.4f} | {go['opening_r']:.3f} | {e[0]:.3f} | {' '.join(f'{r:.2f}' for r in e[2])} | {tcell} |")
+        if isinstance(name, list):
+            found = [figures(n) for n in name]
+            if not all(found):
+                continue
+            f, per_utt = mean(found), ""
+        else:
+            f = figures(name)
+            if not f:
+                continue
+            per_utt = " ".join(f"{r:.2f}" for r in f["ema_utts"])
+            level = (f["grid_level"], f["ema_level"], f["tpd_level"])
+        tcell = f"{f['tpd0']:.3f} / {f['tpd120']:.3f}" if f["tpd0"] is not None else ""
+        rows.append(f"| {label} | {f['acc']:.4f} | {f['grid_r']:.3f} | {f['ema']:.3f} | {per_utt} | {tcell} |")
     if level is None:
         return ["## Real voices", "", "Skipped: needs ../shared/data/{grid_s1,haskins_ieee,mocha_timit,speech_multi}.", ""]
-    tlevel = f"{level[2][0]['level_r']:.3f} / {level[2][1]['level_r']:.3f}" if level[2] else ""
+    tlevel = f"{level[2][0]:.3f} / {level[2][1]:.3f}" if level[2] else ""
     rows.append(f"| level meter (log RMS energy, 25 ms) | | {level[0]:.3f} | {level[1]:.3f} | | {tlevel} |")
-    streaming = [read_json(os.path.join(work, f"rv_shipped_s1_{c}_streaming.json")) for c in ("haskins", "mocha")]
+    streaming = figures("shipped_streaming")
     out = ["## Real voices: GRID-trained models on voices they never heard", "",
            "Lip-opening r (`avhmm eval --opening`): per utterance, Pearson r between the opening of the",
            "estimated face and the measured one (GRID: inner-lip landmarks 62/66; EMA: the UL–LL",
@@ -131,21 +163,23 @@ def real_voices_section(work):
            "speakers (LibriSpeech, speechocean762), audio only. talking_pd: 11 clips of 9 more speakers",
            "(`corpus import landmarks68 --frame-rate 25`; continuous speech, tracked inner lips 62/66),",
            "development and evaluation only, scored as recorded and with the sound taken 120 ms later",
-           "(`--av-offset-ms 120`, the scan below).", ""] + rows + [""]
-    if all(streaming):
-        rs = [u["opening_r"] for j in streaming for u in j["utterances"]]
-        out += [f"Streaming (the page's engine, lag 2) with the shipped model: EMA voices r {sum(rs) / len(rs):.3f}.", ""]
+           "(`--av-offset-ms 120`, the scan below). The warp sets and the seed were chosen on talking_pd",
+           "(+120 ms); the EMA voices agree with that choice.", ""] + rows + [""]
+    if streaming:
+        tp = f", talking_pd {streaming['tpd0']:.3f} / {streaming['tpd120']:.3f}" if streaming["tpd0"] is not None else ""
+        out += [f"Streaming (the page's engine, lag 2) with the shipped model: GRID ACC {streaming['acc']:.4f}, "
+                f"r {streaming['grid_r']:.3f}; EMA voices r {streaming['ema']:.3f}{tp}.", ""]
     scan = os.path.join(work, "rv_talking_pd_offsets.txt")
     if os.path.exists(scan):
         out += ["talking_pd's sync, `avhmm eval models/default.json TALKING_PD --opening --scan-offsets 280`",
                 "(+ = the sound comes after the lips). On GRID the same scan peaks at 0 for both columns; here the",
-                "model-free level meter climbs to a plateau from +120 ms and the model peaks at +80..+120 ms, as",
+                "model-free level meter climbs to a plateau from +120 ms and the model peaks near +120 ms, as",
                 "the folder's SOURCE.txt found with other measures (+80..+200 ms): its sound tracks are late.", "", "```"]
         out += open(scan).read().rstrip("\n").split("\n") + ["```", ""]
-    out += ["Stage 2 on real speech raises the EMA figure a little with the conditional rule but costs",
-            "the held-out GRID accuracy far more (the audio Gaussians move to the many speakers while the",
-            "visual regressions stay the training speaker's); the paper's rule costs both. The shipped",
-            "model therefore has no stage 2; the adaptive normalisation is what carries it to other voices.", ""]
+    out += ["Stage 2 on real speech (the audio part re-estimated on speech_multi, either feedback rule)",
+            "costs the held-out GRID accuracy (the audio Gaussians move to the many speakers while the",
+            "visual regressions stay the training speaker's), so the shipped model has no stage 2; the",
+            "adaptive normalisation and the warped training copies are what carry it to other voices.", ""]
     return out
 
 

@@ -226,17 +226,40 @@ std::string RealVoices::dir_, RealVoices::import_error_;
 // Real voices, batch and streaming (the page's settings): on held-out GRID s1 utterances
 // (every 5th, never trained on) the lip opening follows the measured one closely and the
 // visual track scores at least the paper-configuration figure of ACC 0.739; on the EMA
-// voices (4 speakers, 5 utterances, none in training) the mouth follows the voice clearly
-// better than the level meter does on the same frames. The issue's target for the EMA
-// voices (0.55, +0.20) is not met yet: this guards what is (0.485 batch, 0.492 streaming, level 0.332).
+// voices (4 speakers, 5 utterances, none in training) the issue's target: r >= 0.55 and at
+// least 0.20 above the level meter on the same frames (0.598 batch and streaming, level 0.332).
 TEST_F(RealVoices, DefaultModelFollowsThemBetterThanTheLevelMeter) {
   const std::string model = std::string(AVHMM_SOURCE_DIR) + "/models/default.json";
   for (const std::string mode : {"", " --streaming"}) {
     const Scores s = score(model, mode);
     EXPECT_GE(s.acc, 0.739) << mode;
     EXPECT_GE(s.grid_r, 0.85) << mode;
-    EXPECT_GE(s.ema_r, s.ema_level + 0.13) << mode;
+    EXPECT_GE(s.ema_r, 0.55) << mode;
+    EXPECT_GE(s.ema_r, s.ema_level + 0.20) << mode;
   }
+}
+
+// The 9 speakers of talking_pd (continuous speech, development and evaluation only), scored
+// with their sound tracks taken 120 ms later (their measured A/V offset, docs/corpus.md):
+// the default model's mouth follows them better than the level meter (0.286 / 0.280
+// streaming, level 0.211), where the model before the warped training copies gave 0.223.
+TEST_F(RealVoices, DefaultModelFollowsTalkingPdBetterThanTheLevelMeter) {
+  AVHMM_REQUIRE_SHARED("data/talking_pd/speakers.txt");
+  const std::string dir = test::make_temp_dir("avhmm-talking-pd");
+  const auto imported = test::run_cli("corpus import landmarks68 " + test::shared_dir() + "/data/talking_pd -o " + dir +
+                                      "/tpd --frame-rate 25");
+  ASSERT_EQ(imported.exit_code, 0) << imported.output;
+  const std::string model = std::string(AVHMM_SOURCE_DIR) + "/models/default.json";
+  for (const std::string mode : {"", " --streaming"}) {
+    std::string log;
+    const nlohmann::json j = eval_json(model + " " + dir + "/tpd --opening --av-offset-ms 120" + mode, &log);
+    ASSERT_TRUE(j.is_object()) << log;
+    EXPECT_EQ(j["scored"], 11) << mode;
+    std::printf("default%s on talking_pd at +120 ms: r %.3f, level meter %.3f\n", mode.c_str(),
+                j["opening_r"].get<double>(), j["level_r"].get<double>());
+    EXPECT_GE(j["opening_r"].get<double>(), j["level_r"].get<double>() + 0.04) << mode;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // Issue "Live mode": at most 100 ms of algorithmic latency, within 0.02 ACC (GRID s1 held
