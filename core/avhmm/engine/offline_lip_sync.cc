@@ -16,6 +16,9 @@ OfflineLipSyncOptions OfflineLipSyncOptions::ForModel(const Model& model) {
   return out;
 }
 
+namespace {
+
+// MFCC frames [T, C] → the visual track [T, K]: observations, then batch or streaming inversion.
 Result<Eigen::MatrixXd> invert_mfcc(const Model& model, const ConditionalModel& conditional,
                                     const Eigen::MatrixXd& mfcc, const OfflineLipSyncOptions& options) {
   auto observations = audio_observations(mfcc, model.normalization ? &*model.normalization : nullptr, model.context,
@@ -42,13 +45,11 @@ Result<Eigen::MatrixXd> invert_mfcc(const Model& model, const ConditionalModel& 
   return out;
 }
 
-Result<OfflineLipSyncFrames> lip_sync_offline(const Model& model, const float* samples, size_t n,
-                                              double sample_rate_hz, const OfflineLipSyncOptions& options) {
-  auto mfcc = mfcc_at_rate(samples, n, sample_rate_hz, model.mfcc);
-  if (!mfcc.ok()) return mfcc.status();
-  auto conditional = make_conditional_model(model.av);
-  if (!conditional.ok()) return conditional.status();
-  auto visual = invert_mfcc(model, *conditional, *mfcc, options);
+}  // namespace
+
+Result<OfflineLipSyncFrames> lip_sync_offline(const Model& model, const ConditionalModel& conditional,
+                                              const Eigen::MatrixXd& mfcc, const OfflineLipSyncOptions& options) {
+  auto visual = invert_mfcc(model, conditional, mfcc, options);
   if (!visual.ok()) return visual.status();
   OfflineLipSyncFrames out;
   out.frame_rate_hz = model.mfcc.frame_rate_hz;
@@ -63,6 +64,15 @@ Result<OfflineLipSyncFrames> lip_sync_offline(const Model& model, const float* s
     }
   }
   return out;
+}
+
+Result<OfflineLipSyncFrames> lip_sync_offline(const Model& model, const float* samples, size_t n,
+                                              double sample_rate_hz, const OfflineLipSyncOptions& options) {
+  auto mfcc = mfcc_at_rate(samples, n, sample_rate_hz, model.mfcc);
+  if (!mfcc.ok()) return mfcc.status();
+  auto conditional = make_conditional_model(model.av);
+  if (!conditional.ok()) return conditional.status();
+  return lip_sync_offline(model, *conditional, *mfcc, options);
 }
 
 }  // namespace avhmm

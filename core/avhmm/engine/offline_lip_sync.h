@@ -3,7 +3,7 @@
 // chain that wasm's invertBatch, `avhmm invert` and `avhmm eval` run:
 //
 //   samples → MFCC at the model's frame rate (mfcc_at_rate) → o_at (normalisation, context
-//   t−P..t+F, projection: audio_observations) → inversion (invert_mfcc) → f_0 + U o (the
+//   t−P..t+F, projection: audio_observations) → inversion (batch or streaming) → f_0 + U o (the
 //   visual basis) → FAPs (the model's mapping, when it has one)
 //
 // Shapes: T frames at model.mfcc.frame_rate_hz, frame t centred on t / rate seconds; visual
@@ -43,14 +43,14 @@ struct OfflineLipSyncFrames {
   std::vector<FapValues> faps;                 // [T]; empty without a mapping or compute_faps
 };
 
-// The visual track [T, K] of MFCC frames [T, C] (computed with the model's options) under
-// `model`; `conditional` = make_conditional_model(model.av), made once per model.
-Result<Eigen::MatrixXd> invert_mfcc(const Model& model, const ConditionalModel& conditional,
-                                    const Eigen::MatrixXd& mfcc, const OfflineLipSyncOptions& options);
-
 // Mono samples at any rate (full scale ±1) → every frame. Fails naming the step and, for
 // the FAPs, the frame.
 Result<OfflineLipSyncFrames> lip_sync_offline(const Model& model, const float* samples, size_t n,
                                               double sample_rate_hz, const OfflineLipSyncOptions& options);
+
+// The same from MFCC frames [T, C] already computed with the model's options (a corpus's,
+// as evaluation has them); `conditional` = make_conditional_model(model.av), made once.
+Result<OfflineLipSyncFrames> lip_sync_offline(const Model& model, const ConditionalModel& conditional,
+                                              const Eigen::MatrixXd& mfcc, const OfflineLipSyncOptions& options);
 
 }  // namespace avhmm

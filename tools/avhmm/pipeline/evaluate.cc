@@ -14,13 +14,16 @@ Result<Evaluation> evaluate(const Model& model, const LoadedCorpus& test, const 
   if (test.info.audio_only) return Status::Error(test.info.name + " is audio-only: evaluation needs marks");
   auto conditional = make_conditional_model(model.av);
   if (!conditional.ok()) return conditional.status();
+  EvaluationOptions tracks = options;
+  tracks.compute_faps = false;  // scores need the visual track only
   Evaluation out;
   std::vector<Eigen::RowVectorXd> pooled_truth, pooled_estimate;
   for (const LoadedUtterance& u : test.utterances) {
     UtteranceEvaluation e;
     e.id = u.id;
-    auto estimate = invert_mfcc(model, *conditional, u.mfcc, options);
-    if (!estimate.ok()) return Status::Error("utterance " + u.id + ": " + estimate.message());
+    auto track = lip_sync_offline(model, *conditional, u.mfcc, tracks);
+    if (!track.ok()) return Status::Error("utterance " + u.id + ": " + track.message());
+    const Eigen::MatrixXd* estimate = &track->visual;
     auto truth = fit_coefficients(model.basis, u.faces, u.neutral);
     if (!truth.ok()) return Status::Error("utterance " + u.id + ": " + truth.message());
     const Eigen::Index frames = std::min(estimate->rows(), truth->rows());
@@ -103,16 +106,18 @@ Result<OpeningEvaluation> evaluate_opening(const Model& model, const LoadedCorpu
   if (!measured_marks.ok()) return measured_marks.status();
   auto conditional = make_conditional_model(model.av);
   if (!conditional.ok()) return conditional.status();
+  EvaluationOptions tracks = options;
+  tracks.compute_faps = false;  // the opening comes from the faces
   OpeningEvaluation out;
   out.measured_inner = measured_marks->inner;
   out.estimated_inner = estimated_marks->inner;
   for (const LoadedUtterance& u : test.utterances) {
     UtteranceOpening e;
     e.id = u.id;
-    auto estimate = invert_mfcc(model, *conditional, u.mfcc, options);
-    if (!estimate.ok()) return Status::Error("utterance " + u.id + ": " + estimate.message());
-    const Eigen::Index frames = estimate->rows();
-    e.estimated = lip_opening(model.basis.marks, *estimated_marks, reconstruct_faces(model.basis, *estimate));
+    auto track = lip_sync_offline(model, *conditional, u.mfcc, tracks);
+    if (!track.ok()) return Status::Error("utterance " + u.id + ": " + track.message());
+    const Eigen::Index frames = track->visual.rows();
+    e.estimated = lip_opening(model.basis.marks, *estimated_marks, track->faces);
     e.measured = resample_linear(lip_opening(test.info.marks, *measured_marks, u.faces), test.info.frame_rate_hz,
                                  model.mfcc.frame_rate_hz, frames);
     e.level = u.level.head(frames);

@@ -19,7 +19,7 @@
 namespace avhmm::pipeline {
 
 // How the tracks are estimated: the core's offline pipeline options (method, batch EM,
-// streaming); evaluation runs its invert_mfcc on the corpus's MFCC frames.
+// streaming); evaluation runs lip_sync_offline on the corpus's MFCC frames.
 using EvaluationOptions = OfflineLipSyncOptions;
 
 struct UtteranceEvaluation {
