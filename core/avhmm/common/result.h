@@ -13,7 +13,7 @@
 
 namespace avhmm {
 
-class Status {
+class [[nodiscard]] Status {
  public:
   static Status Ok() { return Status(); }
   static Status Error(std::string message) { return Status(std::move(message)); }
@@ -33,7 +33,7 @@ class Status {
 
 // A value or the Status that explains why there is none.
 template <class T>
-class Result {
+class [[nodiscard]] Result {
  public:
   Result(T value) : value_(std::move(value)), status_(Status::Ok()) {}  // NOLINT: implicit by design
   Result(Status error) : status_(std::move(error)) { assert(!status_.ok()); }  // NOLINT
