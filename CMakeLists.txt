@@ -1,7 +1,14 @@
 # avhmm: speech-driven MPEG-4 face animation by inversion of a joint audio-visual HMM.
 # One tree, two presets: `native` (core, CLI, GoogleTest) and `wasm` (core + embind module).
 cmake_minimum_required(VERSION 3.20)
-project(avhmm VERSION 0.1.0 LANGUAGES CXX)
+# The version lives in core/avhmm/version.h alone; the project (and the installed package's
+# version file) read it from there, and a wasm test checks package.json against it.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/core/avhmm/version.h AVHMM_VERSION_LINE REGEX "kVersion = \"[0-9]+\\.[0-9]+\\.[0-9]+\"")
+string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" AVHMM_VERSION "${AVHMM_VERSION_LINE}")
+if(NOT AVHMM_VERSION)
+  message(FATAL_ERROR "core/avhmm/version.h: no kVersion = \"X.Y.Z\" line")
+endif()
+project(avhmm VERSION ${AVHMM_VERSION} LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -4,7 +4,7 @@
 // given, with the FAP table's own signs and jaw coupling) is correlated with the opening the
 // EMA sensors measured on the speaker's lips (upper-lower lip distance, `avhmm eval --opening
 // --dump`) at every face update, on the file's clock. Issue "Real voices" asks for r >= 0.5:
-// the default model's face gives 0.51-0.57 over runs (the engine itself 0.59 on these four,
+// the default model's face gives 0.50-0.57 over runs (the engine itself 0.59 on these four,
 // per-utterance means of `avhmm eval --opening --streaming`), the live model's 0.31-0.40.
 //
 // The capture starts anywhere in the looped file: its position is found from the tap (the

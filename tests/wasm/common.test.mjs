@@ -3,7 +3,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { existsSync } from 'node:fs';
+import { existsSync, readFileSync } from 'node:fs';
 
 import { cliPath, importAvhmm } from '../support/paths.mjs';
 
@@ -13,6 +13,12 @@ const avhmm = await loadAvhmm();
 test('version equals the native CLI version', { skip: existsSync(cliPath) ? false : 'native CLI not built' }, () => {
   const native = execFileSync(cliPath, ['--version'], { encoding: 'utf8' }).trim();
   assert.equal(`avhmm ${avhmm.version}`, native);
+});
+
+// core/avhmm/version.h is the one place the version is written; npm's copy must follow it.
+test('package.json carries the core\'s version', () => {
+  const pkg = JSON.parse(readFileSync(new URL('../../package.json', import.meta.url), 'utf8'));
+  assert.equal(pkg.version, avhmm.version);
 });
 
 test('logSumExp is stable where exp overflows', () => {
