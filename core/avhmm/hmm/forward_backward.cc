@@ -214,6 +214,10 @@ constexpr double kDenormMin = std::numeric_limits<double>::denorm_min();
 double forward_loss(Eigen::Index n, double max_emission, double scale) {
   return (static_cast<double>(n) * std::max(1.0, max_emission) + 1) * kDenormMin / scale + kDenormMin;
 }
+// `normaliser`: the backward pass's s_t, or 1 where β̂ takes the forward factors instead.
+double backward_loss(Eigen::Index n, double normaliser) {
+  return (static_cast<double>(n) + 1) * kDenormMin / normaliser + kDenormMin;
+}
 
 Status certificate_exceeded(double bound) {
   return Status::Error("forward_backward_scaled: underflow may have moved up to " + std::to_string(bound) +
@@ -317,13 +321,13 @@ Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::Ma
   }
   ForwardBackward out;
   Eigen::MatrixXd gamma = alpha.cwiseProduct(beta);
-  const double backward_loss = (static_cast<double>(N) + 1) * kDenormMin + kDenormMin;  // β̂ is not normalised
+  const double unnormalised_loss = backward_loss(N, 1.0);  // β̂ carries the forward factors
   double certificate = 0;
   for (Eigen::Index t = 0; t < T; ++t) {
     const double s = gamma.col(t).sum();
     if (!(s > 0) || !std::isfinite(s)) return underflow_at(t, s);
     gamma.col(t) /= s;
-    certificate += (lost[t] * beta.col(t).sum() + (t + 1 < T ? backward_loss : 0.0)) / s;
+    certificate += (lost[t] * beta.col(t).sum() + (t + 1 < T ? unnormalised_loss : 0.0)) / s;
   }
   if (!(certificate <= kPosteriorTolerance)) return certificate_exceeded(certificate);
   out.state_posteriors = gamma.transpose();
@@ -367,7 +371,7 @@ Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>
   // nearly impossible and the future makes likely; γ only needs β up to a factor per frame.
   // Both α̂_t and β̂_t sum to 1 here, so the certificate's frame term is (ε_f + ε_b) / Σ α̂β̂.
   double certificate = 0;
-  auto gamma_of = [&](Eigen::Index t, double backward_loss) -> Status {
+  auto gamma_of = [&](Eigen::Index t, double beta_loss) -> Status {
     double* gamma = &out.state_posteriors(0, t);
     const double* a = &out.alpha(0, t);
     const double* b = out.beta.data();
@@ -378,7 +382,7 @@ Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>
     }
     if (!(s > 0) || !std::isfinite(s)) return underflow_at(t, s);
     for (Eigen::Index j = 0; j < N; ++j) gamma[j] /= s;
-    certificate += (out.lost[t] + backward_loss) / s;
+    certificate += (out.lost[t] + beta_loss) / s;
     return Status::Ok();
   };
   out.beta.setConstant(1.0 / static_cast<double>(N));
@@ -413,7 +417,7 @@ Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>
     if (!(s >= std::numeric_limits<double>::min()) || !std::isfinite(s)) return underflow_at(t, s);
     for (Eigen::Index j = 0; j < N; ++j) out.beta[j] /= s;
     if (support.usable()) continuing = support.step(continuing & emitting);
-    AVHMM_RETURN_IF_ERROR(gamma_of(t, (static_cast<double>(N) + 1) * kDenormMin / s + kDenormMin));
+    AVHMM_RETURN_IF_ERROR(gamma_of(t, backward_loss(N, s)));
   }
   if (!(certificate <= kPosteriorTolerance)) return certificate_exceeded(certificate);
   out.log_likelihood = out.scale.array().log().sum() + out.frame_offset.sum();

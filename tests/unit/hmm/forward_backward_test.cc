@@ -181,6 +181,20 @@ TEST(ForwardBackward, ScaledEmissionsSurviveFramesThatFavourUnreachableStates) {
 // only from a state whose scaled probability underflowed (e^-1000 behind). Re-shifting would
 // keep the path 0 → 0 (weight e^-2000) and lose 1 → 2 (e^-1000, the true one): both scaled
 // versions must refuse and point to the log domain.
+// Both scaled versions refuse `p` (all-ones mixture shapes for the emissions version) and
+// point to the log domain, which has the answer.
+void ExpectBothScaledVersionsRefuse(const Problem& p) {
+  ScaledRecursions sc;
+  const Eigen::Index N = p.initial.size(), T = p.log_emission.rows();
+  const Status status = forward_backward_scaled_emissions(Eigen::MatrixXd::Ones(N, T), p.log_emission.transpose(),
+                                                          p.initial, p.transition, sc);
+  ASSERT_FALSE(status.ok()) << "scaled gave gamma_1 = " << sc.state_posteriors.col(1).transpose();
+  EXPECT_NE(status.message().find("forward_backward_log"), std::string::npos) << status.message();
+  auto textbook = forward_backward_scaled(p.log_emission, p.initial, p.transition);
+  ASSERT_FALSE(textbook.ok()) << "scaled gave gamma_1 = " << textbook->state_posteriors.row(1);
+  EXPECT_NE(textbook.message().find("forward_backward_log"), std::string::npos) << textbook.message();
+}
+
 TEST(ForwardBackward, ScaledRecursionsRefuseStatesLostToUnderflow) {
   Problem p;
   p.initial = Eigen::Vector3d(0.5, 0.5, 0.0);
@@ -195,14 +209,7 @@ TEST(ForwardBackward, ScaledRecursionsRefuseStatesLostToUnderflow) {
   ASSERT_TRUE(lg.ok()) << lg.message();
   EXPECT_NEAR(lg->state_posteriors(0, 1), 1.0, 1e-12);  // the exact answer: 1 → 2
   EXPECT_NEAR(lg->state_posteriors(1, 2), 1.0, 1e-12);
-  ScaledRecursions sc;
-  const Status status = forward_backward_scaled_emissions(Eigen::MatrixXd::Ones(3, 2), p.log_emission.transpose(),
-                                                          p.initial, p.transition, sc);
-  ASSERT_FALSE(status.ok()) << "scaled gave gamma_1 = " << sc.state_posteriors.col(1).transpose();
-  EXPECT_NE(status.message().find("forward_backward_log"), std::string::npos) << status.message();
-  auto textbook = forward_backward_scaled(p.log_emission, p.initial, p.transition);
-  ASSERT_FALSE(textbook.ok());
-  EXPECT_NE(textbook.message().find("forward_backward_log"), std::string::npos) << textbook.message();
+  ExpectBothScaledVersionsRefuse(p);
 }
 
 TEST(ForwardBackward, ScaledEmissionsMatchPathEnumeration) {
@@ -234,14 +241,7 @@ TEST(ForwardBackward, ScaledRecursionsRefuseAStateLostWhileTheFrameSumStaysInRan
   ASSERT_TRUE(lg.ok()) << lg.message();
   EXPECT_NEAR(lg->state_posteriors(1, 1), 2.0 / 3.0, 1e-8);
   EXPECT_NEAR(lg->state_posteriors(1, 2), 1.0 / 3.0, 1e-8);
-  ScaledRecursions sc;
-  const Status status = forward_backward_scaled_emissions(Eigen::MatrixXd::Ones(3, 3), p.log_emission.transpose(),
-                                                          p.initial, p.transition, sc);
-  ASSERT_FALSE(status.ok()) << "scaled gave gamma_1 = " << sc.state_posteriors.col(1).transpose();
-  EXPECT_NE(status.message().find("forward_backward_log"), std::string::npos) << status.message();
-  auto textbook = forward_backward_scaled(p.log_emission, p.initial, p.transition);
-  ASSERT_FALSE(textbook.ok()) << "scaled gave gamma_1 = " << textbook->state_posteriors.row(1);
-  EXPECT_NE(textbook.message().find("forward_backward_log"), std::string::npos) << textbook.message();
+  ExpectBothScaledVersionsRefuse(p);
 }
 
 // A random search for silent wrong answers: 10^5 small problems with sparse transitions and

@@ -105,14 +105,7 @@ Eigen::VectorXd resample_track(const Eigen::VectorXd& x, double source_rate, dou
   Eigen::VectorXd s(n);
   for (Eigen::Index i = 0; i < n; ++i)
     s(i) = 0.25 * x(std::max<Eigen::Index>(i - 1, 0)) + 0.5 * x(i) + 0.25 * x(std::min(i + 1, n - 1));
-  Eigen::VectorXd out(frames);
-  for (int f = 0; f < frames; ++f) {
-    const double pos = f / rate * source_rate;
-    const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(pos), n - 1);
-    const double w = std::min(pos - static_cast<double>(i), 1.0);
-    out(f) = i + 1 < n ? (1 - w) * s(i) + w * s(i + 1) : s(n - 1);
-  }
-  return out;
+  return interpolate_rows(s, source_rate, rate, frames);
 }
 
 }  // namespace

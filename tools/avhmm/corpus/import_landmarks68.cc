@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -135,21 +134,6 @@ Result<Eigen::MatrixXd> read_landmarks68(const std::string& csv_path, const Mark
   return faces;
 }
 
-// Faces at `from` Hz → `to` Hz by linear interpolation at t = k / to, k < frames_out; a
-// missing (NaN) neighbour makes the output frame missing.
-Eigen::MatrixXd resample_faces(const Eigen::MatrixXd& faces, double from, double to, Eigen::Index frames_out) {
-  if (from == to && frames_out == faces.rows()) return faces;
-  Eigen::MatrixXd out(frames_out, faces.cols());
-  for (Eigen::Index k = 0; k < frames_out; ++k) {
-    const double x = k * from / to;
-    const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(std::floor(x)), faces.rows() - 1);
-    const Eigen::Index j = std::min<Eigen::Index>(i + 1, faces.rows() - 1);
-    const double w = std::clamp(x - static_cast<double>(i), 0.0, 1.0);
-    out.row(k) = (1 - w) * faces.row(i) + w * faces.row(j);
-  }
-  return out;
-}
-
 Status import_folder(const std::string& dir, const std::string& out, bool overwrite, const FolderSpec& spec,
                      ImportReport* report) {
   const fs::path root(dir);
@@ -197,7 +181,9 @@ Status import_folder(const std::string& dir, const std::string& out, bool overwr
     if (clip_fps != rate)
       local.notes.push_back(id + ": " + std::to_string(tracked->rows()) + " frames at " + format_rate(clip_fps) +
                             " fps resampled to " + std::to_string(frames) + " at " + format_rate(rate) + " fps");
-    const Eigen::MatrixXd faces = resample_faces(*tracked, clip_fps, rate, frames);
+    const Eigen::MatrixXd faces = clip_fps == rate && frames == tracked->rows()
+                                      ? *tracked
+                                      : interpolate_rows(*tracked, clip_fps, rate, frames);
     UtteranceInfo ui;
     ui.id = id;
     ui.speaker = speaker;

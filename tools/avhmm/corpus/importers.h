@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "avhmm/common/result.h"
 #include "avhmm/corpus/corpus.h"
 
@@ -90,5 +92,9 @@ std::string strip_comment_lines(const std::string& text);
 // Frames f (of `frames` at `rate`) whose span [f/rate, (f+1)/rate) lies inside one of the
 // [start, end] intervals (seconds).
 std::vector<int> frames_inside(const std::vector<std::pair<double, double>>& intervals, int frames, double rate);
+// Rows of `x` (samples at `from` Hz) linearly interpolated at t = k / to for k < frames;
+// past the last sample it holds the last. A NaN neighbour makes the frame NaN (missing
+// marks are never interpolated over).
+Eigen::MatrixXd interpolate_rows(const Eigen::Ref<const Eigen::MatrixXd>& x, double from, double to, Eigen::Index frames);
 
 }  // namespace avhmm::corpus
