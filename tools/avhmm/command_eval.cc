@@ -29,7 +29,8 @@ void run_opening(const Model& model, const Flags& flags, const pipeline::Utteran
   auto result = check(pipeline::evaluate_opening(model, test, options));
   const double frame_ms = 1000 / model.mfcc.frame_rate_hz;
   if (flags.scan_offsets_ms > 0) {
-    // Model-free sync check first: where the level meter peaks is the recording's offset.
+    // Both columns at every offset: the level meter's does not depend on the model, so a
+    // peak away from 0 in both says the recording's sound track is shifted.
     const int reach = static_cast<int>(std::floor(flags.scan_offsets_ms / frame_ms + 1e-9));
     int best_model = 0, best_level = 0;
     double peak_model = -2, peak_level = -2;
@@ -41,8 +42,6 @@ void run_opening(const Model& model, const Flags& flags, const pipeline::Utteran
       if (result.mean_r > peak_model) peak_model = result.mean_r, best_model = k;
       if (result.mean_level_r > peak_level) peak_level = result.mean_level_r, best_level = k;
     }
-    // The level meter's peak does not depend on the model; a sharp peak away from 0 in both
-    // columns says the sound track is shifted. Score there with --av-offset-ms.
     std::printf("peaks: model %+.0f ms (r %+.3f), level meter %+.0f ms (r %+.3f)\n", best_model * frame_ms, peak_model,
                 best_level * frame_ms, peak_level);
     return;

@@ -109,13 +109,17 @@ void add_train_command(CLI::App& app) {
       if (!quiet && done == total) std::fprintf(stderr, "\n");
     };
     auto loaded = check(pipeline::load_corpus(flags->corpus, selection, mfcc, nullptr, progress));
+    std::string warps;  // "0.9, 1.1", for the ids of the copies and the provenance
     for (double warp : flags->augment_warp) {
       // The model's own front end stays unwarped; only these copies' features are.
       MfccOptions warped = mfcc;
       warped.warp_factor = warp;
+      std::ostringstream factor;
+      factor << warp;
+      warps += (warps.empty() ? "" : ", ") + factor.str();
       auto copy = check(pipeline::load_corpus(flags->corpus, selection, warped, nullptr, progress));
       for (pipeline::LoadedUtterance& u : copy.utterances) {
-        u.id += "@warp" + std::to_string(warp).substr(0, 4);
+        u.id += "@warp" + factor.str();
         loaded.utterances.push_back(std::move(u));
       }
     }
@@ -146,15 +150,7 @@ void add_train_command(CLI::App& app) {
     TrainingReport report;
     Model model = check(pipeline::train_model(prepared, flags->configuration, options, prepared.corpus.info.name, &report));
     model.provenance.notice = flags->notice;
-    if (!flags->augment_warp.empty()) {
-      std::string factors;
-      for (double w : flags->augment_warp) {
-        std::ostringstream f;
-        f << w;
-        factors += (factors.empty() ? "" : ", ") + f.str();
-      }
-      model.provenance.corpus += " + copies with the filterbank warped by " + factors;
-    }
+    if (!warps.empty()) model.provenance.corpus += " + copies with the filterbank warped by " + warps;
     if (flags->streaming_lag >= 0) model.inversion.lag_frames = flags->streaming_lag;
     if (flags->streaming_history >= 0) model.inversion.history_frames = flags->streaming_history;
     if (flags->streaming_iterations >= 1) model.inversion.iterations = flags->streaming_iterations;
