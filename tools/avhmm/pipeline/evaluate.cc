@@ -23,12 +23,12 @@ Result<Evaluation> evaluate(const Model& model, const LoadedCorpus& test, const 
     e.id = u.id;
     auto track = lip_sync_offline(model, *conditional, u.mfcc, tracks);
     if (!track.ok()) return Status::Error("utterance " + u.id + ": " + track.message());
-    const Eigen::MatrixXd* estimate = &track->visual;
+    const Eigen::MatrixXd& estimate = track->visual;
     auto truth = fit_coefficients(model.basis, u.faces, u.neutral);
     if (!truth.ok()) return Status::Error("utterance " + u.id + ": " + truth.message());
-    const Eigen::Index frames = std::min(estimate->rows(), truth->rows());
+    const Eigen::Index frames = std::min(estimate.rows(), truth->rows());
     e.truth = truth->topRows(frames);
-    e.estimate = estimate->topRows(frames);
+    e.estimate = estimate.topRows(frames);
     std::vector<Eigen::Index> rows;
     for (Eigen::Index t = 0; t < frames; ++t) {
       if (e.truth.row(t).allFinite()) rows.push_back(t);
@@ -131,7 +131,6 @@ Result<OpeningEvaluation> evaluate_opening(const Model& model, const LoadedCorpu
 Status score_opening(OpeningEvaluation* evaluation, int offset_frames) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   OpeningEvaluation& out = *evaluation;
-  out.offset_frames = offset_frames;
   out.mean_r = out.mean_level_r = 0;
   out.scored = 0;
   for (UtteranceOpening& e : out.utterances) {

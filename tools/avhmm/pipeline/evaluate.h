@@ -57,7 +57,6 @@ struct OpeningEvaluation {
   bool estimated_inner = true;
   double mean_r = 0, mean_level_r = 0;  // over the scored utterances
   int scored = 0;
-  int offset_frames = 0;  // the A/V offset the scores are at (score_opening)
   std::vector<UtteranceOpening> utterances;
 };
 
