@@ -199,6 +199,8 @@ Result<MfccComputer> MfccComputer::Create(const MfccOptions& options) {
   c.fft_ = RealFft(nfft);
   c.fft_in_.assign(nfft, 0.0);
   c.magnitude_.setZero(nfft / 2 + 1);
+  for (size_t j = 0; j < c.filter_weights_.size(); ++j)
+    c.used_bins_ = std::max(c.used_bins_, c.filter_begin_[j] + static_cast<int>(c.filter_weights_[j].size()));
   c.log_energy_.setZero(options.num_mel_bins);
   return c;
 }
@@ -206,9 +208,11 @@ Result<MfccComputer> MfccComputer::Create(const MfccOptions& options) {
 void MfccComputer::compute(const double* frame, double* out) {
   const int W = framing_.window_length;
   for (int n = 0; n < W; ++n) fft_in_[n] = frame[n] * window_[n];  // the tail stays zero
-  fft_.magnitudes(fft_in_.data(), magnitude_.data());
-  magnitude_.array() *= bin_gain_.array();
-  if (options_.use_power) magnitude_.array() *= magnitude_.array();
+  // Only the bins below the top filter's edge (at 48 kHz with filters to 5.5 kHz, a quarter).
+  fft_.magnitudes(fft_in_.data(), magnitude_.data(), used_bins_);
+  auto used = magnitude_.head(used_bins_).array();
+  used *= bin_gain_.head(used_bins_).array();
+  if (options_.use_power) used *= used;
   for (size_t j = 0; j < filter_weights_.size(); ++j) {
     const Eigen::VectorXd& w = filter_weights_[j];
     const double e = w.dot(magnitude_.segment(filter_begin_[j], w.size()));

@@ -97,6 +97,7 @@ class MfccComputer {
   RealFft fft_{2};
   std::vector<double> fft_in_;          // [fft_length]
   Eigen::VectorXd magnitude_;           // [fft_length/2 + 1]
+  int used_bins_ = 0;                   // bins 0 .. used_bins_ − 1 reach a filter (the rest stay 0)
   Eigen::VectorXd log_energy_;          // [num_mel_bins]
 };
 

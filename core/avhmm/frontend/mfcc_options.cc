@@ -31,9 +31,10 @@ Status validate(const MfccOptions& o) {
   if (window < 16)
     return Status::Error("mfcc: window of " + num(window_s) + " s is " + std::to_string(window) +
                          " samples at " + num(o.sample_rate_hz) + " Hz, expected at least 16");
-  if (o.fft_length != 0 && (o.fft_length < window || o.fft_length % 2 != 0 || o.fft_length > (1 << 20)))
+  if (o.fft_length != 0 && (o.fft_length < window || (o.fft_length & (o.fft_length - 1)) != 0 ||
+                            o.fft_length > (1 << 20)))
     return Status::Error("mfcc: fft_length " + std::to_string(o.fft_length) +
-                         " is invalid, expected 0 (automatic) or an even size >= the window (" +
+                         " is invalid, expected 0 (automatic) or a power of two >= the window (" +
                          std::to_string(window) + " samples) and <= 1048576");
   if (!std::isfinite(o.preemphasis) || o.preemphasis < 0.0 || o.preemphasis > 1.0)
     return bad("preemphasis", o.preemphasis, "0..1");

@@ -33,7 +33,7 @@ struct MfccOptions {
   // In samples: W = round(window_length_s · sample_rate_hz).
   double window_length_s = 0.0;
   WindowType window_type = WindowType::kHamming;
-  // FFT size; 0 means the smallest power of two >= W (1024 for W = 735 at 11025 Hz, 4096 at
+  // FFT size, a power of two >= W (the FFT is radix-4/2); 0 means the smallest one (1024 for W = 735 at 11025 Hz, 4096 at
   // 44.1 kHz: both give the same 10.77 Hz bin spacing). The frame is zero-padded to it.
   int fft_length = 0;
   // The first-order pre-emphasis y[n] = x[n] − a·x[n−1] of a signal at
