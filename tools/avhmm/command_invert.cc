@@ -1,11 +1,14 @@
 // `avhmm invert MODEL IN.wav -o OUT.csv`: the visual track of a recording, estimated from
-// its audio alone (HMM inversion or a baseline), optionally as marks and as a .fap stream.
+// its audio alone (HMM inversion or a baseline), optionally as marks, as a .fap stream and as
+// ARKit blendshape / Oculus viseme weights (docs/blendshapes.md).
 #include <cstdio>
 
 #include "avhmm/corpus/corpus.h"
 #include "avhmm/engine/lip_sync_engine.h"
 #include "avhmm/engine/offline_lip_sync.h"
+#include "avhmm/fap/blendshapes.h"
 #include "avhmm/fap/fap_compute.h"
+#include "avhmm/fap/visemes.h"
 #include "avhmm/io/atomic_file.h"
 #include "avhmm/io/audio_file.h"
 #include "avhmm/io/csv_table.h"
@@ -41,12 +44,29 @@ Eigen::MatrixXd invert_streaming(const Model& model, const io::Audio& audio, con
   return out;
 }
 
+// One row per frame: t_s, then one column per name (the weights of `weigh`).
+template <size_t N, class Weigh>
+io::CsvTable weights_table(const std::vector<FapValues>& faps, double frame_rate_hz,
+                           const std::array<const char*, N>& names, Weigh weigh) {
+  io::CsvTable table;
+  table.header = {"t_s"};
+  table.header.insert(table.header.end(), names.begin(), names.end());
+  table.values.resize(static_cast<Eigen::Index>(faps.size()), static_cast<Eigen::Index>(N + 1));
+  for (size_t t = 0; t < faps.size(); ++t) {
+    const auto row = static_cast<Eigen::Index>(t);
+    table.values(row, 0) = static_cast<double>(t) / frame_rate_hz;
+    const std::array<double, N> w = weigh(faps[t]);
+    for (size_t j = 0; j < N; ++j) table.values(row, static_cast<Eigen::Index>(j + 1)) = w[j];
+  }
+  return table;
+}
+
 }  // namespace
 
 void add_invert_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand("invert", "Estimate the visual track of a recording from its audio");
   struct Flags {
-    std::string model, input, output, marks, fap;
+    std::string model, input, output, marks, fap, blendshapes, visemes;
     InversionFlags inversion;
   };
   auto flags = std::make_shared<Flags>();
@@ -55,13 +75,21 @@ void add_invert_command(CLI::App& app) {
   command->add_option("-o,--output", flags->output, "Visual parameters CSV: t_s,v1..vK")->required();
   command->add_option("--marks", flags->marks, "Also write the marks f_0 + U o (corpus marks CSV layout)");
   command->add_option("--fap", flags->fap, "Also write an MPEG-4 .fap stream (needs the model's FAP mapping)");
+  command->add_option("--blendshapes", flags->blendshapes,
+                      "Also write ARKit blendshape weights CSV: t_s + the 52 ARKit names (needs the FAP mapping)");
+  command->add_option("--visemes", flags->visemes,
+                      "Also write Oculus viseme weights CSV: t_s,sil,PP,…,ou (needs the FAP mapping)");
   flags->inversion.add(command);
 
   command->callback([flags] {
     const Model model = check(io::read_model_file(flags->model));
     const pipeline::EvaluationOptions options = flags->inversion.resolve(model);
-    if (!flags->fap.empty() && !model.fap) {
-      throw CommandFailure{flags->model + " has no FAP mapping (its corpus had no lip feature points), so --fap cannot be written"};
+    for (const auto& [flag, path] : {std::pair{"--fap", &flags->fap}, std::pair{"--blendshapes", &flags->blendshapes},
+                                     std::pair{"--visemes", &flags->visemes}}) {
+      if (!path->empty() && !model.fap) {
+        throw CommandFailure{flags->model + " has no FAP mapping (its corpus had no lip feature points), so " + flag +
+                             " cannot be written"};
+      }
     }
     const io::Audio audio = check(io::read_audio(flags->input));
     Eigen::MatrixXd visual;
@@ -90,6 +118,20 @@ void add_invert_command(CLI::App& app) {
       const std::string stem = flags->input.substr(flags->input.find_last_of('/') + 1);
       const std::string text = check(marks_to_fap_text(*model.fap, faces, frame_rate, stem));
       check(io::write_file_atomic(flags->fap, text));
+    }
+    if (!flags->blendshapes.empty() || !flags->visemes.empty()) {
+      // The real-valued FAPs of every frame (what the engine's frames carry), not the .fap's integers.
+      std::vector<FapValues> faps;
+      faps.reserve(static_cast<size_t>(faces.rows()));
+      for (Eigen::Index t = 0; t < faces.rows(); ++t) faps.push_back(check(compute_faps(*model.fap, faces.row(t).transpose())));
+      if (!flags->blendshapes.empty()) {
+        check(io::write_csv(flags->blendshapes, weights_table(faps, frame_rate, arkit_blendshape_names(),
+                                                              [](const FapValues& f) { return faps_to_blendshapes(f); })));
+      }
+      if (!flags->visemes.empty()) {
+        check(io::write_csv(flags->visemes, weights_table(faps, frame_rate, viseme_names(),
+                                                          [](const FapValues& f) { return faps_to_visemes(f); })));
+      }
     }
     std::printf("wrote %s: %ld frames at %g fps (%s%s)\n", flags->output.c_str(), static_cast<long>(visual.rows()),
                 frame_rate, flags->inversion.method.c_str(), options.streaming ? ", streaming" : "");
