@@ -141,6 +141,14 @@ class LipSyncEngine {
     return this._frames(this._handle.finish());
   }
 
+  /**
+   * The fewest further samples after which push() can return a frame (>= 1 while the signal
+   * runs; 0 after finish()): a live caller may wait for that many before pushing.
+   */
+  samplesUntilNextFrame() {
+    return this._handle.samplesUntilNextFrame();
+  }
+
   /** Forgets the signal (frame 0 again), keeps the model. */
   reset() {
     this._handle.reset();

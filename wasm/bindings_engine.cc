@@ -136,6 +136,9 @@ class Engine {
   double latency_seconds() const { return engine_ ? engine_->latency_seconds() : 0; }
   double latency_frames() const { return engine_ ? engine_->latency_frames() : 0; }
   double frame_rate_hz() const { return engine_ ? engine_->frame_rate_hz() : 0; }
+  double samples_until_next_frame() const {
+    return engine_ ? static_cast<double>(engine_->samples_until_next_frame()) : 0;
+  }
   val info() const { return info_; }
 
   // Byte offset of the input buffer, grown to at least n floats (only for a larger block).
@@ -245,6 +248,7 @@ EMSCRIPTEN_BINDINGS(avhmm_engine) {
       .function("latencySeconds", &Engine::latency_seconds)
       .function("latencyFrames", &Engine::latency_frames)
       .function("frameRateHz", &Engine::frame_rate_hz)
+      .function("samplesUntilNextFrame", &Engine::samples_until_next_frame)
       .function("info", &Engine::info)
       .function("inputPointer", &Engine::input_pointer)
       .function("inputCapacity", &Engine::input_capacity)

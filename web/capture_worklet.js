@@ -3,9 +3,14 @@
 // worker drains, and keeps the block peak for the level meter. Allocates nothing per block.
 //
 // Ring layout (see web/app/ring.js): Int32 [0] samples written (wraps), [1] samples read,
-// [2] armed (1 = capture on); Float64 [2] context frame of the first captured sample (−1 until then),
+// [2] armed (1 = capture on), [3] wake-at: the reader's next due count of samples written;
+// Float64 [2] context frame of the first captured sample (−1 until then),
 // [3] peak |x| since the main thread last reset it; then Float32 samples [capacity].
-const NOTIFY_EVERY = 512;  // wake the worker about every 10 ms at 48 kHz
+//
+// The worker is woken (Atomics.notify on [0]) only when the samples written reach wake-at,
+// which it sets to where the engine's next frame can become ready (one MFCC hop, 25 times a
+// second): every wake-up then has a frame to compute, in the render quantum that completes
+// it, instead of ~90 wake-ups a second of which most only copy samples.
 
 class CaptureProcessor extends AudioWorkletProcessor {
   constructor(options) {
@@ -16,7 +21,6 @@ class CaptureProcessor extends AudioWorkletProcessor {
     this.ring = new Float32Array(samples);
     this.mask = this.ring.length - 1;
     this.started = false;
-    this.sinceNotify = 0;
   }
 
   process(inputs) {
@@ -26,7 +30,8 @@ class CaptureProcessor extends AudioWorkletProcessor {
       this.started = true;
       this.times[2] = currentFrame;
     }
-    let write = Atomics.load(this.index, 0);
+    const before = Atomics.load(this.index, 0);
+    let write = before;
     let peak = this.times[3];
     for (let i = 0; i < channel.length; i++) {
       const x = channel[i];
@@ -37,11 +42,8 @@ class CaptureProcessor extends AudioWorkletProcessor {
     }
     this.times[3] = peak;
     Atomics.store(this.index, 0, write);
-    this.sinceNotify += channel.length;
-    if (this.sinceNotify >= NOTIFY_EVERY) {
-      this.sinceNotify = 0;
-      Atomics.notify(this.index, 0);
-    }
+    const wakeAt = Atomics.load(this.index, 3);
+    if (((write - wakeAt) | 0) >= 0 && ((before - wakeAt) | 0) < 0) Atomics.notify(this.index, 0);  // crossed it
     return true;
   }
 }

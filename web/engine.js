@@ -188,6 +188,16 @@ class Engine {
     return frames.length ? this._emit(frames) : frames;
   }
 
+  /**
+   * The fewest further samples at sampleRate after which a push can return a frame (the
+   * front end's next MFCC frame; >= 1). A ring reader can sleep until that many have arrived
+   * instead of waking for every audio block: same latency, far fewer wake-ups.
+   */
+  samplesUntilNextFrame(sampleRate) {
+    this._ensure(sampleRate);
+    return this.core.samplesUntilNextFrame();
+  }
+
   /** End of the signal: the remaining frames. The next push starts a new signal. */
   finish() {
     if (!this.core) return [];

@@ -52,6 +52,18 @@ function drain() {
   }
 }
 
+// Sleeps until `count` samples have been written (the worklet notifies when its writes cross
+// wake-at), or timeoutMs. Wake-at is published before the writer's count is read, so a
+// crossing the worklet did not see is seen here (both sides use sequentially consistent
+// atomics).
+async function waitForWritten(count, timeoutMs) {
+  Atomics.store(views.index, 3, count | 0);
+  const seen = Atomics.load(views.index, 0);
+  if (((seen - count) | 0) >= 0) return;
+  const wait = Atomics.waitAsync(views.index, 0, seen, timeoutMs);
+  if (wait.async) await wait.value;
+}
+
 async function loop() {
   while (running) {
     try {
@@ -61,9 +73,9 @@ async function loop() {
       postMessage({ type: 'error', message: error.message });
       return;
     }
-    const seen = Atomics.load(views.index, 0);
-    const wait = Atomics.waitAsync(views.index, 0, seen, 100);
-    if (wait.async) await wait.value;
+    // Nothing can come out before the engine's next MFCC frame: sleep until its samples are in.
+    const read = Atomics.load(views.index, 1);
+    await waitForWritten(read + engine.samplesUntilNextFrame(sampleRate), 100);
   }
 }
 
@@ -94,9 +106,7 @@ self.onmessage = async ({ data }) => {
       drain();
       const deadline = performance.now() + 10000;
       while (data.samples > 0 && (Atomics.load(views.index, 1) >>> 0) < data.samples && performance.now() < deadline) {
-        const seen = Atomics.load(views.index, 0);
-        const wait = Atomics.waitAsync(views.index, 0, seen, 50);
-        if (wait.async) await wait.value;
+        await waitForWritten(data.samples, 50);
         drain();
       }
       const frames = engine.finish();

@@ -24,6 +24,7 @@ const liveS = Number(process.env.LIVE_S || 25);
 const skipPage = process.env.SKIP_PAGE === '1';  // parts 2 and 3 only
 const pageOnly = process.env.PAGE_ONLY === '1';  // part 1 only
 const rate = Number(process.env.RATE || 48000);
+const pacedBlock = Number(process.env.BLOCK || 512);  // part 2's push size (1920 = one 25 fps hop at 48 kHz)
 const modelUrl = process.argv[3] || '/models/live.json';
 let wav = process.argv[2];
 const work = path.join(root, 'build/bench/live_meter');
@@ -167,16 +168,17 @@ try {
     console.log(`   ms per second of audio, second by second: ${r.perSecond.map((x) => x.toFixed(1)).join(' ')}`);
   };
   // 2. Fresh worker, paced.
-  report(`2. fresh worker, real time, ${liveS} s at ${rate} Hz, 512-sample pushes, defaults`,
-    await inWorker({ seconds: liveS, block: 512, paced: true, options: {} }));
-  // 3. Unpaced, options swept (each a fresh worker: each pays the warm-up again).
-  for (const options of [{}, { iterations: 1 }, { history: 0 }, { iterations: 1, history: 0 }]) {
+  report(`2. fresh worker, real time, ${liveS} s at ${rate} Hz, ${pacedBlock}-sample pushes, defaults`,
+    await inWorker({ seconds: liveS, block: pacedBlock, paced: true, options: {} }));
+  // 3. Unpaced, options swept (each a fresh worker: each pays the warm-up again). PACED_ONLY=1 skips it.
+  const sweep = process.env.PACED_ONLY === '1' ? [] : [{}, { iterations: 1 }, { history: 0 }, { iterations: 1, history: 0 }];
+  for (const options of sweep) {
     report(`3. fresh worker, full speed, 60 s at ${rate} Hz, 512-sample pushes, ${JSON.stringify(options)}`,
       await inWorker({ seconds: 60, block: 512, paced: false, options }));
   }
-  const fe = await inWorker({ what: 'frontEnd', seconds: 60, block: 512 });
-  if (fe.error) throw new Error(fe.error);
-  console.log(`3. MFCC front end alone (createFrontEnd, ${rate} Hz, window ${fe.info.windowLength}, FFT ${fe.info.fftLength}): ` +
+  const fe = sweep.length ? await inWorker({ what: 'frontEnd', seconds: 60, block: 512 }) : null;
+  if (fe?.error) throw new Error(fe.error);
+  if (fe) console.log(`3. MFCC front end alone (createFrontEnd, ${rate} Hz, window ${fe.info.windowLength}, FFT ${fe.info.fftLength}): ` +
     `${fmt(fe.msPerS)} ms/s (median ${fmt(fe.medianMsPerS)}; JS push/frames objects included)`);
   await page.close();
 } finally {

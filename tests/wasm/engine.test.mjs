@@ -177,3 +177,30 @@ test('the shipped live model: its own lag, 80 ms of latency, wasm streaming equa
   assert.equal(batchInfo.smoothingSigmaFrames, 1);
   assert.equal(info.smoothingSigmaFrames, 0);
 });
+
+test('samplesUntilNextFrame: pushed in exactly those blocks, the live model gives the CLI frames, one per wait once they flow', { skip }, () => {
+  const json = path.join(root, 'models/live.json');
+  const live = { json: readFileSync(json, 'utf8'), blob: new Uint8Array(readFileSync(path.join(root, 'models/live.bin'))) };
+  const cli = cliInvert(json, gridWav(), path.join(work, 'live-waits.csv'), ['--streaming']);
+  const engine = avhmm.createLipSyncEngine(live, audio.sampleRateHz);
+  const hop = audio.sampleRateHz / engine.frameRateHz;
+  const frames = [], gaps = [];
+  let pos = 0;
+  for (;;) {
+    const need = engine.samplesUntilNextFrame();
+    assert.ok(Number.isInteger(need) && need >= 1, `need ${need}`);
+    if (pos + need > audio.samples.length) break;
+    assert.equal(engine.push(audio.samples.subarray(pos, pos + need - 1)).length, 0, 'a frame before the wait was over');
+    const out = engine.push(audio.samples.subarray(pos + need - 1, pos + need));
+    pos += need;
+    if (out.length && frames.length) gaps.push(need);
+    frames.push(...out);
+  }
+  frames.push(...engine.push(audio.samples.subarray(pos)), ...engine.finish());
+  assert.equal(engine.samplesUntilNextFrame(), 0);
+  engine.dispose();
+  assert.ok(gaps.length > 20);
+  for (const g of gaps) assert.ok(Math.abs(g - hop) <= 1, `gap ${g} samples, hop ${hop}`);
+  assert.equal(frames.length, cli.visual.length);
+  frames.forEach((f, t) => f.visual.forEach((v, k) => assertClosePrinted(v, cli.visual[t][k], `frame ${t} v${k + 1}`)));
+});

@@ -67,6 +67,11 @@ class LipSyncEngine {
   void reset();
 
   size_t frames_ready() const { return ready_.size(); }
+  // The fewest further input samples after which push() can make a frame ready (>= 1 while
+  // the signal runs): the front end's next MFCC frame, since every frame comes out of one.
+  // A live caller can wait for this many samples instead of waking for every audio block,
+  // at no cost in latency (the page's worker and capture worklet do; web/engine_worker.js).
+  int64_t samples_until_next_frame() const { return audio_.samples_to_next_frame(); }
   LipSyncFrame take_frame();
 
   double frame_rate_hz() const { return frame_rate_hz_; }

@@ -130,6 +130,10 @@ class MfccStream {
   const MfccFraming& framing() const { return computer_.framing(); }
   int64_t samples_accepted() const { return samples_accepted_; }
   bool finished() const { return finished_; }
+  // How many more samples accept() needs before the next frame's window is complete (>= 1
+  // while the signal runs, 0 after finish()): a live caller can sleep until then, since no
+  // frame can come out earlier.
+  int64_t samples_to_next_frame() const;
 
   // Ready frames, oldest first: frame(i) is frame number first_ready_frame() + i, [C].
   size_t frames_ready() const { return ready_count_; }

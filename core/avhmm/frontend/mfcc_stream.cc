@@ -72,6 +72,12 @@ Status MfccStream::finish() {
   return Status::Ok();
 }
 
+int64_t MfccStream::samples_to_next_frame() const {
+  if (finished_) return 0;
+  const MfccFraming& f = computer_.framing();
+  return std::max<int64_t>(1, f.first_sample(next_frame_) + f.window_length - samples_accepted_);
+}
+
 void MfccStream::emit_ready_frames(bool at_end) {
   const MfccFraming& f = computer_.framing();
   const int64_t end = buffer_first_ + static_cast<int64_t>(buffer_size_);

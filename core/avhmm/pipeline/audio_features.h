@@ -46,6 +46,9 @@ class AudioObservationStream {
   // F frames of context plus the MFCC window's second half (the algorithmic latency of the
   // front end; divide by the frame rate for seconds).
   double lookahead_frames() const;
+  // Input samples still needed before the next observation can pop at the earliest: those
+  // the front end needs for its next MFCC frame (an observation is made only when one is).
+  int64_t samples_to_next_frame() const { return mfcc_.samples_to_next_frame(); }
 
  private:
   AudioObservationStream(MfccStream mfcc, ContextStream context, std::optional<RunningNormalizer> normalizer,

@@ -170,3 +170,50 @@ TEST(LipSyncEngine, TakesTheModelsOwnStreamingSettings) {
 
 }  // namespace
 }  // namespace avhmm
+
+namespace avhmm {
+namespace {
+
+// The wake-up contract the page's worker relies on: pushing fewer samples than
+// samples_until_next_frame() never makes a frame ready, and once frames flow each one comes
+// exactly one hop (the framing's own arithmetic) after the previous, at that count.
+TEST(LipSyncEngine, SamplesUntilNextFrameIsWhenTheNextFrameCanComeOut) {
+  const std::vector<float> x = voice();
+  for (double rate : {kRate, 44100.0}) {
+    const Model model = model_with(ContextWindow{3, 1});
+    auto created = LipSyncEngine::Create(model, rate);
+    ASSERT_TRUE(created.ok()) << created.message();
+    LipSyncEngine& engine = *created;
+    MfccOptions at_rate = model.mfcc;
+    at_rate.sample_rate_hz = rate;
+    const double hop = make_framing(at_rate)->hop_samples;
+    std::vector<float> signal(static_cast<size_t>(1.6 * rate));
+    for (size_t i = 0; i < signal.size(); ++i) signal[i] = x[i * x.size() / signal.size()];
+    size_t pos = 0, frames = 0;
+    std::vector<int64_t> gaps;  // samples between consecutive frames once they flow
+    while (true) {
+      const int64_t need = engine.samples_until_next_frame();
+      ASSERT_GE(need, 1);
+      if (pos + static_cast<size_t>(need) > signal.size()) break;
+      // need − 1 samples, in two pieces: no frame yet.
+      const size_t first = static_cast<size_t>(need - 1) / 2, second = static_cast<size_t>(need - 1) - first;
+      ASSERT_TRUE(engine.push(signal.data() + pos, first).ok());
+      ASSERT_TRUE(engine.push(signal.data() + pos + first, second).ok());
+      ASSERT_EQ(engine.frames_ready(), 0u) << "a frame came out " << need - 1 << " samples into a wait of " << need;
+      ASSERT_TRUE(engine.push(signal.data() + pos + need - 1, 1).ok());
+      pos += static_cast<size_t>(need);
+      if (engine.frames_ready() > 0) {
+        EXPECT_EQ(engine.frames_ready(), 1u);
+        engine.take_frame();
+        if (frames++ > 0) gaps.push_back(need);
+      }
+    }
+    ASSERT_GT(gaps.size(), 30u);
+    for (int64_t g : gaps) EXPECT_NEAR(static_cast<double>(g), hop, 1.0) << "rate " << rate;
+    ASSERT_TRUE(engine.finish().ok());
+    EXPECT_EQ(engine.samples_until_next_frame(), 0);
+  }
+}
+
+}  // namespace
+}  // namespace avhmm
