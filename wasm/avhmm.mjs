@@ -75,9 +75,22 @@ class FrontEnd {
 
 const NO_FRAMES = Object.freeze([]);
 
-/** Frame records [index, time, visual [K], FAP [68] (NaN: absent)] → frame objects. */
-function recordsToFrames(data, offset, count, stride, dim) {
+/** {name: weight} of `names.length` weights from data[start…]; null when the first is NaN (no FAPs). */
+function weightsObject(data, start, names) {
+  if (!(data[start] === data[start])) return null;
+  const out = {};
+  for (let j = 0; j < names.length; j++) out[names[j]] = data[start + j];
+  return out;
+}
+
+/**
+ * Frame records [index, time, visual [K], FAP [68] (NaN: absent), blendshapes [52], visemes
+ * [15] (NaN: no FAPs)] → frame objects {index, time, visual, faps, blendshapes, visemes}.
+ * `names`: {blendshapes, visemes}, the core's name lists.
+ */
+function recordsToFrames(data, offset, count, stride, dim, names) {
   const frames = new Array(count);
+  const blendshapeStart = 2 + dim + 68, visemeStart = blendshapeStart + names.blendshapes.length;
   for (let i = 0; i < count; i++) {
     const base = offset + i * stride;
     const visual = new Array(dim);
@@ -87,7 +100,11 @@ function recordsToFrames(data, offset, count, stride, dim) {
       const v = data[base + 1 + dim + id];
       if (v === v) (faps ??= {})[id] = v;  // NaN marks an absent FAP
     }
-    frames[i] = { index: data[base], time: data[base + 1], visual, faps };
+    frames[i] = {
+      index: data[base], time: data[base + 1], visual, faps,
+      blendshapes: weightsObject(data, base + blendshapeStart, names.blendshapes),
+      visemes: weightsObject(data, base + visemeStart, names.visemes),
+    };
   }
   return frames;
 }
@@ -95,14 +112,16 @@ function recordsToFrames(data, offset, count, stride, dim) {
 /**
  * The live lip-sync engine (core/avhmm/engine): push() mono sample blocks (full scale ±1,
  * any size) at the rate given at creation; each call returns the video frames that became
- * ready, {index, time (s), visual [K], faps {id: value in FAPU} | null}, after the fixed
- * latency `latencySeconds`. Samples are copied into a preallocated heap buffer, so a push
- * that yields no frame allocates nothing. dispose() frees it.
+ * ready, {index, time (s), visual [K], faps {id: value in FAPU} | null, blendshapes {ARKit
+ * name: weight} | null, visemes {Oculus name: weight} | null}, after the fixed latency
+ * `latencySeconds`. Samples are copied into a preallocated heap buffer, so a push that
+ * yields no frame allocates nothing. dispose() frees it.
  */
 class LipSyncEngine {
-  constructor(raw, handle) {
+  constructor(raw, handle, names) {
     this._raw = raw;
     this._handle = handle;
+    this._names = names;
     this.stride = handle.stride();
     this.dim = handle.visualDim();
     this.latencySeconds = handle.latencySeconds();
@@ -126,7 +145,7 @@ class LipSyncEngine {
     if (count < 0) throw new Error(this._handle.error());
     if (count === 0) return NO_FRAMES;
     const data = this._raw.HEAPF64;
-    return recordsToFrames(data, this._handle.outputPointer() / 8, count, this.stride, this.dim);
+    return recordsToFrames(data, this._handle.outputPointer() / 8, count, this.stride, this.dim, this._names);
   }
 
   /** Samples (Float32Array, or numbers) → the frames that became ready (a shared empty array when none). */
@@ -197,6 +216,9 @@ export async function loadAvhmm(options = {}) {
   const moduleOptions = { ...options };
   if (!moduleOptions.wasmBinary && isNode) moduleOptions.wasmBinary = await nodeWasmBinary();
   const raw = await createAvhmmModule(moduleOptions);
+  const blendshapeNames = Object.freeze(raw.blendshapeNames());
+  const visemeNames = Object.freeze(raw.visemeNames());
+  const names = { blendshapes: blendshapeNames, visemes: visemeNames };
   return {
     raw,
     version: raw.version(),
@@ -226,7 +248,7 @@ export async function loadAvhmm(options = {}) {
         handle.delete();
         throw new Error(error);
       }
-      return new LipSyncEngine(raw, handle);
+      return new LipSyncEngine(raw, handle, names);
     },
     /** What a model file is: {numStates, numMixtures, covariance, context, visualDim, frameRateHz, hasFaps, corpus, …}. */
     engineModelInfo: (model) => unwrap(raw.engineModelInfo(...modelParts(model))),
@@ -234,7 +256,7 @@ export async function loadAvhmm(options = {}) {
     invertBatch: (model, samples, sampleRateHz, options = {}) => {
       const r = unwrap(raw.invertBatch(...modelParts(model),
         samples instanceof Float32Array ? samples : Float32Array.from(samples), sampleRateHz, options));
-      return recordsToFrames(r.data, 0, r.frames, r.stride, r.dim);
+      return recordsToFrames(r.data, 0, r.frames, r.stride, r.dim, names);
     },
     // Audio front end (core/avhmm/frontend). Options: the MfccOptions fields in camelCase
     // (sampleRateHz, frameRateHz, numCeps, includeC0, highFreqHz, …) plus `context` (±tc).
@@ -256,12 +278,25 @@ export async function loadAvhmm(options = {}) {
     // MPEG-4 FAPs (core/avhmm/fap). Mappings travel as their JSON text (fap_mapping_json.h).
     /** The supported jaw/lip FAPs: [{id, name, unit, bidirectional, axis, sign, featurePoint, jawRelative, min, max}]. */
     fapTable: () => raw.fapTable(),
-    /** Parses .fap text → {name, frameRateHz, frames: [{number, faps: {id: value}}]}; throws naming the line. */
+    /**
+     * Parses .fap text → {name, frameRateHz, frames: [{number, faps: {id: value}, viseme?, expression?}],
+     * warnings: [{fap, field, kind, count, firstAt, firstValue, min, max, message}]}: values out of range
+     * are kept and counted in `warnings`; a structure error throws naming SOURCE:LINE (bindings_fap.cc).
+     */
     parseFap: (text, source = 'fap') => unwrap(raw.parseFap(String(text), String(source))),
     /** The FAP mapping recognised from mark names, as JSON text; `neutral` is the face vector [P·dim]. */
     autoFapMapping: (names, dim, axes, neutral) => unwrap(raw.autoFapMapping(Array.from(names), dim, axes, Array.from(neutral))),
     /** FAP values {id: value} (FAPU) of one face vector [P·dim]; `mapping` is JSON text (a mapping or a model document). */
     computeFaps: (mapping, face) => unwrap(raw.computeFaps(mapping, Array.from(face))),
+    // FAPs → avatar weights (core/avhmm/fap/blendshapes.h, visemes.h; docs/blendshapes.md).
+    /** The 52 ARKit blendshape names ("eyeBlinkLeft" … "tongueOut") in ARKit's canonical order. */
+    blendshapeNames: () => blendshapeNames,
+    /** The 15 Oculus viseme names: sil PP FF TH DD kk CH SS nn RR aa E ih oh ou. */
+    visemeNames: () => visemeNames,
+    /** FAPs {id: value in FAPU} (a frame's `faps`) → {ARKit name: weight in [0, 1]} for all 52 names. */
+    fapsToBlendshapes: (faps) => unwrap(raw.fapsToBlendshapes(faps)),
+    /** FAPs {id: value in FAPU} → {viseme name: weight in [0, 1]}; the 15 weights sum to 1. */
+    fapsToVisemes: (faps) => unwrap(raw.fapsToVisemes(faps)),
     /** .fap text of `frames` faces given row-major in `faces` [T·P·dim]. */
     fapTextFromMarks: (mapping, faces, frames, frameRateHz, name = 'avhmm') =>
       unwrap(raw.fapTextFromMarks(mapping, Array.from(faces), frames, frameRateHz, name)),

@@ -6,10 +6,14 @@
 // Per block nothing is allocated on the JS side or in the binding: samples are written by
 // JS into a heap buffer (inputPointer), push(n) returns the number of frames it wrote into
 // a heap output buffer (outputPointer) as records of `stride` doubles:
-//   [index, time_s, visual o'_v [K], FAP value [68] (FAP id i at 2+K+i−1; NaN when absent)]
+//   [index, time_s, visual o'_v [K], FAP value [68] (FAP id i at 2+K+i−1; NaN when absent),
+//    ARKit blendshape weights [52], Oculus viseme weights [15] (NaN without FAPs)]
+// The weights are the core's (fap/blendshapes.h, fap/visemes.h), computed here so a frame
+// costs the page no extra call into the module.
 // A negative return means failure and error() holds the core's message (the wrapper throws).
 #include <emscripten/bind.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -18,6 +22,8 @@
 
 #include "avhmm/engine/lip_sync_engine.h"
 #include "avhmm/engine/offline_lip_sync.h"
+#include "avhmm/fap/blendshapes.h"
+#include "avhmm/fap/visemes.h"
 #include "avhmm/model/model.h"
 #include "result_to_js.h"
 
@@ -92,17 +98,29 @@ val model_info(const Model& m) {
 }
 
 constexpr int kFapSlots = kNumFaps;
+// Record slots after the visual parameters: FAPs, blendshape weights, viseme weights.
+constexpr int kFrameSlots = kFapSlots + kNumArkitBlendshapes + kNumVisemes;
 
-// Writes one record [index, time, visual, faps] at out (stride 2 + K + 68).
+// Writes one record [index, time, visual, faps, blendshapes, visemes] at out (stride 2 + K + kFrameSlots).
 void write_record(double* out, int64_t index, double time_s, const Eigen::Ref<const Eigen::VectorXd>& visual,
                   const std::optional<FapValues>& faps) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   out[0] = static_cast<double>(index);
   out[1] = time_s;
   const int K = static_cast<int>(visual.size());
   for (int k = 0; k < K; ++k) out[2 + k] = visual(k);
-  for (int i = 0; i < kFapSlots; ++i) {
-    out[2 + K + i] = faps && faps->present[i] ? faps->value[i] : std::numeric_limits<double>::quiet_NaN();
+  double* fap_out = out + 2 + K;
+  for (int i = 0; i < kFapSlots; ++i) fap_out[i] = faps && faps->present[i] ? faps->value[i] : kNaN;
+  double* blendshape_out = fap_out + kFapSlots;
+  double* viseme_out = blendshape_out + kNumArkitBlendshapes;
+  if (!faps) {
+    std::fill(blendshape_out, viseme_out + kNumVisemes, kNaN);
+    return;
   }
+  const BlendshapeWeights blendshapes = faps_to_blendshapes(*faps);
+  std::copy(blendshapes.begin(), blendshapes.end(), blendshape_out);
+  const VisemeWeights visemes = faps_to_visemes(*faps);
+  std::copy(visemes.begin(), visemes.end(), viseme_out);
 }
 
 class Engine {
@@ -125,7 +143,7 @@ class Engine {
     }
     info_ = model_info(*model);
     engine_.emplace(std::move(engine).value());
-    stride_ = 2 + engine_->visual_dim() + kFapSlots;
+    stride_ = 2 + engine_->visual_dim() + kFrameSlots;
     input_.resize(4096);
     output_.resize(static_cast<size_t>(stride_) * 64);
   }
@@ -218,7 +236,7 @@ val invert_batch_js(const std::string& json, const val& blob, const val& samples
   if (!frames.ok()) return error_to_js(Status::Error("invert: " + frames.message()));
   const Eigen::MatrixXd& visual = frames->visual;
   const int K = static_cast<int>(visual.cols());
-  const int stride = 2 + K + kFapSlots;
+  const int stride = 2 + K + kFrameSlots;
   std::vector<double> data(static_cast<size_t>(visual.rows()) * stride);
   const double rate = frames->frame_rate_hz;
   for (Eigen::Index t = 0; t < visual.rows(); ++t) {

@@ -4,7 +4,8 @@
 //   import { loadModel, createEngine } from '/engine.js';
 //   const model = await loadModel('/models/default.json');   // fetches NAME.json + NAME.bin
 //   const engine = await createEngine({ model });             // or { model: '/models/x.json' }
-//   engine.onFrame((frame) => face.setFaps(frame.faps));      // {index, time, visual [K], faps {id: FAPU}}
+//   engine.onFrame((frame) => face.setFaps(frame.faps));      // {index, time, visual [K], faps {id: FAPU},
+//                                                             //  blendshapes {ARKit name: 0..1}, visemes {sil…ou: 0..1}}
 //   engine.push(float32Block, audioContext.sampleRate);       // any block size, mono ±1
 //   engine.latencySeconds;                                     // algorithmic latency (F + lag + window/2)
 //   engine.stats;                                              // {audioSeconds, engineSeconds, msPerSecond (last 10 s), totalMsPerSecond}
@@ -211,7 +212,7 @@ class Engine {
     this.core?.reset();
   }
 
-  /** Batch inversion of a whole signal (better accuracy, not live): frames like push gives. */
+  /** Batch inversion of a whole signal (better accuracy, not live): frames like push gives (with blendshapes, visemes). */
   invertOffline(samples, sampleRate, options = {}) {
     return this.avhmm.invertBatch(this.model, samples, sampleRate, options);
   }
