@@ -36,7 +36,11 @@ val fap_table_js() {
   return out;
 }
 
-// {name, frameRateHz, frames: [{number, faps: {id: value}}]} (FAPs 1 and 2 as arrays).
+// {name, frameRateHz, frames: [{number, faps: {id: value}, viseme?, expression?}], warnings}:
+// FAPs 1 and 2 appear in `faps` as arrays of their fields (file order) and as the objects
+// viseme {select1, select2, blend, def} and expression {select1, intensity1, select2,
+// intensity2, initFace, def}; warnings [{fap, field, kind: "out-of-range" | "rounded",
+// count, firstAt, firstValue, min, max, message}].
 val stream_to_js(const FapStream& stream) {
   val out = val::object();
   out.set("name", stream.name);
@@ -49,9 +53,25 @@ val stream_to_js(const FapStream& stream) {
     for (int id = 1; id <= kNumFaps; ++id) {
       if (!frame.present[id - 1]) continue;
       if (id == 1) {
-        faps.set(id, val::array(std::vector<int>(frame.viseme.begin(), frame.viseme.end())));
+        const FapViseme& v = frame.viseme;
+        faps.set(id, val::array(std::vector<int>{v.select1, v.select2, v.blend, v.def}));
+        val viseme = val::object();
+        viseme.set("select1", v.select1);
+        viseme.set("select2", v.select2);
+        viseme.set("blend", v.blend);
+        viseme.set("def", v.def);
+        f.set("viseme", viseme);
       } else if (id == 2) {
-        faps.set(id, val::array(std::vector<int>(frame.expression.begin(), frame.expression.end())));
+        const FapExpression& e = frame.expression;
+        faps.set(id, val::array(std::vector<int>{e.select1, e.intensity1, e.select2, e.intensity2, e.init_face, e.def}));
+        val expression = val::object();
+        expression.set("select1", e.select1);
+        expression.set("intensity1", e.intensity1);
+        expression.set("select2", e.select2);
+        expression.set("intensity2", e.intensity2);
+        expression.set("initFace", e.init_face);
+        expression.set("def", e.def);
+        f.set("expression", expression);
       } else {
         faps.set(id, frame.value[id - 1]);
       }
@@ -60,6 +80,21 @@ val stream_to_js(const FapStream& stream) {
     frames.call<void>("push", f);
   }
   out.set("frames", frames);
+  val warnings = val::array();
+  for (const FapValueWarning& w : stream.warnings) {
+    val entry = val::object();
+    entry.set("fap", w.fap_id);
+    entry.set("field", w.field);
+    entry.set("kind", std::string(w.kind == FapValueWarning::Kind::kOutOfRange ? "out-of-range" : "rounded"));
+    entry.set("count", w.count);
+    entry.set("firstAt", w.first_at);
+    entry.set("firstValue", w.first_value);
+    entry.set("min", w.min_value);
+    entry.set("max", w.max_value);
+    entry.set("message", describe_fap_warning(w));
+    warnings.call<void>("push", entry);
+  }
+  out.set("warnings", warnings);
   return out;
 }
 

@@ -94,7 +94,7 @@ test('a bad .fap file shows the core message on the page and the face keeps rend
   const mask = (ids, n = 68) => Array.from({ length: n }, (_, i) => (ids.includes(i + 1) ? 1 : 0)).join(' ');
   const cases = [
     [`2.1 bad 25 1\n${mask([3], 67)}\n0 100\n`, /bad\.fap:2: mask of frame 0 has 67 flags, expected 68/],
-    [`2.1 bad 25 1\n${mask([3])}\n0 5000\n`, /open_jaw = 5000 is outside the standard's range \[0, 1080\]/],
+    [`2.1 bad 25 1\n${mask([3])}\n0 inf\n`, /bad\.fap:3: "inf" is not a finite number \(FAP 3 open_jaw/],
     ['not a fap file', /expected the header/],
   ];
   for (const [text, expected] of cases) {

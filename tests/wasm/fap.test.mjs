@@ -83,7 +83,7 @@ test('computeFaps gives FAPU displacements with the standard signs', () => {
 test('bad .fap input and bad mappings throw the core message', () => {
   const mask = (ids, n = 68) => Array.from({ length: n }, (_, i) => (ids.includes(i + 1) ? 1 : 0)).join(' ');
   assert.throws(() => avhmm.parseFap(`2.1 x 25 1\n${mask([3], 60)}\n0 5\n`, 'bad.fap'), /bad\.fap:2: mask of frame 0 has 60 flags, expected 68/);
-  assert.throws(() => avhmm.parseFap(`2.1 x 25 1\n${mask([3])}\n0 5000\n`), /open_jaw = 5000 is outside the standard's range \[0, 1080\]/);
+  assert.throws(() => avhmm.parseFap(`2.1 x 25 1\n${mask([3])}\n0 inf\n`), /:3: "inf" is not a finite number \(FAP 3 open_jaw/);
   assert.throws(() => avhmm.parseFap('hello'), /header/);
   assert.throws(() => avhmm.computeFaps('{"hmm": {}}', [0]), /has no FAP mapping/);
   assert.throws(() => avhmm.autoFapMapping(['a', 'b'], 2, 'image', [0, 1, 2, 3]), /no mark is mapped/);

@@ -2,7 +2,7 @@
 //
 //   avhmm fap from-marks MAPPING MARKS.csv -o OUT.fap [--fps R] [--name N] [--neutral-frame I]
 //   avhmm fap mapping MARKS.csv -o MAPPING.json [--neutral-frame I] [--axes image|mpeg4|ema]
-//   avhmm fap info FILE.fap
+//   avhmm fap info FILE.fap          summary; values out of range are warnings (exit 0)
 //
 // MAPPING is one of
 //   auto         feature points recognised from the mark names (known_feature_points),
@@ -232,14 +232,32 @@ void add_mapping(CLI::App& fap) {
   });
 }
 
+// Consecutive frames with the same FAP 1 (viseme) or FAP 2 (expression) entry, one line
+// per run: "viseme frames 0-9 select1 3 select2 7 blend 20 def 1".
+template <class Entry, class Print>
+void print_entry_runs(const FapStream& stream, int id, const char* what, Entry entry, Print print) {
+  size_t i = 0;
+  while (i < stream.frames.size()) {
+    if (!stream.frames[i].present[id - 1]) { ++i; continue; }
+    size_t j = i + 1;
+    while (j < stream.frames.size() && stream.frames[j].present[id - 1] && entry(stream.frames[j]) == entry(stream.frames[i])) ++j;
+    std::cout << what << " frames " << stream.frames[i].number;
+    if (j - i > 1) std::cout << "-" << stream.frames[j - 1].number;
+    print(entry(stream.frames[i]));
+    std::cout << "\n";
+    i = j;
+  }
+}
+
 void add_info(CLI::App& fap) {
   auto path = std::make_shared<std::string>();
-  CLI::App* command = fap.add_subcommand("info", "Check a .fap file and summarise it");
+  CLI::App* command = fap.add_subcommand("info", "Check a .fap file and summarise it (values out of range are warnings)");
   command->add_option("file", *path, ".fap file")->required();
   command->callback([path] {
     const FapStream stream = check(parse_fap_text(check(io::read_file(*path)), *path));
+    for (const FapValueWarning& warning : stream.warnings) std::cerr << "warning: " << describe_fap_warning(warning) << "\n";
     std::cout << "name " << stream.name << "\nframe_rate_hz " << stream.frame_rate_hz << "\nframes " << stream.frames.size()
-              << "\nduration_s " << stream.frames.size() / stream.frame_rate_hz << "\n";
+              << "\nduration_s " << stream.frames.size() / stream.frame_rate_hz << "\nwarnings " << stream.warnings.size() << "\n";
     for (int id = 1; id <= kNumFaps; ++id) {
       int count = 0, lo = 0, hi = 0;
       for (const FapFrame& frame : stream.frames) {
@@ -251,10 +269,18 @@ void add_info(CLI::App& fap) {
       }
       if (!count) continue;
       const FapInfo* info = find_fap(id);
-      std::cout << "fap " << id << " " << (info ? info->name : "(not rendered by avhmm)") << " frames " << count;
+      const char* name = id == 1 ? "viseme" : id == 2 ? "expression" : info ? info->name : "(not rendered by avhmm)";
+      std::cout << "fap " << id << " " << name << " frames " << count;
       if (id > 2) std::cout << " min " << lo << " max " << hi;
       std::cout << "\n";
     }
+    print_entry_runs(stream, 1, "viseme", [](const FapFrame& f) { return f.viseme; }, [](const FapViseme& v) {
+      std::cout << " select1 " << v.select1 << " select2 " << v.select2 << " blend " << v.blend << " def " << v.def;
+    });
+    print_entry_runs(stream, 2, "expression", [](const FapFrame& f) { return f.expression; }, [](const FapExpression& e) {
+      std::cout << " select1 " << e.select1 << " intensity1 " << e.intensity1 << " select2 " << e.select2 << " intensity2 "
+                << e.intensity2 << " init_face " << e.init_face << " def " << e.def;
+    });
   });
 }
 

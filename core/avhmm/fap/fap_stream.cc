@@ -1,17 +1,71 @@
-// The .fap text format: a small line-oriented parser that names the line of any error.
+// The .fap text format: a small line-oriented parser that names the line of any error and
+// counts the values it keeps although they are out of range, and the strict writer.
 #include "avhmm/fap/fap_stream.h"
 
 #include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <sstream>
+#include <tuple>
 
 namespace avhmm {
 namespace {
 
+// Recommended ranges of FAP 1's and FAP 2's fields (ISO/IEC 14496-2 as open players
+// document them: 14 visemes, 6 expressions, 6-bit blend and intensities, 1-bit flags).
+constexpr std::array<FapFieldInfo, 4> kVisemeFields = {{
+    {"viseme_select1", 0, 14}, {"viseme_select2", 0, 14}, {"viseme_blend", 0, 63}, {"viseme_def", 0, 1}}};
+constexpr std::array<FapFieldInfo, 6> kExpressionFields = {{
+    {"expression_select1", 0, 6}, {"expression_intensity1", 0, 63}, {"expression_select2", 0, 6},
+    {"expression_intensity2", 0, 63}, {"init_face", 0, 1}, {"expression_def", 0, 1}}};
+constexpr std::array<int FapViseme::*, 4> kVisemeMembers = {
+    &FapViseme::select1, &FapViseme::select2, &FapViseme::blend, &FapViseme::def};
+constexpr std::array<int FapExpression::*, 6> kExpressionMembers = {
+    &FapExpression::select1, &FapExpression::intensity1, &FapExpression::select2,
+    &FapExpression::intensity2, &FapExpression::init_face, &FapExpression::def};
+
 // Fields a present FAP occupies on a value line: FAP 1 (viseme) 4, FAP 2 (expression) 6.
 int field_count(int id) { return id == 1 ? 4 : id == 2 ? 6 : 1; }
+
+// One number's place on a value line: which FAP field it is, its range, where it goes.
+struct Slot {
+  int fap_id = 0;
+  int field_index = 0;        // 0 for a low-level FAP, the field's index for FAPs 1 and 2
+  const char* field = "";     // "open_jaw", "viseme_blend"; "" for a FAP not in the table
+  bool ranged = false;        // false: the FAP is not in the table, any value passes
+  int min_value = 0, max_value = 0;
+  int* out = nullptr;
+};
+
+std::vector<Slot> slots_of(FapFrame& frame) {
+  std::vector<Slot> slots;
+  for (int id = 1; id <= kNumFaps; ++id) {
+    if (!frame.present[id - 1]) continue;
+    if (id == 1) {
+      for (int j = 0; j < 4; ++j) {
+        slots.push_back({1, j, kVisemeFields[j].name, true, kVisemeFields[j].min_value, kVisemeFields[j].max_value,
+                         &(frame.viseme.*kVisemeMembers[j])});
+      }
+    } else if (id == 2) {
+      for (int j = 0; j < 6; ++j) {
+        slots.push_back({2, j, kExpressionFields[j].name, true, kExpressionFields[j].min_value,
+                         kExpressionFields[j].max_value, &(frame.expression.*kExpressionMembers[j])});
+      }
+    } else if (const FapInfo* fap = find_fap(id)) {
+      slots.push_back({id, 0, fap->name, true, fap->min_value, fap->max_value, &frame.value[id - 1]});
+    } else {
+      slots.push_back({id, 0, "", false, 0, 0, &frame.value[id - 1]});
+    }
+  }
+  return slots;
+}
+
+std::string slot_label(const Slot& slot) {
+  return "FAP " + std::to_string(slot.fap_id) + (*slot.field ? std::string(" ") + slot.field : "");
+}
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> tokens;
@@ -30,24 +84,84 @@ bool parse_int(const std::string& token, long* out) {
   return true;
 }
 
-Status range_error(const std::string& where, const FapInfo& fap, int v) {
-  return Status::Error(where + "FAP " + std::to_string(fap.id) + " " + fap.name + " = " + std::to_string(v) +
-                       " is outside the standard's range [" + std::to_string(fap.min_value) + ", " +
-                       std::to_string(fap.max_value) + "]");
+Status range_error(const std::string& where, const std::string& label, int v, int lo, int hi) {
+  return Status::Error(where + label + " = " + std::to_string(v) + " is outside the standard's range [" +
+                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
-Status check_frame(const FapFrame& frame, const std::string& where) {
-  for (int id = 1; id <= kNumFaps; ++id) {
-    if (!frame.present[id - 1]) continue;
-    const FapInfo* fap = find_fap(id);
-    if (!fap) continue;  // other FAPs pass through unchecked
-    const int v = frame.value[id - 1];
-    if (v < fap->min_value || v > fap->max_value) return range_error(where, *fap, v);
+Status check_frame(FapFrame frame, const std::string& where) {
+  for (const Slot& slot : slots_of(frame)) {
+    if (slot.ranged && (*slot.out < slot.min_value || *slot.out > slot.max_value)) {
+      return range_error(where, slot_label(slot), *slot.out, slot.min_value, slot.max_value);
+    }
+  }
+  return Status::Ok();
+}
+
+// The warnings of one parse, one per (FAP id, field, kind), in that order.
+class WarningCounter {
+ public:
+  void add(const Slot& slot, FapValueWarning::Kind kind, const std::string& at, const std::string& token) {
+    FapValueWarning& w = warnings_[{slot.fap_id, slot.field_index, static_cast<int>(kind)}];
+    if (w.count++ > 0) return;
+    w.fap_id = slot.fap_id;
+    w.field = slot.field;
+    w.kind = kind;
+    w.first_at = at;
+    w.first_value = token;
+    w.min_value = slot.min_value;
+    w.max_value = slot.max_value;
+  }
+  std::vector<FapValueWarning> list() const {
+    std::vector<FapValueWarning> out;
+    for (const auto& [key, w] : warnings_) out.push_back(w);
+    return out;
+  }
+
+ private:
+  std::map<std::tuple<int, int, int>, FapValueWarning> warnings_;
+};
+
+// Reads one value token into its slot: an error for a non-number, a non-finite number or
+// one beyond int; a warning for a fraction (rounded) or a value out of range (kept).
+Status read_value(const std::string& token, const Slot& slot, const std::string& where, const std::string& at,
+                  WarningCounter* warnings) {
+  char* end = nullptr;
+  const double v = std::strtod(token.c_str(), &end);
+  if (end == token.c_str() || *end != '\0') {
+    return Status::Error(where + "\"" + token + "\" is not a number (" + slot_label(slot) + ", expected an integer)");
+  }
+  if (!std::isfinite(v)) {
+    return Status::Error(where + "\"" + token + "\" is not a finite number (" + slot_label(slot) + ", expected an integer)");
+  }
+  const double rounded = std::round(v);
+  if (std::fabs(rounded) > INT_MAX) {
+    return Status::Error(where + "\"" + token + "\" is too large (" + slot_label(slot) + ", expected an integer within ±" +
+                         std::to_string(INT_MAX) + ")");
+  }
+  if (rounded != v) warnings->add(slot, FapValueWarning::Kind::kRounded, at, token);
+  *slot.out = static_cast<int>(rounded);
+  if (slot.ranged && (*slot.out < slot.min_value || *slot.out > slot.max_value)) {
+    warnings->add(slot, FapValueWarning::Kind::kOutOfRange, at, token);
   }
   return Status::Ok();
 }
 
 }  // namespace
+
+const std::array<FapFieldInfo, 4>& viseme_fields() { return kVisemeFields; }
+const std::array<FapFieldInfo, 6>& expression_fields() { return kExpressionFields; }
+
+std::string describe_fap_warning(const FapValueWarning& w) {
+  std::string out = "FAP " + std::to_string(w.fap_id) + (w.field.empty() ? "" : " " + w.field) + ": " +
+                    std::to_string(w.count) + (w.count == 1 ? " value " : " values ");
+  if (w.kind == FapValueWarning::Kind::kOutOfRange) {
+    out += "outside [" + std::to_string(w.min_value) + ", " + std::to_string(w.max_value) + "], kept";
+  } else {
+    out += w.count == 1 ? "not an integer, rounded" : "not integers, rounded";
+  }
+  return out + " (first " + w.first_value + " at " + w.first_at + ")";
+}
 
 Status validate_fap_stream(const FapStream& stream) {
   for (size_t i = 0; i < stream.frames.size(); ++i) {
@@ -61,7 +175,9 @@ Status validate_fap_stream(const FapStream& stream) {
 }
 
 Result<FapStream> parse_fap_text(const std::string& text, const std::string& source) {
-  std::istringstream in(text);
+  // A UTF-8 byte-order mark, as some Windows editors write, is not part of the header.
+  const bool bom = text.compare(0, 3, "\xEF\xBB\xBF") == 0;
+  std::istringstream in(bom ? text.substr(3) : text);
   std::string line;
   int line_number = 0;
   // The next line that is neither blank nor a comment, split into tokens.
@@ -75,7 +191,8 @@ Result<FapStream> parse_fap_text(const std::string& text, const std::string& sou
     }
     return false;
   };
-  auto where = [&]() { return source + ":" + std::to_string(line_number) + ": "; };
+  auto at = [&]() { return source + ":" + std::to_string(line_number); };
+  auto where = [&]() { return at() + ": "; };
 
   std::vector<std::string> tokens;
   if (!next(&tokens)) return Status::Error(source + ": empty, expected the header \"2.1 NAME FRAMERATE NFRAMES\"");
@@ -94,6 +211,7 @@ Result<FapStream> parse_fap_text(const std::string& text, const std::string& sou
     return Status::Error(where() + "frame count \"" + tokens[3] + "\" is not a non-negative integer");
   }
 
+  WarningCounter warnings;
   while (next(&tokens)) {
     FapFrame frame;
     if (tokens.size() != kNumFaps) {
@@ -114,37 +232,29 @@ Result<FapStream> parse_fap_text(const std::string& text, const std::string& sou
     }
     if (tokens.size() != fields) {
       return Status::Error(where() + "value line has " + std::to_string(tokens.size()) + " numbers, the mask on line " +
-                           std::to_string(mask_line) + " asks for " + std::to_string(fields) + " (frame number + values)");
+                           std::to_string(mask_line) + " asks for " + std::to_string(fields) +
+                           " (frame number + values; FAP 1 takes 4, FAP 2 takes 6)");
     }
-    std::vector<int> numbers;
-    for (const std::string& token : tokens) {
-      long v = 0;
-      if (!parse_int(token, &v)) return Status::Error(where() + "\"" + token + "\" is not an integer");
-      numbers.push_back(static_cast<int>(v));
+    long number = 0;
+    if (!parse_int(tokens[0], &number)) {
+      return Status::Error(where() + "frame number \"" + tokens[0] + "\" is not an integer");
     }
-    frame.number = numbers[0];
+    frame.number = static_cast<int>(number);
     if (!stream.frames.empty() && frame.number <= stream.frames.back().number) {
       return Status::Error(where() + "frame number " + std::to_string(frame.number) + " does not follow " +
-                           std::to_string(stream.frames.back().number));
+                           std::to_string(stream.frames.back().number) + " (frame numbers must increase)");
     }
-    size_t k = 1;
-    for (int id = 1; id <= kNumFaps; ++id) {
-      if (!frame.present[id - 1]) continue;
-      if (id == 1) {
-        for (int j = 0; j < 4; ++j) frame.viseme[j] = numbers[k++];
-      } else if (id == 2) {
-        for (int j = 0; j < 6; ++j) frame.expression[j] = numbers[k++];
-      } else {
-        frame.value[id - 1] = numbers[k++];
-      }
+    const std::vector<Slot> slots = slots_of(frame);
+    for (size_t k = 0; k < slots.size(); ++k) {
+      AVHMM_RETURN_IF_ERROR(read_value(tokens[k + 1], slots[k], where(), at(), &warnings));
     }
-    AVHMM_RETURN_IF_ERROR(check_frame(frame, where()));
     stream.frames.push_back(frame);
   }
   if (static_cast<long>(stream.frames.size()) != num_frames) {
     return Status::Error(source + ": the header announces " + std::to_string(num_frames) + " frames, the file has " +
                          std::to_string(stream.frames.size()));
   }
+  stream.warnings = warnings.list();
   return stream;
 }
 
@@ -164,16 +274,8 @@ Result<std::string> format_fap_text(const FapStream& stream) {
       out += i + 1 < kNumFaps ? ' ' : '\n';
     }
     out += std::to_string(frame.number);
-    for (int id = 1; id <= kNumFaps; ++id) {
-      if (!frame.present[id - 1]) continue;
-      if (id == 1) {
-        for (int v : frame.viseme) out += " " + std::to_string(v);
-      } else if (id == 2) {
-        for (int v : frame.expression) out += " " + std::to_string(v);
-      } else {
-        out += " " + std::to_string(frame.value[id - 1]);
-      }
-    }
+    FapFrame copy = frame;
+    for (const Slot& slot : slots_of(copy)) out += " " + std::to_string(*slot.out);
     out += '\n';
   }
   return out;

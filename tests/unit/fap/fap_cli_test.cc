@@ -1,8 +1,10 @@
-// `avhmm fap` end to end: writes .fap streams that the core reads back, and bad input
-// (wrong mask length, out-of-range value, a model without a FAP mapping) ends with a
-// clear message and a non-zero exit code.
+// `avhmm fap` end to end: writes .fap streams that the core reads back, `fap info` reads
+// another tool's file with out-of-range values and FAP 1/2 entries (warnings, exit 0), and
+// bad input (wrong mask length, a non-finite value, a model without a FAP mapping) ends
+// with a clear message and a non-zero exit code.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <unistd.h>
 #include <filesystem>
@@ -76,15 +78,38 @@ TEST_F(FapCli, FromMarksWritesAStreamTheCoreReads) {
   EXPECT_NE(run.output.find("fap 3 open_jaw frames 10 min 0 max 461"), std::string::npos) << run.output;
 }
 
+TEST_F(FapCli, InfoWarnsAboutValuesOutOfRangeAndListsVisemesAndExpressions) {
+  // Xface's layout: comment, header, then mask and value lines (FAP 1 takes four numbers,
+  // FAP 2 six). Mask lines are 3, 5, 7, 9; value lines 4, 6, 8, 10.
+  auto flags = [](std::initializer_list<int> ids) {
+    std::string m;
+    for (int i = 1; i <= 68; ++i) m += std::string(std::find(ids.begin(), ids.end(), i) != ids.end() ? "1" : "0") + (i < 68 ? " " : "\n");
+    return m;
+  };
+  const std::string path = write("joy.fap", "# another tool\n2.1 joy 25 4\n" + flags({1, 3}) + "0 3 7 20 1 100\n" + flags({1, 3}) +
+                                                "1 3 7 20 1 -5\n" + flags({2, 3}) + "2 1 40 0 0 0 1 1500\n" + flags({3}) + "3 -2\n");
+  CliRun run = run_cli("fap info " + path);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("warning: FAP 3 open_jaw: 3 values outside [0, 1080], kept (first -5 at " + path + ":6)"),
+            std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("warnings 1\n"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("fap 3 open_jaw frames 4 min -5 max 1500"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("fap 1 viseme frames 2\n"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("viseme frames 0-1 select1 3 select2 7 blend 20 def 1\n"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("expression frames 2 select1 1 intensity1 40 select2 0 intensity2 0 init_face 0 def 1\n"),
+            std::string::npos) << run.output;
+}
+
 TEST_F(FapCli, BadInputEndsWithAClearMessage) {
   CliRun run = run_cli("fap info " + write("short.fap", "2.1 x 25 1\n" + mask(60, 3) + "0 100\n"));
   EXPECT_NE(run.exit_code, 0);
   EXPECT_NE(run.output.find("avhmm fap: "), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("short.fap:2: mask of frame 0 has 60 flags, expected 68"), std::string::npos) << run.output;
 
-  run = run_cli("fap info " + write("range.fap", "2.1 x 25 1\n" + mask(68, 3) + "0 1500\n"));
+  run = run_cli("fap info " + write("nan.fap", "2.1 x 25 1\n" + mask(68, 3) + "0 nan\n"));
   EXPECT_NE(run.exit_code, 0);
-  EXPECT_NE(run.output.find("open_jaw = 1500 is outside the standard's range [0, 1080]"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("nan.fap:3: \"nan\" is not a finite number (FAP 3 open_jaw, expected an integer)"), std::string::npos)
+      << run.output;
 
   const std::string marks = write("m.csv", "t_s,chin_x,chin_y,lcorner_L_x,lcorner_L_y,lcorner_R_x,lcorner_R_y\n0,1,2,3,4,0,4\n");
   run = run_cli("fap from-marks " + write("model.json", R"({"format": {"name": "avhmm-model", "version": 1}, "hmm": {}})") + " " + marks +

@@ -7,9 +7,12 @@
 #include "avhmm/fap/fap_compute.h"
 #include "avhmm/fap/fap_mapping.h"
 #include "avhmm/fap/fap_stream.h"
+#include "fap/fap_text_support.h"
 
 namespace avhmm {
 namespace {
+
+using test::fap_mask;
 
 // The GRID mouth subset's marks, in image pixels (y down), with a nose-tip mark that is
 // not 9.15 and so not mapped. Values near bbaf2n's first frame.
@@ -217,16 +220,6 @@ TEST(FapStream, WriteReadRoundTrip) {
   EXPECT_EQ(*format_fap_text(*back), *text);
 }
 
-std::string mask(std::initializer_list<int> ids, int length = 68) {
-  std::string m;
-  for (int i = 1; i <= length; ++i) {
-    bool on = false;
-    for (int id : ids) on = on || id == i;
-    m += on ? "1" : "0";
-    m += i < length ? " " : "\n";
-  }
-  return m;
-}
 
 TEST(FapStream, BadInputsNameTheProblem) {
   auto error = [](const std::string& text) {
@@ -237,20 +230,19 @@ TEST(FapStream, BadInputsNameTheProblem) {
   EXPECT_NE(error("").find("empty"), std::string::npos);
   EXPECT_NE(error("2.0 x 25 1\n").find("header"), std::string::npos);
   EXPECT_NE(error("2.1 x -25 0\n").find("frame rate"), std::string::npos);
-  EXPECT_NE(error("2.1 x 25 1\n" + mask({3}, 67) + "0 100\n").find("67 flags, expected 68"), std::string::npos);
-  EXPECT_NE(error("2.1 x 25 1\n" + mask({3}) + "0 100 5\n").find("value line has 3 numbers"), std::string::npos);
-  EXPECT_NE(error("2.1 x 25 1\n" + mask({3}) + "0 2000\n").find("open_jaw = 2000 is outside the standard's range [0, 1080]"),
-            std::string::npos);
-  EXPECT_NE(error("2.1 x 25 1\n" + mask({3}) + "0 -1\n").find("open_jaw = -1"), std::string::npos);
-  EXPECT_NE(error("2.1 x 25 1\n" + mask({3}) + "0 1.5\n").find("not an integer"), std::string::npos);
-  EXPECT_NE(error("2.1 x 25 2\n" + mask({3}) + "0 10\n").find("announces 2 frames, the file has 1"), std::string::npos);
-  EXPECT_NE(error("2.1 x 25 2\n" + mask({3}) + "4 10\n" + mask({3}) + "4 10\n").find("does not follow"), std::string::npos);
-  EXPECT_NE(error("2.1 x 25 1\n" + mask({3})).find("without a value line"), std::string::npos);
-  std::string bad_flag = mask({3});
+  EXPECT_NE(error("2.1 x 25 1\n" + fap_mask({3}, 67) + "0 100\n").find("67 flags, expected 68"), std::string::npos);
+  EXPECT_NE(error("2.1 x 25 1\n" + fap_mask({3}) + "0 100 5\n").find("value line has 3 numbers"), std::string::npos);
+  // Values out of range or fractional are warnings, not errors (fap_stream_lenient_test.cc).
+  EXPECT_TRUE(parse_fap_text("2.1 x 25 1\n" + fap_mask({3}) + "0 2000\n", "bad.fap").ok());
+  EXPECT_NE(error("2.1 x 25 1\n" + fap_mask({3}) + "0 1,5\n").find("not a number"), std::string::npos);
+  EXPECT_NE(error("2.1 x 25 2\n" + fap_mask({3}) + "0 10\n").find("announces 2 frames, the file has 1"), std::string::npos);
+  EXPECT_NE(error("2.1 x 25 2\n" + fap_mask({3}) + "4 10\n" + fap_mask({3}) + "4 10\n").find("does not follow"), std::string::npos);
+  EXPECT_NE(error("2.1 x 25 1\n" + fap_mask({3})).find("without a value line"), std::string::npos);
+  std::string bad_flag = fap_mask({3});
   bad_flag[0] = '2';
   EXPECT_NE(error("2.1 x 25 1\n" + bad_flag + "0 1\n").find("expected 0 or 1"), std::string::npos);
   // The error names the line.
-  EXPECT_NE(error("2.1 x 25 1\n" + mask({3}) + "0 2000\n").find("bad.fap:3:"), std::string::npos);
+  EXPECT_NE(error("2.1 x 25 1\n" + fap_mask({3}) + "0 inf\n").find("bad.fap:3:"), std::string::npos);
   FapStream stream = sample_stream();
   stream.frames[0].value[3 - 1] = 5000;
   EXPECT_FALSE(format_fap_text(stream).ok());
