@@ -27,9 +27,19 @@ wasm: setup
 
 # The three.js face's mesh, extracted from the @mediapipe/face_mesh npm package.
 FACE_MESH := build/face/canonical_face_mesh.json
-face: setup $(FACE_MESH)
+# The test avatar (a GLB with ARKit morph targets made by the FAP deformer) needs the wasm FAP table.
+TEST_AVATAR := build/face/avhmm_test_avatar.glb
+face: setup $(FACE_MESH) $(TEST_AVATAR)
 $(FACE_MESH): tools/face/extract_face_mesh.mjs package-lock.json
 	node tools/face/extract_face_mesh.mjs --out $@
+$(TEST_AVATAR): tools/face/make_test_avatar.mjs tools/face/glb_writer.mjs $(FACE_MESH) web/face/FapDeformer.js web/face/FaceModel.js build/wasm/wasm/avhmm.mjs
+	node tools/face/make_test_avatar.mjs --out $@
+build/wasm/wasm/avhmm.mjs:  # made by the wasm target (`make build` runs it first)
+
+# The npm package build/package/avhmm-lipsync-VERSION.tgz (tools/package/; docs/package.md).
+.PHONY: package
+package: wasm face
+	node tools/package/make_package.mjs --out build/package
 
 # The shipped default model, rebuilt byte for byte from sources (tools/make_model.sh).
 model: native

@@ -7,7 +7,9 @@
 // /models/live.json, 80 ms, for the microphone) · ?live-model=URL (the microphone's only) ·
 // ?lag=L (frames; default: the model's own) ·
 // ?rate=Hz (the AudioContext rate in microphone mode; default the device's) ·
-// ?tap=S (keep the first S seconds the engine gets: avhmmApp.session.tap(), diagnostics).
+// ?tap=S (keep the first S seconds the engine gets: avhmmApp.session.tap(), diagnostics) ·
+// ?avatar=URL.glb (a glTF avatar driven by its ARKit or viseme morph targets instead of the
+// MPEG-4 face; also Open avatar… or a dropped .glb).
 // For tests and embedding: window.avhmmApp (see docs/web.md, "The page").
 import { getAvhmm, loadModel, createEngine } from './engine.js';
 import { checkSupport, decodePcm16Wav, monoSamples, openMicrophone, playBuffer, startSession, wavSampleRate } from './app/audio.js';
@@ -20,7 +22,7 @@ const KEEP_FRAMES = 4096;                    // frames kept for tests and the di
 
 const app = {
   state: 'loading', mode: 'idle', avhmm: null, model: null, liveModel: null, engine: null, session: null, sessionModel: null,
-  face: null, fapTable: null, context: null, file: null, offlineFrames: null,
+  face: null, avatar: null, fapTable: null, context: null, file: null, offlineFrames: null,
   frames: [], framesTotal: 0, listeners: new Set(), display: null, endToEnd: [],
   /** Calls cb(frame) for every frame the running input produces (live, file); returns unsubscribe. */
   onFrame(cb) { this.listeners.add(cb); return () => this.listeners.delete(cb); },
@@ -41,6 +43,31 @@ function setMode(mode) {
   $('start').disabled = !app.model || mode === 'mic';
   $('stop').disabled = mode === 'idle';
   $('offline').disabled = !app.model || !app.file;
+  showStatus();
+}
+
+const modelName = (model) => model.url.split('/').pop().replace(/\.json$/, '');
+
+/** The status line: what is loaded and what to do next (the engine's version in its tooltip). */
+function showStatus() {
+  const status = $('status');
+  if (!app.avhmm || app.state === 'loading') return;
+  if (!app.model) {
+    status.dataset.state = 'error';
+    status.textContent = 'No model is loaded (see the message below): Load model… takes a NAME.json and NAME.bin pair.';
+    return;
+  }
+  status.dataset.state = 'ready';
+  const live = app.liveModel && app.liveModel !== app.model ? `, microphone “${modelName(app.liveModel)}” (${Math.round(app.liveModel.info.latencyMs)} ms)` : '';
+  const shown = app.avatar ? `avatar ${app.avatar.name}` : 'the MPEG-4 face';
+  const what = `Model “${modelName(app.model)}”${live} loaded, driving ${shown}`;
+  const next = {
+    idle: 'press Start microphone and speak, or open or drop a WAV.',
+    mic: 'listening: speak, then Stop.',
+    file: `playing ${app.file?.name ?? 'the file'}; Render offline replays it with batch inversion.`,
+    offline: `playing ${app.file?.name ?? 'the file'} rendered offline.`,
+  }[app.mode] ?? '';
+  status.textContent = `${what} — ${next}`;
 }
 
 // ---- audio context (one per sample rate; files play at their own rate, unresampled) ----
@@ -216,6 +243,15 @@ function fapsAt(frames, t) {
   const out = {};
   for (const id in a.faps) out[id] = a.faps[id] + w * ((b.faps?.[id] ?? a.faps[id]) - a.faps[id]);
   app.faceTime = (first + x) / rate;  // the signal time shown: t, or the last frame's while frames lag
+  if (app.avatar) app.avatarWeights = { blendshapes: lerpWeights(a.blendshapes, b.blendshapes, w), visemes: lerpWeights(a.visemes, b.visemes, w) };
+  return out;
+}
+
+/** {name: weight} between two frames' weights (null when the frames carry none). */
+function lerpWeights(a, b, w) {
+  if (!a) return null;
+  const out = {};
+  for (const name in a) out[name] = a[name] + w * ((b?.[name] ?? a[name]) - a[name]);
   return out;
 }
 
@@ -239,14 +275,15 @@ function animate() {
   const now = frames.length ? frames[frames.length - 1].time : 0;
   plots.visual.draw(now);
   plots.faps.draw(now);
-  if (!app.display || !app.face) return;
+  if (!app.display || !(app.face || app.avatar)) return;
   const t = app.display.time();
   const faps = Number.isFinite(t) ? fapsAt(frames, t) : null;
   if (!faps) return;
-  clampForFace(faps);
   const key = JSON.stringify(faps);
   if (key === lastFapsKey) return;  // a still face is not re-rendered
   lastFapsKey = key;
+  if (app.avatar) return app.avatarSlot.drive(faps, app.avatarWeights ?? {});  // the frames' weights, else the core's mapping
+  clampForFace(faps);
   app.face.setFaps(faps);
 }
 
@@ -274,6 +311,34 @@ async function startFace(table) {
     $('face-status').textContent = `The 3-D face is unavailable (${error.message}); showing a placeholder.`;
     app.face = new PlaceholderFace(canvas);
   }
+}
+
+// ---- a glTF avatar instead of the MPEG-4 face ----
+/** Loads a GLB ({data, name} or {url}); drives it when it has ARKit or viseme morph targets, else keeps the face. */
+async function loadAvatar(source) {
+  if (!app.avatarSlot) {
+    const { AvatarSlot } = await import('./avatar/AvatarSlot.js');
+    app.avatarSlot = new AvatarSlot({ faceCanvas: $('face'), statusLine: $('face-status'), avhmm: app.avhmm });
+  }
+  const outcome = await app.avatarSlot.load(source);
+  if (outcome.error) showMessage(outcome.error);
+  else if (outcome.state === 'fallback') showMessage(outcome.text, 'notice');
+  app.avatar = app.avatarSlot.avatar;
+  app.avatarWeights = null;
+  lastFapsKey = '';
+  $('face-back').hidden = !app.avatar;
+  showStatus();
+  return app.avatar;
+}
+
+/** Back from the avatar to the MPEG-4 face. */
+function showFace() {
+  app.avatarSlot?.remove();
+  app.avatar = null;
+  lastFapsKey = '';
+  $('face-status').textContent = '';
+  $('face-back').hidden = true;
+  showStatus();
 }
 
 // ---- model ----
@@ -339,6 +404,11 @@ $('audio-file').addEventListener('change', async (event) => {
   if (file) await openAudio(await file.arrayBuffer(), file.name);
 });
 $('model-file').addEventListener('change', (event) => loadModelFiles(event.target.files));
+$('face-back').addEventListener('click', showFace);
+$('avatar-file').addEventListener('change', async (event) => {
+  const file = event.target.files[0];
+  if (file) await loadAvatar({ data: await file.arrayBuffer(), name: file.name });
+});
 document.addEventListener('dragover', (event) => { event.preventDefault(); document.body.classList.add('dragging'); });
 document.addEventListener('dragleave', () => document.body.classList.remove('dragging'));
 document.addEventListener('drop', async (event) => {
@@ -346,6 +416,7 @@ document.addEventListener('drop', async (event) => {
   document.body.classList.remove('dragging');
   const files = event.dataTransfer.files;
   if ([...files].some((f) => f.name.endsWith('.json'))) return loadModelFiles(files);
+  if (files[0] && /\.(glb|gltf)$/i.test(files[0].name)) return loadAvatar({ data: await files[0].arrayBuffer(), name: files[0].name });
   if (files[0]) await openAudio(await files[0].arrayBuffer(), files[0].name);
 });
 
@@ -353,9 +424,8 @@ async function main() {
   const status = $('status');
   try {
     app.avhmm = await getAvhmm();
-    const check = app.avhmm.logSumExp([0, 0]);
-    status.dataset.state = 'ready';
-    status.textContent = `avhmm ${app.avhmm.version} ready (self-check ln 2 = ${check.toFixed(6)})`;
+    status.title = `avhmm ${app.avhmm.version}`;
+    status.textContent = 'Engine ready; loading the models…';
   } catch (error) {
     status.dataset.state = 'error';
     status.textContent = `The engine failed to load: ${error.message}`;
@@ -383,8 +453,10 @@ async function main() {
     app.modelError = error.message;
   }
   await face;
+  if (params.get('avatar')) await loadAvatar({ url: params.get('avatar') });
   requestAnimationFrame(animate);
   app.state = app.model ? 'ready' : 'error';
+  showStatus();
   document.body.dataset.app = app.state;
   if (!app.model) return;
   const input = params.get('input');

@@ -2,12 +2,12 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 
-import { copyFileSync, existsSync, mkdtempSync, rmSync } from 'node:fs';
+import { copyFileSync, existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 
 import { launchBrowser, openPage, serveForTest, artifactPath } from '../support/browser.mjs';
-import { root } from '../support/paths.mjs';
+import { importAvhmm, root } from '../support/paths.mjs';
 
 let browser;
 let site;
@@ -27,13 +27,17 @@ after(async () => {
   if (broken) rmSync(broken, { recursive: true, force: true });
 });
 
-test('the page loads the engine and shows its self-check', async () => {
+test('the page loads the engine and the models and says what to do next', async () => {
   const page = await openPage(browser, site.url);
   const status = page.locator('#status[data-state="ready"]');
   await status.waitFor({ timeout: 60000 });
   const text = await status.textContent();
-  assert.match(text, /avhmm \d+\.\d+\.\d+ ready/);
-  assert.match(text, /ln 2 = 0\.693147/);
+  // What is loaded (the file model and the microphone's, with its latency from the model's info) and what to do.
+  const avhmm = await (await importAvhmm()).loadAvhmm();
+  const live = avhmm.engineModelInfo({ json: readFileSync(path.join(root, 'models/live.json'), 'utf8'), blob: new Uint8Array(readFileSync(path.join(root, 'models/live.bin'))) });
+  assert.equal(text, `Model “default”, microphone “live” (${Math.round(live.latencyMs)} ms) loaded, driving the MPEG-4 face — ` +
+    'press Start microphone and speak, or open or drop a WAV.');
+  assert.match(await status.getAttribute('title'), /^avhmm \d+\.\d+\.\d+$/);
   await page.screenshot({ path: artifactPath('page-ready.png') });
   // Until the shipped default model exists, the page says so (and the browser logs the 404s).
   await page.waitForSelector('body[data-app]', { timeout: 30000 });
