@@ -11,8 +11,36 @@
 #include "avhmm/pipeline/train_model.h"
 #include "cli_options.h"
 #include "commands.h"
+#include "train_presets.h"
 
 namespace avhmm::cli {
+
+namespace {
+
+// Sets each of the preset's flags that the command line did not give, as if it had been
+// given, so its value is checked and stored by the option itself; explicit flags win.
+void apply_preset(CLI::App* command, const TrainPreset& preset) {
+  for (const TrainPresetFlag& flag : preset.flags) {
+    CLI::Option* option = command->get_option_no_throw(flag.name);
+    if (!option) throw CommandFailure{"preset " + preset.name + ": train has no option " + flag.name};
+    if (option->count() > 0) continue;
+    option->add_result(flag.value.empty() ? std::string("true") : flag.value);
+    try {
+      option->run_callback();
+    } catch (const CLI::Error& e) {
+      throw CommandFailure{"preset " + preset.name + ": " + flag.name + " " + flag.value + ": " + e.what()};
+    }
+  }
+}
+
+void print_presets() {
+  for (const TrainPreset& preset : train_presets()) {
+    std::printf("%s\n  %s\n  = %s\n", preset.name.c_str(), preset.description.c_str(),
+                train_preset_flags_text(preset).c_str());
+  }
+}
+
+}  // namespace
 
 void add_train_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand("train", "Train an AV-HMM model on an audio-visual corpus (stage 1)");
@@ -31,6 +59,7 @@ void add_train_command(CLI::App& app) {
     std::vector<double> augment_warp;
     int streaming_lag = -1, streaming_history = -1, streaming_iterations = -1;
     double smoothing = 0;
+    std::string preset;
   };
   auto flags = std::make_shared<Flags>();
   command->add_option("corpus", flags->corpus, "Corpus folder (docs/corpus.md)")->required();
@@ -93,11 +122,29 @@ void add_train_command(CLI::App& app) {
   command->add_option("--notice", flags->notice,
                       "Attribution and licence of the training data, stored in the model's provenance");
   command->add_flag("--quiet,-q", flags->quiet, "No progress on stderr");
+  std::vector<std::string> preset_names;
+  for (const TrainPreset& preset : train_presets()) preset_names.push_back(preset.name);
+  command->add_option("--preset", flags->preset,
+                      "A named recipe standing for a set of these flags (--list-presets); flags given beside it win")
+      ->check(CLI::IsMember(preset_names));
+  command->add_flag_callback(
+      "--list-presets",
+      [] {
+        print_presets();
+        throw CLI::Success();
+      },
+      "Print each preset's name, description and the flags it stands for, and exit");
   flags->selection.add(command, "all");
   flags->baum_welch.add(command);
 
-  command->callback([flags] {
+  command->callback([flags, command] {
     const auto started = std::chrono::steady_clock::now();
+    if (!flags->preset.empty()) {
+      const TrainPreset* preset = find_train_preset(flags->preset);
+      if (!preset) throw CommandFailure{"--preset " + flags->preset + ": no such preset (--list-presets)"};
+      apply_preset(command, *preset);
+      if (!flags->quiet) std::fprintf(stderr, "preset %s: %s\n", preset->name.c_str(), train_preset_flags_text(*preset).c_str());
+    }
     const pipeline::UtteranceSelection selection = flags->selection.resolve();
     flags->configuration.covariance = check(pipeline::parse_covariance(flags->covariance));
     flags->configuration.context = check(parse_context(flags->context));
