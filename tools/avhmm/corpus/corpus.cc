@@ -396,6 +396,15 @@ Status CorpusWriter::add(const UtteranceInfo& info, const io::Audio& audio, cons
   return Status::Ok();
 }
 
+Status CorpusWriter::add_all_and_finish(const CorpusInfo& info, const std::vector<io::Audio>& audio,
+                                        const std::vector<Eigen::MatrixXd>& faces) {
+  auto check = parse_corpus_json(format_corpus_json(info), out_ + "/corpus.json");
+  if (!check.ok()) return check.status();
+  for (size_t i = 0; i < info.utterances.size(); ++i)
+    AVHMM_RETURN_IF_ERROR(add(info.utterances[i], audio[i], info.marks, faces[i], false));
+  return finish(info);
+}
+
 Status CorpusWriter::finish(const CorpusInfo& info) {
   // Validate what we are about to publish by reading it back like any consumer would.
   const std::string text = format_corpus_json(info);

@@ -103,6 +103,11 @@ class CorpusWriter {
              const Eigen::Ref<const Eigen::MatrixXd>& faces, bool audio_only);
   // Writes corpus.json and moves the folder into place.
   Status finish(const CorpusInfo& info);
+  // For importers that hold every utterance in memory: validates `info` as a whole (as
+  // parse_corpus_json reads it back: neutral frame in range, reference marks, …) before
+  // anything is written, then adds utterance i with audio[i] and faces[i] and finishes.
+  Status add_all_and_finish(const CorpusInfo& info, const std::vector<io::Audio>& audio,
+                            const std::vector<Eigen::MatrixXd>& faces);
   // Removes the staging folder if finish() was not reached.
   ~CorpusWriter();
   CorpusWriter(CorpusWriter&& other) noexcept;

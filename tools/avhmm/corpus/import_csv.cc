@@ -128,15 +128,9 @@ Status import_csv(const std::string& dir, const std::string& out, bool overwrite
   } else {
     return Status::Error("--neutral " + options.neutral + ": expected first_last or frame:ID:INDEX");
   }
-  // Validate the whole description (neutral frame in range, reference marks, …) before
-  // writing anything.
-  auto check = parse_corpus_json(format_corpus_json(info), out + "/corpus.json");
-  if (!check.ok()) return check.status();
   auto writer = CorpusWriter::create(out, overwrite);
   if (!writer.ok()) return writer.status();
-  for (size_t i = 0; i < info.utterances.size(); ++i)
-    AVHMM_RETURN_IF_ERROR(writer->add(info.utterances[i], all_audio[i], info.marks, all_faces[i], false));
-  AVHMM_RETURN_IF_ERROR(writer->finish(info));
+  AVHMM_RETURN_IF_ERROR(writer->add_all_and_finish(info, all_audio, all_faces));
   if (report) *report = std::move(local);
   return Status::Ok();
 }

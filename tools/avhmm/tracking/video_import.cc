@@ -113,13 +113,9 @@ Status import_videos(const std::vector<std::string>& inputs, const std::string& 
     all_faces.push_back(std::move(faces));
     all_audio.push_back(std::move(fitted));
   }
-  auto check = corpus::parse_corpus_json(corpus::format_corpus_json(info), out + "/corpus.json");
-  if (!check.ok()) return check.status();
   auto writer = corpus::CorpusWriter::create(out, overwrite);
   if (!writer.ok()) return writer.status();
-  for (size_t i = 0; i < info.utterances.size(); ++i)
-    AVHMM_RETURN_IF_ERROR(writer->add(info.utterances[i], all_audio[i], info.marks, all_faces[i], false));
-  AVHMM_RETURN_IF_ERROR(writer->finish(info));
+  AVHMM_RETURN_IF_ERROR(writer->add_all_and_finish(info, all_audio, all_faces));
   if (report) *report = std::move(local);
   return Status::Ok();
 }
