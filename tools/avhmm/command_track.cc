@@ -1,10 +1,12 @@
 // `avhmm track VIDEO -o OUT.marks.csv`: the coloured marks of a video, one row per frame
 // (docs/tracking.md), with the sound track beside it; and `avhmm corpus import video`,
-// which makes a corpus entry of each video.
+// which makes a corpus entry of each video (coloured marks, or the face mesh with --landmarks mesh).
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 
+#include "avhmm/corpus/import_video_mesh.h"
 #include "avhmm/io/audio_file.h"
 #include "avhmm/tracking/video_audio.h"
 #include "avhmm/tracking/video_import.h"
@@ -75,9 +77,27 @@ void add_corpus_import_video(CLI::App* import) {
     bool force = false;
     TrackFlags track;
     tracking::VideoImportOptions import;
+    std::string landmarks = "marks";
+    corpus::MeshVideoImportOptions mesh;
   };
   auto flags = std::make_shared<Flags>();
-  CLI::App* v = import->add_subcommand("video", "Videos of a speaker with coloured marks (docs/tracking.md): one utterance per file");
+  CLI::App* v = import->add_subcommand(
+      "video", "Videos of a speaker, one utterance per file: coloured marks, or a plain face with --landmarks mesh (docs/tracking.md)");
+  v->add_option("--landmarks", flags->landmarks,
+                "marks: track coloured marks; mesh: the MediaPipe face mesh in headless Chromium, marks named as the GRID importer's")
+      ->check(CLI::IsMember({"marks", "mesh"}))
+      ->capture_default_str();
+  v->add_option("--frame-rate", flags->mesh.frame_rate_hz,
+                "--landmarks mesh: resample the frames to this constant rate (fps; needed for variable-frame-rate videos)");
+  v->add_option("--sample-rate", flags->mesh.sample_rate_hz, "--landmarks mesh: audio rate of the corpus (Hz; 0 = the video's own)")
+      ->capture_default_str();
+  v->add_option("--max-missing", flags->mesh.max_missing_fraction,
+                "--landmarks mesh: largest fraction of frames without a face before a video is refused")
+      ->capture_default_str();
+  v->add_flag("!--plain-mesh", flags->mesh.refine_lips,
+              "--landmarks mesh: the mesh without its lip and eye refinement (refineLandmarks off)");
+  v->add_option("--keep-landmarks", flags->mesh.landmarks_dir,
+                "--landmarks mesh: keep the tracker's 468-vertex CSVs (ID.mesh.csv) in this folder");
   v->add_option("VIDEO", flags->inputs, "Video files or folders of them")->required();
   v->add_option("-o,--output", flags->out, "Corpus folder to write")->required();
   v->add_flag("--force", flags->force, "Replace the output folder if it exists");
@@ -88,6 +108,21 @@ void add_corpus_import_video(CLI::App* import) {
   v->add_option("--licence", flags->import.licence, "Licence text");
   flags->track.add(v);
   v->callback([flags] {
+    if (flags->landmarks == "mesh") {
+      corpus::MeshVideoImportOptions& mesh = flags->mesh;
+      const char* script = std::getenv("AVHMM_MESH_TRACKER");
+      mesh.tracker_script = script && *script ? script : AVHMM_SOURCE_DIR "/tools/track/mesh_landmarks.mjs";
+      mesh.neutral_count = flags->import.neutral_count;
+      mesh.source = flags->import.source;
+      mesh.licence = flags->import.licence;
+      if (!flags->track.quiet) mesh.log = [](const std::string& line) { std::cerr << line << "\n"; };
+      corpus::ImportReport report;
+      check(corpus::import_videos_mesh(flags->inputs, flags->out, flags->force, mesh, &report));
+      for (const std::string& note : report.notes) std::cerr << "  " << note << "\n";
+      std::cerr << "wrote " << flags->out << ": " << report.utterances << " utterances, " << report.frames << " frames, "
+                << report.missing << " missing\n";
+      return;
+    }
     flags->track.resolve();
     flags->import.track = flags->track.options;
     if (!flags->track.quiet) flags->import.log = [](const std::string& line) { std::cerr << line << "\n"; };

@@ -252,6 +252,22 @@ Result<std::vector<std::string>> folder_ids(const fs::path& root, const std::vec
 
 }  // namespace
 
+void set_ibug68_layout(CorpusInfo* info, std::vector<int>* ibug_indices) {
+  info->units = "px";
+  info->marks.dim = 2;
+  info->marks.names.clear();
+  info->feature_points.clear();
+  info->reference_marks.clear();
+  if (ibug_indices) ibug_indices->clear();
+  for (const IbugMark& m : kMarks) {
+    info->marks.names.push_back(m.name);
+    if (*m.feature_point) info->feature_points[m.name] = m.feature_point;
+    if (ibug_indices) ibug_indices->push_back(m.index);
+  }
+  for (const char* r : kReferences) info->reference_marks.push_back(r);
+  info->head_motion = HeadMotion::kSimilarity;
+}
+
 Status import_grid(const std::string& dir, const std::string& out, bool overwrite, const GridImportOptions& options,
                    ImportReport* report) {
   if (options.neutral != "silence" && options.neutral != "first_last")

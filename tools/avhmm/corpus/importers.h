@@ -49,6 +49,12 @@ struct Landmarks68ImportOptions {
 Status import_landmarks68(const std::string& dir, const std::string& out, bool overwrite,
                           const Landmarks68ImportOptions& options, ImportReport* report);
 
+// The marks the iBUG-68 importers (grid, landmarks68) write, for other importers that must
+// produce the same layout (import video --landmarks mesh): names in corpus order, their MPEG-4
+// feature points, the reference marks, similarity head motion, 2-D pixels. `ibug_indices`
+// (if given) gets each mark's iBUG-300W point index, in the same order.
+void set_ibug68_layout(CorpusInfo* info, std::vector<int>* ibug_indices);
+
 // Haskins IEEE EMA (../shared/data/haskins_ieee): ID_ema.csv at 100 Hz, ID.wav,
 // ID_phones.lab, ID.txt. Marks: the chosen 3-D sensors, resampled to frame_rate_hz
 // (binomial [1 2 1]/4 smoothing, then linear interpolation at f / frame_rate_hz).
