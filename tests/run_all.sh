@@ -18,6 +18,8 @@ run_tier() {  # name, command...
 
 run_tier unit ctest --test-dir build/native --output-on-failure -j "$(nproc)"
 run_tier wasm node --test tests/wasm/
+# The npm package packed, installed offline into an empty folder, its README's examples run there.
+run_tier package node --test tests/package/
 # One browser test file at a time: node would run nproc-1 at once, each with its own real-time
 # Chromium, and on a larger machine they would starve each other's audio threads.
 run_tier browser node --test --test-concurrency=1 tests/browser/
@@ -30,7 +32,7 @@ if line=$(grep -E 'tests passed, [0-9]+ tests failed out of [0-9]+' "$logs/unit.
   s=$(grep -cE '\*\*\*Skipped' "$logs/unit.log" || true)
   passed=$((passed + total - f - s)); failed=$((failed + f)); skipped=$((skipped + s))
 fi
-for tier in wasm browser; do
+for tier in wasm package browser; do
   p=$(grep -E '^# pass [0-9]+' "$logs/$tier.log" | tail -1 | awk '{print $3}')
   f=$(grep -E '^# fail [0-9]+' "$logs/$tier.log" | tail -1 | awk '{print $3}')
   s=$(grep -E '^# skipped [0-9]+' "$logs/$tier.log" | tail -1 | awk '{print $3}')

@@ -13,7 +13,11 @@
 //   engine.dispose();
 //
 // Errors (model missing or invalid, bad samples) are thrown as Error with the core's message.
-import { loadAvhmm } from '/wasm/avhmm.mjs';
+// Relative, so the same file works where the demo serves it (/engine.js, /wasm/) and from the
+// npm package (tools/package/), which lays the files out the same way, in a page and in Node.
+import { loadAvhmm } from './wasm/avhmm.mjs';
+
+const isNode = typeof process === 'object' && typeof process.versions?.node === 'string';
 
 let avhmmPromise = null;
 // stats.msPerSecond is over this many seconds of the most recent audio.
@@ -26,39 +30,64 @@ export function getAvhmm() {
 }
 
 /**
- * Fetches a model file pair (URL of NAME.json; NAME.bin beside it) and checks it with the
- * core's loader: {url, json, blob: Uint8Array, info: {numStates, numMixtures, covariance,
- * context, visualDim, frameRateHz, hasFaps, corpus, …}}. Throws naming the file and problem.
+ * Reads one part of a model pair as text or bytes: fetched, or under Node read from disk when
+ * `partUrl` is a file path or file: URL (Node's fetch reads no files).
  */
-export async function loadModel(url, { avhmm } = {}) {
-  const module = avhmm ?? (await getAvhmm());
-  const blobUrl = String(url).replace(/\.json(\?.*)?$/, '.bin$1');
-  if (blobUrl === String(url)) throw new Error(`model ${url}: expected a URL ending in .json (its blob NAME.bin beside it)`);
-  const fetchPart = async (partUrl, what) => {
-    let response;
+async function readModelPart(partUrl, what, asText) {
+  if (isNode && !/^(https?|data|blob):/i.test(partUrl)) {
+    const { readFile } = await import('node:fs/promises');
+    let bytes;
     try {
-      response = await fetch(partUrl);
+      bytes = await readFile(partUrl.startsWith('file:') ? new URL(partUrl) : partUrl);
     } catch (error) {
-      throw new Error(`model ${partUrl}: cannot fetch the ${what}: ${error.message}`);
+      throw new Error(`model ${partUrl}: cannot read the ${what}: ${error.code === 'ENOENT' ? 'no such file' : error.message}`);
     }
-    if (!response.ok) throw new Error(`model ${partUrl}: HTTP ${response.status}${response.status === 404 ? ' (not found)' : ''}`);
-    return response;
-  };
-  // Both fetches start at once, but failures are reported in a fixed order: the JSON first (a
-  // missing NAME.json is the user's real mistake, and it names the blob), then the blob. So the
-  // message never depends on which request happens to fail first.
-  const jsonPart = fetchPart(url, 'document').then((r) => r.text());
-  const blobPart = fetchPart(blobUrl, 'blob').then(async (r) => new Uint8Array(await r.arrayBuffer()));
-  blobPart.catch(() => {});  // reported below, after the JSON, if the JSON is fine
-  const json = await jsonPart;
-  const blob = await blobPart;
+    return asText ? bytes.toString('utf8') : new Uint8Array(bytes);
+  }
+  let response;
+  try {
+    response = await fetch(partUrl);
+  } catch (error) {
+    throw new Error(`model ${partUrl}: cannot fetch the ${what}: ${error.message}`);
+  }
+  if (!response.ok) throw new Error(`model ${partUrl}: HTTP ${response.status}${response.status === 404 ? ' (not found)' : ''}`);
+  return asText ? response.text() : new Uint8Array(await response.arrayBuffer());
+}
+
+/**
+ * Loads a model file pair and checks it with the core's loader: {url, json, blob: Uint8Array,
+ * info: {numStates, numMixtures, covariance, context, visualDim, frameRateHz, hasFaps, corpus,
+ * …}}. `source`: the URL of NAME.json (NAME.bin beside it); under Node also a file path or
+ * file: URL; or the pair itself, {json: text or bytes, blob: bytes}. Throws naming the file
+ * and problem.
+ */
+export async function loadModel(source, { avhmm } = {}) {
+  const module = avhmm ?? (await getAvhmm());
+  let url, json, blob;
+  if (source?.json !== undefined && !(source instanceof URL)) {  // the pair, already in memory
+    url = String(source.url ?? 'model');
+    json = typeof source.json === 'string' ? source.json : new TextDecoder().decode(source.json);
+    blob = source.blob instanceof Uint8Array ? source.blob : new Uint8Array(source.blob ?? 0);
+  } else {
+    url = String(source);
+    const blobUrl = url.replace(/\.json(\?.*)?$/, '.bin$1');
+    if (blobUrl === url) throw new Error(`model ${url}: expected a URL ending in .json (its blob NAME.bin beside it)`);
+    // Both reads start at once, but failures are reported in a fixed order: the JSON first (a
+    // missing NAME.json is the user's real mistake, and it names the blob), then the blob. So
+    // the message never depends on which request happens to fail first.
+    const jsonPart = readModelPart(url, 'document', true);
+    const blobPart = readModelPart(blobUrl, 'blob', false);
+    blobPart.catch(() => {});  // reported below, after the JSON, if the JSON is fine
+    json = await jsonPart;
+    blob = await blobPart;
+  }
   let info;
   try {
     info = module.engineModelInfo({ json, blob });
   } catch (error) {
     throw new Error(`model ${url}: ${error.message}`);
   }
-  return { url: String(url), json, blob, info };
+  return { url, json, blob, info };
 }
 
 /**

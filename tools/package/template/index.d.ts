@@ -1,0 +1,174 @@
+// Types of avhmm-lipsync's main entry (index.js → engine.js, wasm/avhmm.mjs, wav.js).
+
+/** MPEG-4 FAP id (3–18, 51–60: jaw and lips) → value in FAPU. */
+export type Faps = Record<number, number>;
+
+/** The 52 ARKit blendshape names, in the order of Live Link Face's CSV columns (avhmm.blendshapeNames()). */
+export type BlendshapeName =
+  | 'eyeBlinkLeft' | 'eyeLookDownLeft' | 'eyeLookInLeft' | 'eyeLookOutLeft' | 'eyeLookUpLeft' | 'eyeSquintLeft' | 'eyeWideLeft'
+  | 'eyeBlinkRight' | 'eyeLookDownRight' | 'eyeLookInRight' | 'eyeLookOutRight' | 'eyeLookUpRight' | 'eyeSquintRight' | 'eyeWideRight'
+  | 'jawForward' | 'jawRight' | 'jawLeft' | 'jawOpen'
+  | 'mouthClose' | 'mouthFunnel' | 'mouthPucker' | 'mouthRight' | 'mouthLeft' | 'mouthSmileLeft' | 'mouthSmileRight'
+  | 'mouthFrownLeft' | 'mouthFrownRight' | 'mouthDimpleLeft' | 'mouthDimpleRight' | 'mouthStretchLeft' | 'mouthStretchRight'
+  | 'mouthRollLower' | 'mouthRollUpper' | 'mouthShrugLower' | 'mouthShrugUpper' | 'mouthPressLeft' | 'mouthPressRight'
+  | 'mouthLowerDownLeft' | 'mouthLowerDownRight' | 'mouthUpperUpLeft' | 'mouthUpperUpRight'
+  | 'browDownLeft' | 'browDownRight' | 'browInnerUp' | 'browOuterUpLeft' | 'browOuterUpRight'
+  | 'cheekPuff' | 'cheekSquintLeft' | 'cheekSquintRight' | 'noseSneerLeft' | 'noseSneerRight' | 'tongueOut';
+
+/** The 15 Oculus visemes, in OVRLipSync's order (avhmm.visemeNames()). */
+export type VisemeName = 'sil' | 'PP' | 'FF' | 'TH' | 'DD' | 'kk' | 'CH' | 'SS' | 'nn' | 'RR' | 'aa' | 'E' | 'ih' | 'oh' | 'ou';
+
+/** Every ARKit name → weight in [0, 1] (speech moves the jaw and mouth ones; the rest are 0). */
+export type Blendshapes = Record<BlendshapeName, number>;
+
+/** Every viseme → weight in [0, 1]; the 15 sum to 1. */
+export type Visemes = Record<VisemeName, number>;
+
+/** One video frame of the lip sync (the model's frame rate, 25 Hz for the shipped models). */
+export interface Frame {
+  /** Frame number from the start of the signal (0, 1, …). */
+  index: number;
+  /** Time of the frame in seconds from the start of the signal: index / frameRateHz. */
+  time: number;
+  /** The model's visual vector [visualDim] (PCA coefficients of the lip shape). */
+  visual: number[];
+  /** The frame's FAPs, or null when the model has no FAP mapping. */
+  faps: Faps | null;
+  /** The ARKit blendshape weights made from the FAPs (jawOpen, mouthClose, mouthFunnel, …); null without FAPs. */
+  blendshapes: Blendshapes | null;
+  /** The Oculus viseme weights made from the same mouth shape; null without FAPs. */
+  visemes: Visemes | null;
+}
+
+/** What a model file is (the core's loader summary). */
+export interface ModelInfo {
+  numStates: number;
+  numMixtures: number;
+  covariance: 'full' | 'diagonal';
+  /** Context frames: tc when symmetric, else {past, future}. */
+  context: number | { past: number; future: number };
+  contextPast: number;
+  contextFuture: number;
+  /** The lag the model asks for (null: the engine's default). */
+  lagFrames: number | null;
+  /** Algorithmic latency of the live engine with that lag, in ms. */
+  latencyMs: number;
+  smoothingSigmaFrames: number;
+  audioDim: number;
+  visualDim: number;
+  frameRateHz: number;
+  hasFaps: boolean;
+  corpus: string;
+  toolVersion: string;
+  date: string;
+}
+
+/** A loaded, checked model file pair. */
+export interface LoadedModel {
+  url: string;
+  /** NAME.json's text. */
+  json: string;
+  /** NAME.bin's bytes. */
+  blob: Uint8Array;
+  info: ModelInfo;
+}
+
+/**
+ * Where a model comes from: the URL of NAME.json (NAME.bin beside it); under Node also a file
+ * path or file: URL; or the pair itself.
+ */
+export type ModelSource = string | URL | { json: string | Uint8Array | ArrayBuffer; blob: Uint8Array | ArrayBuffer; url?: string };
+
+/** The instantiated wasm module (wasm/avhmm.mjs); see docs/js-api.md and docs/web.md. */
+export interface Avhmm {
+  version: string;
+  /** The supported jaw/lip FAPs (what MpegFace's options.fapTable wants). */
+  fapTable(): Array<{ id: number; name: string; unit: string; bidirectional: boolean; axis: string; sign: number;
+    featurePoint: string; jawRelative: boolean; min: number; max: number }>;
+  /** The 52 ARKit names, in the order of Blendshapes. */
+  blendshapeNames(): readonly BlendshapeName[];
+  /** The 15 viseme names. */
+  visemeNames(): readonly VisemeName[];
+  /** FAPs (e.g. of a .fap file) → blendshape weights, as frames carry them. */
+  fapsToBlendshapes(faps: Faps): Blendshapes;
+  /** FAPs → viseme weights, as frames carry them. */
+  fapsToVisemes(faps: Faps): Visemes;
+  /** Parses .fap text → {name, frameRateHz, frames, warnings}: out-of-range values are kept and counted; a structure error throws naming the line. */
+  parseFap(text: string, source?: string): { name: string; frameRateHz: number; frames: Array<{ number: number; faps: Faps }>;
+    warnings: Array<{ fap: number; count: number; message: string; [field: string]: unknown }> };
+  /** The lower-level calls (createLipSyncEngine, invertBatch, computeMfcc, …): docs/js-api.md. */
+  [call: string]: unknown;
+}
+
+export interface EngineStats {
+  /** Seconds of audio pushed since creation. */
+  audioSeconds: number;
+  /** Seconds spent in push since creation. */
+  engineSeconds: number;
+  /** Engine ms per second of audio over the last 10 s of audio (the load now). */
+  msPerSecond: number;
+  /** 1000 · engineSeconds / audioSeconds. */
+  totalMsPerSecond: number;
+  /** Frames given out since creation. */
+  frames: number;
+  /** The longest single push, in ms. */
+  maxPushMs: number;
+}
+
+export interface EngineOptions {
+  /** A model, or where to load it from; default: the bundled default model. */
+  model?: LoadedModel | ModelSource;
+  /** Lag L in frames (default: the model's own, else the core's). */
+  lag?: number;
+  /** History H in frames (default: the core's). */
+  history?: number;
+  /** EM iterations per window (default: the core's). */
+  iterations?: number;
+  /** An already instantiated module (default: one per realm, getAvhmm()). */
+  avhmm?: Avhmm;
+}
+
+/** The live lip-sync engine: push audio, receive frames after a fixed latency. */
+export interface Engine {
+  readonly model: LoadedModel;
+  readonly info: ModelInfo;
+  /** Algorithmic latency: lag + context + half the MFCC window, in seconds. */
+  readonly latencySeconds: number;
+  readonly latencyFrames: number;
+  readonly frameRateHz: number;
+  readonly stats: EngineStats;
+  /** Calls cb for every frame from now on; returns a function that unsubscribes. */
+  onFrame(cb: (frame: Frame) => void): () => void;
+  /** Mono samples (full scale ±1, any block size) at sampleRate → the frames that became ready. A new rate starts a new signal. */
+  push(samples: Float32Array | ArrayLike<number>, sampleRate: number): Frame[];
+  /** Zero-copy path: a heap view to fill with n samples (valid until the next call), then pushInput(n, sampleRate). */
+  inputBuffer(n: number, sampleRate: number): Float32Array;
+  pushInput(n: number, sampleRate: number): Frame[];
+  /** The fewest further samples at sampleRate after which a push can return a frame (>= 1): a ring reader can sleep until then. */
+  samplesUntilNextFrame(sampleRate: number): number;
+  /** End of the signal: the remaining frames. The next push starts a new signal. */
+  finish(): Frame[];
+  /** Starts a new signal (frame 0 again). */
+  reset(): void;
+  /** Compiles the push path on a throwaway engine (seconds of a synthetic voice); returns the ms it took. */
+  warmUp(sampleRate: number, seconds?: number): number;
+  /** Batch inversion of a whole signal (better accuracy, not live). */
+  invertOffline(samples: Float32Array | ArrayLike<number>, sampleRate: number, options?: { iterations?: number; tolerance?: number }): Frame[];
+  /** Frees the wasm-side engine. */
+  dispose(): void;
+}
+
+/** URL of the bundled default model's NAME.json. */
+export const defaultModelUrl: string;
+
+/** Loads and checks a model (default: the bundled one). Throws an Error naming the file and problem. */
+export function loadModel(source?: LoadedModel | ModelSource, options?: { avhmm?: Avhmm }): Promise<LoadedModel>;
+
+/** A live engine (default model: the bundled one). Throws an Error with the core's message on a bad model or option. */
+export function createEngine(options?: EngineOptions): Promise<Engine>;
+
+/** The wasm module, instantiated once per realm. */
+export function getAvhmm(): Promise<Avhmm>;
+
+/** WAV bytes (16/24/32-bit PCM or 32-bit float) → mono samples; throws naming the problem. */
+export function decodeWav(bytes: Uint8Array | ArrayBuffer): { samples: Float32Array; sampleRate: number };
