@@ -57,10 +57,14 @@ test(`accelerated: ${MINUTES} min of 48 kHz audio through createEngine/push: exa
     assert.equal(r.wasmHeapBytes, rows[0].wasmHeapBytes, `the wasm heap grew by minute ${r.minute}`);
   }
   assert.ok(rows[0].jsHeapBytes > 0, 'no JS heap figure (performance.memory)');
-  const jsGrowth = Math.max(...rows.map((r) => r.jsHeapBytes)) - rows[0].jsHeapBytes;
-  console.log(`${MINUTES} min of audio in ${wall.toFixed(1)} s; JS heap grew at most ${(jsGrowth / 1024).toFixed(0)} kB after minute 1`);
-  // 1 MB: per-push frame objects are garbage; anything kept per frame would be ≥ 36000 × ~100 B.
-  assert.ok(jsGrowth < 2 ** 20, `the JS heap grew by ${jsGrowth} bytes`);
+  // Growth from minute 2 on: the first minute's figure precedes one-time allocations (optimised
+  // code, lazily made objects; one run read 6.86 MB at minute 1, 8.77 at minute 2, then 8.64-8.68
+  // to minute 20). 1 MB over the 18 minutes after it still catches anything kept per frame
+  // from 39 B on (27000 frames).
+  const base = rows[Math.min(1, rows.length - 1)];
+  const jsGrowth = Math.max(...rows.slice(rows.indexOf(base)).map((r) => r.jsHeapBytes)) - base.jsHeapBytes;
+  console.log(`${MINUTES} min of audio in ${wall.toFixed(1)} s; JS heap grew at most ${(jsGrowth / 1024).toFixed(0)} kB after minute ${base.minute}`);
+  assert.ok(jsGrowth < 2 ** 20, `the JS heap grew by ${jsGrowth} bytes after minute ${base.minute}`);
   assert.deepEqual(page.errors, []);
   await page.close();
 });
