@@ -168,12 +168,6 @@ TEST(LipSyncEngine, TakesTheModelsOwnStreamingSettings) {
   EXPECT_TRUE(r.visual.allFinite());
 }
 
-}  // namespace
-}  // namespace avhmm
-
-namespace avhmm {
-namespace {
-
 // The wake-up contract the page's worker relies on: pushing fewer samples than
 // samples_until_next_frame() never makes a frame ready, and once frames flow each one comes
 // exactly one hop (the framing's own arithmetic) after the previous, at that count.
