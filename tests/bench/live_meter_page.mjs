@@ -12,7 +12,8 @@
 //
 //   node tests/bench/live_meter_page.mjs [WAV] [MODEL_URL]   (WAV: 16-bit speech, default the
 //   first 20 GRID s1 utterances joined by sox; MODEL_URL default /models/live.json)
-//   LIVE_S (25): seconds of parts 1 and 2; RATE (48000): the worker's input rate.
+//   LIVE_S (25): seconds of parts 1 and 2; RATE (48000): the worker's input rate; PAGE_RATE: part 1's
+//   ?rate= (the page's AudioContext rate in microphone mode), unset for the page's default.
 import { execFileSync } from 'node:child_process';
 import { copyFileSync, existsSync, mkdirSync, readdirSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
@@ -24,6 +25,7 @@ const liveS = Number(process.env.LIVE_S || 25);
 const skipPage = process.env.SKIP_PAGE === '1';  // parts 2 and 3 only
 const pageOnly = process.env.PAGE_ONLY === '1';  // part 1 only
 const rate = Number(process.env.RATE || 48000);
+const pageRate = process.env.PAGE_RATE ? Number(process.env.PAGE_RATE) : 0;  // part 1's ?rate= (0: the page's default)
 const pacedBlock = Number(process.env.BLOCK || 512);  // part 2's push size (1920 = one 25 fps hop at 48 kHz)
 const modelUrl = process.argv[3] || '/models/live.json';
 let wav = process.argv[2];
@@ -128,7 +130,7 @@ const fmt = (x) => (x === undefined ? '-' : x.toFixed(2));
 try {
   // 1. The page's own meter.
   if (!skipPage) {
-    const page = await openPage(browser, `${site.url}?input=mic`);
+    const page = await openPage(browser, `${site.url}?input=mic${pageRate ? `&rate=${pageRate}` : ''}`);
     await page.waitForFunction(() => window.avhmmApp?.mode === 'mic' && window.avhmmApp.session?.stats, null, { timeout: 60000 });
     const rows = [];
     for (let s = 5; s <= liveS; s += 5) {
