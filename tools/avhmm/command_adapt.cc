@@ -8,7 +8,8 @@
 #include "avhmm/hmm/audio_adaptation.h"
 #include "avhmm/io/model_file.h"
 #include "avhmm/io/thread_pool.h"
-#include "avhmm/pipeline/train_model.h"
+#include "avhmm/pipeline/dataset.h"
+#include "avhmm/training/train_model.h"
 #include "cli_options.h"
 #include "commands.h"
 
@@ -39,7 +40,7 @@ void add_adapt_command(CLI::App& app) {
     if (!model.normalization) throw CommandFailure{flags->model + " has no feature normalisation"};
     pipeline::UtteranceSelection selection = flags->selection.resolve();
     auto corpus = check(pipeline::load_corpus(flags->corpus, selection, model.mfcc, &model.basis.head));
-    auto audio = check(pipeline::audio_observations_of(corpus, *model.normalization, model.context,
+    auto audio = check(audio_observations_of(corpus, *model.normalization, model.context,
                                                        model.projection ? &*model.projection : nullptr));
     AdaptationOptions options;
     options.training = flags->baum_welch.resolve();

@@ -15,9 +15,11 @@
 #include <set>
 #include <sstream>
 
+#include "avhmm/io/model_date.h"
 #include "avhmm/io/thread_pool.h"
+#include "avhmm/pipeline/dataset.h"
 #include "avhmm/pipeline/evaluate.h"
-#include "avhmm/pipeline/train_model.h"
+#include "avhmm/training/train_model.h"
 #include "cli_options.h"
 #include "commands.h"
 
@@ -52,7 +54,7 @@ struct Task {
   CovarianceType covariance;
   int context, states, mixtures;
   std::string key() const {
-    return std::string(pipeline::covariance_name(covariance)) + "," + std::to_string(states) + "," +
+    return std::string(covariance_name(covariance)) + "," + std::to_string(states) + "," +
            std::to_string(mixtures) + "," + std::to_string(context);
   }
 };
@@ -121,7 +123,7 @@ void add_sweep_command(CLI::App& app) {
     std::vector<Task> tasks;
     std::vector<CovarianceType> covariances;
     std::stringstream cov_list(flags->covariance);
-    for (std::string c; std::getline(cov_list, c, ',');) covariances.push_back(check(pipeline::parse_covariance(c)));
+    for (std::string c; std::getline(cov_list, c, ',');) covariances.push_back(check(parse_covariance(c)));
     for (CovarianceType cov : covariances)
       for (int tc : parse_int_list(flags->context, "--context"))
         for (int n : parse_int_list(flags->states, "--states"))
@@ -129,7 +131,7 @@ void add_sweep_command(CLI::App& app) {
             tasks.push_back(Task{static_cast<int>(tasks.size()), cov, tc, n, m});
     if (flags->list) {
       for (const Task& t : tasks) {
-        std::printf("%d %s N=%d M=%d tc=%d\n", t.index, pipeline::covariance_name(t.covariance), t.states, t.mixtures,
+        std::printf("%d %s N=%d M=%d tc=%d\n", t.index, covariance_name(t.covariance), t.states, t.mixtures,
                     t.context);
       }
       return;
@@ -161,7 +163,7 @@ void add_sweep_command(CLI::App& app) {
     VisualBasisOptions basis_options;
     basis_options.num_components = flags->components;
     basis_options.ica.seed = flags->seed;
-    const auto prepared = check(pipeline::prepare_training(std::move(train), mfcc, basis_options));
+    const auto prepared = check(prepare_training(std::move(train), mfcc, basis_options));
     const auto test = check(pipeline::load_corpus(flags->test, test_selection, mfcc, &prepared.basis.head));
 
     std::mutex log_mutex;
@@ -172,11 +174,11 @@ void add_sweep_command(CLI::App& app) {
       const Task& task = todo[i];
       try {
         const auto t0 = std::chrono::steady_clock::now();
-        pipeline::HmmConfiguration configuration{task.states, task.mixtures, task.covariance,
+        HmmConfiguration configuration{task.states, task.mixtures, task.covariance,
                                                  ContextWindow::symmetric(task.context), flags->seed};
         BaumWelchOptions options = flags->baum_welch.resolve();  // serial inside a task: tasks are the parallelism
         TrainingReport report;
-        const Model model = check(pipeline::train_model(prepared, configuration, options, flags->train, &report));
+        const Model model = check(train_model(prepared, configuration, options, flags->train, io::model_date_utc(), &report));
         const auto t1 = std::chrono::steady_clock::now();
         double scores[3][2];
         const InversionMethod methods[3] = {InversionMethod::kHmmi, InversionMethod::kMmse, InversionMethod::kViterbi};
@@ -198,7 +200,7 @@ void add_sweep_command(CLI::App& app) {
         const int count = ++finished;
         const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
         std::fprintf(stderr, "[%d/%zu] %s N=%d M=%d tc=%d: AMSE %.3f ACC %.3f (%.0f s elapsed, ~%.0f s left)\n", count,
-                     todo.size(), pipeline::covariance_name(task.covariance), task.states, task.mixtures, task.context,
+                     todo.size(), covariance_name(task.covariance), task.states, task.mixtures, task.context,
                      scores[0][0], scores[0][1], elapsed, elapsed / count * (todo.size() - count));
       } catch (const CommandFailure& failure) {
         std::lock_guard<std::mutex> lock(log_mutex);

@@ -8,7 +8,9 @@
 
 #include "avhmm/io/model_file.h"
 #include "avhmm/io/thread_pool.h"
-#include "avhmm/pipeline/train_model.h"
+#include "avhmm/io/model_date.h"
+#include "avhmm/pipeline/dataset.h"
+#include "avhmm/training/train_model.h"
 #include "cli_options.h"
 #include "commands.h"
 #include "train_presets.h"
@@ -46,7 +48,7 @@ void add_train_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand("train", "Train an AV-HMM model on an audio-visual corpus (stage 1)");
   struct Flags {
     std::string corpus, output, covariance = "full", context = "5";
-    pipeline::HmmConfiguration configuration;
+    HmmConfiguration configuration;
     int components = 2;
     double frame_rate = 0;
     SelectionFlags selection;
@@ -146,7 +148,7 @@ void add_train_command(CLI::App& app) {
       if (!flags->quiet) std::fprintf(stderr, "preset %s: %s\n", preset->name.c_str(), train_preset_flags_text(*preset).c_str());
     }
     const pipeline::UtteranceSelection selection = flags->selection.resolve();
-    flags->configuration.covariance = check(pipeline::parse_covariance(flags->covariance));
+    flags->configuration.covariance = check(parse_covariance(flags->covariance));
     flags->configuration.context = check(parse_context(flags->context));
     auto info = check(corpus::read_corpus_info(flags->corpus));
     MfccOptions mfcc = flags->mfcc;
@@ -173,7 +175,7 @@ void add_train_command(CLI::App& app) {
     VisualBasisOptions basis_options;
     basis_options.num_components = flags->components;
     basis_options.ica.seed = flags->configuration.seed;
-    auto prepared = check(pipeline::prepare_training(std::move(loaded), mfcc, basis_options));
+    auto prepared = check(prepare_training(std::move(loaded), mfcc, basis_options));
     if (flags->adapt_seconds > 0) {
       FeatureNormalization& n = prepared.normalization;
       n.adapt_time_constant_frames = std::max(1.0, flags->adapt_seconds * mfcc.frame_rate_hz);
@@ -195,7 +197,7 @@ void add_train_command(CLI::App& app) {
       };
     }
     TrainingReport report;
-    Model model = check(pipeline::train_model(prepared, flags->configuration, options, prepared.corpus.info.name, &report));
+    Model model = check(train_model(prepared, flags->configuration, options, prepared.corpus.name, io::model_date_utc(), &report));
     model.provenance.notice = flags->notice;
     if (!warps.empty()) model.provenance.corpus += " + copies with the filterbank warped by " + warps;
     if (flags->streaming_lag >= 0) model.inversion.lag_frames = flags->streaming_lag;

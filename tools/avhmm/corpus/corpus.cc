@@ -347,24 +347,7 @@ Result<Utterance> read_utterance(const std::string& dir, const CorpusInfo& info,
 
 Result<std::vector<int>> neutral_frames_of(const CorpusInfo& info, int index, int frames) {
   const UtteranceInfo& u = info.utterances[index];
-  std::vector<int> out;
-  switch (info.neutral.method) {
-    case NeutralMethod::kFrame:
-      if (u.id == info.neutral.utterance) out.push_back(info.neutral.frame);
-      break;
-    case NeutralMethod::kUtteranceFrames:
-      out = u.neutral_frames;
-      break;
-    case NeutralMethod::kFirstLast:
-      for (int f = 0; f < std::min(info.neutral.count, frames); ++f) out.push_back(f);
-      for (int f = std::max(frames - info.neutral.count, info.neutral.count); f < frames; ++f) out.push_back(f);
-      break;
-  }
-  for (int f : out)
-    if (f < 0 || f >= frames)
-      return Status::Error("utterance " + u.id + ": neutral frame " + std::to_string(f) + " is out of range (0.." +
-                           std::to_string(frames - 1) + ")");
-  return out;
+  return avhmm::neutral_frames_of(info.neutral, u.id, u.neutral_frames, frames);
 }
 
 Result<CorpusWriter> CorpusWriter::create(const std::string& out, bool overwrite) {

@@ -13,23 +13,15 @@
 
 #include "avhmm/common/result.h"
 #include "avhmm/io/audio_file.h"
+#include "avhmm/training/training_corpus.h"
 #include "avhmm/visual/visual_basis.h"
 
 namespace avhmm::corpus {
 
-// How the neutral face f_0 of an utterance is chosen (docs/corpus.md, "neutral").
-enum class NeutralMethod {
-  kFrame,            // one explicit frame of one utterance, for the whole corpus
-  kUtteranceFrames,  // each utterance's listed neutral_frames (e.g. its silent frames)
-  kFirstLast,        // each utterance's first and last `count` frames
-};
-
-struct NeutralSpec {
-  NeutralMethod method = NeutralMethod::kFirstLast;
-  std::string utterance;  // kFrame
-  int frame = 0;          // kFrame
-  int count = 3;          // kFirstLast
-};
+// How the neutral face f_0 of an utterance is chosen (docs/corpus.md, "neutral"): the
+// core's type, which the in-memory training corpus shares.
+using avhmm::NeutralMethod;
+using avhmm::NeutralSpec;
 
 struct UtteranceInfo {
   std::string id;       // file stem: ID.wav, ID.marks.csv

@@ -1,33 +1,33 @@
-// From a corpus folder to the faces the visual basis works on: every utterance's marks,
-// head-normalised with one HeadReference, and each utterance's neutral face chosen as
-// corpus.json's "neutral" says (a per-utterance neutral removes between-utterance
-// offsets such as head pitch, which audio cannot predict; ../shared/method.md).
+// From a corpus folder to the core's in-memory corpus (training/training_corpus.h) and to
+// the head-normalised faces the visual basis works on (training/corpus_faces.h): the files
+// are read here, the arithmetic is the core's.
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "avhmm/common/result.h"
 #include "avhmm/corpus/corpus.h"
-#include "avhmm/visual/visual_basis.h"
+#include "avhmm/training/corpus_faces.h"
+#include "avhmm/training/training_corpus.h"
 
 namespace avhmm::corpus {
 
-struct CorpusFaces {
-  HeadReference head;
-  std::vector<Eigen::MatrixXd> faces;     // per utterance [T_u, P·dim], normalised; NaN rows missing
-  std::vector<Eigen::VectorXd> neutrals;  // per utterance f_0 [P·dim], normalised
-  Eigen::VectorXd mean_neutral;           // the corpus's f_0: mean of the utterances' neutrals
-};
+using avhmm::CorpusFaces;
+using avhmm::stacked_deformations;
 
-// Reads all utterances of the corpus in `dir` (checking them as read_utterance does).
-// `head` null: the reference is built from the corpus (corpus.json's reference_marks and
-// head_motion, positions = their mean over all frames); otherwise that reference is used.
+// corpus.json's layout fields as the core's CorpusLayout.
+CorpusLayout corpus_layout(const CorpusInfo& info);
+
+// Reads the corpus in `dir` (checking every utterance as read_utterance does) into the
+// core's type, one entry per utterance of `info` in its order: faces always (unless
+// audio-only), samples only where keep_audio[i] (all when null). An audio-only corpus's
+// utterances without audio are not read at all (id only).
+Result<TrainingCorpus> read_training_corpus(const std::string& dir, const CorpusInfo& info,
+                                            const std::vector<bool>* keep_audio = nullptr);
+
+// Reads all utterances of the corpus in `dir` and normalises their faces
+// (normalize_corpus_faces: `head` null builds the reference from the corpus).
 Result<CorpusFaces> load_corpus_faces(const std::string& dir, const CorpusInfo& info, const HeadReference* head);
-
-// Rows d_t = f_t − f_0(utterance) of all utterances stacked [ΣT_u, P·dim].
-Eigen::MatrixXd stacked_deformations(const CorpusFaces& faces);
 
 }  // namespace avhmm::corpus

@@ -1,33 +1,20 @@
-#include "avhmm/pipeline/train_model.h"
+#include "avhmm/training/train_model.h"
 
 #include <algorithm>
-#include <cstdlib>
-#include <ctime>
 
-#include "avhmm/fap/fap_mapping.h"
 #include "avhmm/hmm/initialize.h"
 #include "avhmm/pipeline/audio_features.h"
 #include "avhmm/version.h"
 
-namespace avhmm::pipeline {
+namespace avhmm {
 namespace {
 
-// The training date; SOURCE_DATE_EPOCH (the reproducible-builds convention) overrides the
-// clock so that a rebuilt model can be byte-identical.
-std::string utc_now() {
-  std::time_t now = std::time(nullptr);
-  if (const char* epoch = std::getenv("SOURCE_DATE_EPOCH")) now = static_cast<std::time_t>(std::strtoll(epoch, nullptr, 10));
-  char buffer[32];
-  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  return buffer;
-}
-
-// The FAP mapping of a corpus whose marks name lip feature points (corpus.json's
+// The FAP mapping of a corpus whose marks name lip feature points (the layout's
 // feature_points, else the names avhmm knows). Coordinates: 2-D corpora are image axes
 // (x right, y down), 3-D ones already in the MPEG-4 frame.
-Result<FapMapping> corpus_fap_mapping(const corpus::CorpusInfo& info, const VisualBasis& basis) {
+Result<FapMapping> corpus_fap_mapping(const CorpusLayout& layout, const VisualBasis& basis) {
   std::vector<std::pair<std::string, std::string>> points;
-  for (const auto& [mark, feature_point] : info.feature_points) points.emplace_back(feature_point, mark);
+  for (const auto& [mark, feature_point] : layout.feature_points) points.emplace_back(feature_point, mark);
   if (points.empty()) points = known_feature_points(basis.marks.names);
   if (points.empty()) return Status::Error("no mark of the corpus is a known MPEG-4 feature point");
   const AxisMap axes = basis.marks.dim == 2 ? AxisMap::image() : AxisMap::mpeg4(basis.marks.dim);
@@ -54,20 +41,21 @@ Result<CovarianceType> parse_covariance(const std::string& name) {
   return Status::Error("unknown covariance '" + name + "', expected full or diagonal");
 }
 
-Result<PreparedTraining> prepare_training(LoadedCorpus corpus, const MfccOptions& mfcc,
+Result<PreparedTraining> prepare_training(CorpusFeatures corpus, const MfccOptions& mfcc,
                                           const VisualBasisOptions& basis_options) {
-  if (corpus.info.audio_only) return Status::Error(corpus.info.name + " is audio-only: stage 1 needs marks");
+  if (corpus.layout.audio_only) return Status::Error(corpus.name + " is audio-only: stage 1 needs marks");
+  if (corpus.utterances.empty()) return Status::Error(corpus.name + ": no utterances to train on");
   PreparedTraining out;
   out.mfcc = mfcc;
   Eigen::VectorXd mean_neutral = Eigen::VectorXd::Zero(corpus.utterances.front().neutral.size());
-  for (const LoadedUtterance& u : corpus.utterances) mean_neutral += u.neutral;
+  for (const UtteranceFeatures& u : corpus.utterances) mean_neutral += u.neutral;
   mean_neutral /= static_cast<double>(corpus.utterances.size());
-  auto basis = build_visual_basis(corpus.info.marks, corpus.head, mean_neutral, deformations(corpus), basis_options,
+  auto basis = build_visual_basis(corpus.layout.marks, corpus.head, mean_neutral, deformations(corpus), basis_options,
                                   &out.basis_report);
   if (!basis.ok()) return basis.status();
   out.basis = std::move(basis).value();
   std::vector<Eigen::MatrixXd> mfcc_frames;
-  for (const LoadedUtterance& u : corpus.utterances) {
+  for (const UtteranceFeatures& u : corpus.utterances) {
     mfcc_frames.push_back(u.mfcc);
     auto visual = visual_coefficients(out.basis, u);
     if (!visual.ok()) return Status::Error("utterance " + u.id + ": " + visual.message());
@@ -76,7 +64,7 @@ Result<PreparedTraining> prepare_training(LoadedCorpus corpus, const MfccOptions
   auto normalization = estimate_normalization(mfcc_frames);
   if (!normalization.ok()) return normalization.status();
   out.normalization = std::move(normalization).value();
-  auto fap = corpus_fap_mapping(corpus.info, out.basis);
+  auto fap = corpus_fap_mapping(corpus.layout, out.basis);
   if (fap.ok()) {
     out.fap = std::move(fap).value();
   } else {
@@ -86,11 +74,11 @@ Result<PreparedTraining> prepare_training(LoadedCorpus corpus, const MfccOptions
   return out;
 }
 
-Result<std::vector<Eigen::MatrixXd>> audio_observations_of(const LoadedCorpus& corpus,
+Result<std::vector<Eigen::MatrixXd>> audio_observations_of(const CorpusFeatures& corpus,
                                                            const FeatureNormalization& normalization, ContextWindow context,
                                                            const FeatureProjection* projection) {
   std::vector<Eigen::MatrixXd> out;
-  for (const LoadedUtterance& u : corpus.utterances) {
+  for (const UtteranceFeatures& u : corpus.utterances) {
     auto observations = audio_observations(u.mfcc, &normalization, context, projection);
     if (!observations.ok()) return Status::Error("utterance " + u.id + ": " + observations.message());
     out.push_back(std::move(observations).value());
@@ -99,7 +87,8 @@ Result<std::vector<Eigen::MatrixXd>> audio_observations_of(const LoadedCorpus& c
 }
 
 Result<Model> train_model(const PreparedTraining& prepared, const HmmConfiguration& configuration,
-                          const BaumWelchOptions& options, const std::string& corpus_name, TrainingReport* report) {
+                          const BaumWelchOptions& options, const std::string& corpus_name, const std::string& date,
+                          TrainingReport* report) {
   auto audio = audio_observations_of(prepared.corpus, prepared.normalization, configuration.context);
   if (!audio.ok()) return audio.status();
   std::optional<FeatureProjection> projection;
@@ -114,7 +103,7 @@ Result<Model> train_model(const PreparedTraining& prepared, const HmmConfigurati
     projection = std::move(pca).value();
   }
   std::vector<std::string> ids;
-  for (const LoadedUtterance& u : prepared.corpus.utterances) ids.push_back(u.id);
+  for (const UtteranceFeatures& u : prepared.corpus.utterances) ids.push_back(u.id);
   auto sequences = joint_sequences(*audio, prepared.visual, ids);
   if (!sequences.ok()) return sequences.status();
   auto hmm = initialize_model(*sequences, configuration.states, configuration.mixtures, configuration.covariance,
@@ -138,9 +127,9 @@ Result<Model> train_model(const PreparedTraining& prepared, const HmmConfigurati
   model.provenance.iterations = static_cast<int>(trained->iterations.size());
   model.provenance.final_log_likelihood = trained->final_log_likelihood;
   model.provenance.tool_version = std::string("avhmm ") + kVersion;
-  model.provenance.date = utc_now();
+  model.provenance.date = date;
   AVHMM_RETURN_IF_ERROR(validate_model(model));
   return model;
 }
 
-}  // namespace avhmm::pipeline
+}  // namespace avhmm

@@ -1,23 +1,28 @@
-// Stage 1 of the paper as one function: a corpus → the complete avhmm Model (front end,
+// Stage 1 of the paper from corpus features: the complete avhmm Model (front end,
 // normalisation, visual basis, FAP mapping, AV-HMM trained by Baum-Welch). Split in two so
 // a sweep over N, M, tc reuses what does not depend on them.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "avhmm/common/result.h"
+#include "avhmm/fap/fap_mapping.h"
+#include "avhmm/frontend/context.h"
+#include "avhmm/frontend/feature_projection.h"
+#include "avhmm/frontend/normalization.h"
 #include "avhmm/hmm/baum_welch.h"
 #include "avhmm/model/model.h"
-#include "avhmm/pipeline/dataset.h"
+#include "avhmm/training/training_data.h"
 
-namespace avhmm::pipeline {
+namespace avhmm {
 
 // What stays the same across HMM configurations: the data, the visual basis, the MFCC
 // normalisation, and every utterance's visual coefficients.
 struct PreparedTraining {
-  LoadedCorpus corpus;
+  CorpusFeatures corpus;
   MfccOptions mfcc;
   VisualBasis basis;
   VisualBasisReport basis_report;
@@ -27,7 +32,7 @@ struct PreparedTraining {
   std::string fap_note;                 // why there is no mapping, or which FAPU was assumed
 };
 
-Result<PreparedTraining> prepare_training(LoadedCorpus corpus, const MfccOptions& mfcc,
+Result<PreparedTraining> prepare_training(CorpusFeatures corpus, const MfccOptions& mfcc,
                                           const VisualBasisOptions& basis_options);
 
 struct HmmConfiguration {
@@ -40,17 +45,18 @@ struct HmmConfiguration {
 };
 
 // Trains the AV-HMM of one configuration and assembles the model. `options` carries the
-// Baum-Welch settings (iterations, floors, parallel_for, progress).
+// Baum-Welch settings (iterations, floors, parallel_for, progress). `date` (UTC, ISO 8601)
+// goes into the provenance: the caller's clock, as the core has none.
 Result<Model> train_model(const PreparedTraining& prepared, const HmmConfiguration& configuration,
-                          const BaumWelchOptions& options, const std::string& corpus_name,
+                          const BaumWelchOptions& options, const std::string& corpus_name, const std::string& date,
                           TrainingReport* report = nullptr);
 
-// The audio observations o_at [T, Da] of every loaded utterance under a model's front end.
-Result<std::vector<Eigen::MatrixXd>> audio_observations_of(const LoadedCorpus& corpus,
+// The audio observations o_at [T, Da] of every utterance under a model's front end.
+Result<std::vector<Eigen::MatrixXd>> audio_observations_of(const CorpusFeatures& corpus,
                                                            const FeatureNormalization& normalization, ContextWindow context,
                                                            const FeatureProjection* projection = nullptr);
 
 const char* covariance_name(CovarianceType type);  // "full" | "diagonal"
 Result<CovarianceType> parse_covariance(const std::string& name);
 
-}  // namespace avhmm::pipeline
+}  // namespace avhmm
