@@ -4,13 +4,12 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <sstream>
 
 #include "avhmm/io/model_file.h"
 #include "avhmm/io/thread_pool.h"
 #include "avhmm/io/model_date.h"
 #include "avhmm/pipeline/dataset.h"
-#include "avhmm/training/train_model.h"
+#include "avhmm/training/train_corpus.h"
 #include "cli_options.h"
 #include "commands.h"
 #include "train_presets.h"
@@ -148,67 +147,54 @@ void add_train_command(CLI::App& app) {
       if (!flags->quiet) std::fprintf(stderr, "preset %s: %s\n", preset->name.c_str(), train_preset_flags_text(*preset).c_str());
     }
     const pipeline::UtteranceSelection selection = flags->selection.resolve();
-    flags->configuration.covariance = check(parse_covariance(flags->covariance));
-    flags->configuration.context = check(parse_context(flags->context));
-    auto info = check(corpus::read_corpus_info(flags->corpus));
-    MfccOptions mfcc = flags->mfcc;
-    mfcc.frame_rate_hz = flags->frame_rate > 0 ? flags->frame_rate : info.frame_rate_hz;
-    auto progress = [quiet = flags->quiet](int done, int total) {
-      if (!quiet && (done == total || done % 25 == 0)) std::fprintf(stderr, "\rloading utterances %d/%d", done, total);
-      if (!quiet && done == total) std::fprintf(stderr, "\n");
-    };
-    auto loaded = check(pipeline::load_corpus(flags->corpus, selection, mfcc, nullptr, progress));
-    std::string warps;  // "0.9, 1.1", for the ids of the copies and the provenance
-    for (double warp : flags->augment_warp) {
-      // The model's own front end stays unwarped; only these copies' features are.
-      MfccOptions warped = mfcc;
-      warped.warp_factor = warp;
-      std::ostringstream factor;
-      factor << warp;
-      warps += (warps.empty() ? "" : ", ") + factor.str();
-      auto copy = check(pipeline::load_corpus(flags->corpus, selection, warped, nullptr, progress));
-      for (pipeline::LoadedUtterance& u : copy.utterances) {
-        u.id += "@warp" + factor.str();
-        loaded.utterances.push_back(std::move(u));
-      }
-    }
-    VisualBasisOptions basis_options;
-    basis_options.num_components = flags->components;
-    basis_options.ica.seed = flags->configuration.seed;
-    auto prepared = check(prepare_training(std::move(loaded), mfcc, basis_options));
-    if (flags->adapt_seconds > 0) {
-      FeatureNormalization& n = prepared.normalization;
-      n.adapt_time_constant_frames = std::max(1.0, flags->adapt_seconds * mfcc.frame_rate_hz);
-      n.adapt_prior_frames = (flags->adapt_prior_seconds >= 0 ? flags->adapt_prior_seconds : flags->adapt_seconds) * mfcc.frame_rate_hz;
-      n.adapt_variance = !flags->adapt_mean_only;
-    }
+    TrainingOptions options;
+    options.hmm = flags->configuration;
+    options.hmm.covariance = check(parse_covariance(flags->covariance));
+    options.hmm.context = check(parse_context(flags->context));
+    options.components = flags->components;
+    options.mfcc = flags->mfcc;
+    options.frame_rate_hz = flags->frame_rate;
+    options.adapt_seconds = flags->adapt_seconds;
+    options.adapt_prior_seconds = flags->adapt_prior_seconds;
+    options.adapt_mean_only = flags->adapt_mean_only;
+    options.augment_warp = flags->augment_warp;
+    options.streaming_lag = flags->streaming_lag;
+    options.streaming_history = flags->streaming_history;
+    options.streaming_iterations = flags->streaming_iterations;
+    options.smoothing = flags->smoothing;
+    options.notice = flags->notice;
+    options.date = io::model_date_utc();
+    options.baum_welch = flags->baum_welch.resolve();
+    options.baum_welch.parallel_for = io::make_parallel_for(flags->baum_welch.threads);
     if (!flags->quiet) {
-      std::fprintf(stderr, "visual basis: K=%d from %d frames (%d missing skipped), FastICA %s in %d iterations\n",
-                   prepared.basis.num_components(), prepared.basis_report.frames_used,
-                   prepared.basis_report.frames_skipped, prepared.basis_report.ica_converged ? "converged" : "NOT converged",
-                   prepared.basis_report.ica_iterations);
-      if (!prepared.fap) std::fprintf(stderr, "no FAP mapping: %s\n", prepared.fap_note.c_str());
-    }
-    BaumWelchOptions options = flags->baum_welch.resolve();
-    options.parallel_for = io::make_parallel_for(flags->baum_welch.threads);
-    if (!flags->quiet) {
-      options.progress = [](const IterationReport& r) {
+      options.baum_welch.progress = [](const IterationReport& r) {
         std::fprintf(stderr, "iteration %3d  log-likelihood %.6e  %.2f s\n", r.iteration, r.log_likelihood, r.seconds);
       };
     }
-    TrainingReport report;
-    Model model = check(train_model(prepared, flags->configuration, options, prepared.corpus.name, io::model_date_utc(), &report));
-    model.provenance.notice = flags->notice;
-    if (!warps.empty()) model.provenance.corpus += " + copies with the filterbank warped by " + warps;
-    if (flags->streaming_lag >= 0) model.inversion.lag_frames = flags->streaming_lag;
-    if (flags->streaming_history >= 0) model.inversion.history_frames = flags->streaming_history;
-    if (flags->streaming_iterations >= 1) model.inversion.iterations = flags->streaming_iterations;
-    model.inversion.smoothing_sigma_frames = flags->smoothing;
+    const auto info = check(corpus::read_corpus_info(flags->corpus));
+    std::vector<int> selected;
+    const TrainingCorpus corpus = check(pipeline::read_training_corpus(flags->corpus, info, selection, &selected));
+    TrainingSummary summary;
+    const auto progress = [&, quiet = flags->quiet](const TrainingProgress& p) {
+      if (quiet) return true;
+      if (p.stage == TrainingStage::kFeatures && p.done > 0 && (p.done == p.total || p.done % 25 == 0))
+        std::fprintf(stderr, "\rutterance features %d/%d%s", p.done, p.total, p.done == p.total ? "\n" : "");
+      if (p.stage == TrainingStage::kBaumWelch && p.done == 0) {  // the basis is built: summary has it
+        const VisualBasisReport& b = summary.basis_report;
+        std::fprintf(stderr, "visual basis: K=%d from %d frames (%d missing skipped), FastICA %s in %d iterations\n",
+                     summary.components, b.frames_used, b.frames_skipped, b.ica_converged ? "converged" : "NOT converged",
+                     b.ica_iterations);
+        if (!summary.has_fap) std::fprintf(stderr, "no FAP mapping: %s\n", summary.fap_note.c_str());
+      }
+      return true;
+    };
+    const Model model = check(train_corpus(corpus, selected, options, progress, &summary));
     check(io::write_model_file(flags->output, model));
+    const TrainingReport& report = summary.report;
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::printf("wrote %s: N=%d M=%d %s context %s K=%d, %d sequences, %ld frames, log-likelihood %.6e, %s (%.1f s)\n",
                 flags->output.c_str(), flags->configuration.states, flags->configuration.mixtures,
-                flags->covariance.c_str(), context_name(flags->configuration.context).c_str(), prepared.basis.num_components(),
+                flags->covariance.c_str(), context_name(options.hmm.context).c_str(), summary.components,
                 report.num_sequences, report.total_frames, report.final_log_likelihood,
                 report.converged ? "converged" : "iteration cap reached", seconds);
     if (report.floored_variances || report.repaired_covariances || report.reseeded_mixtures || report.dead_states) {

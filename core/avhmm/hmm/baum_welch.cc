@@ -217,6 +217,7 @@ Result<TrainingReport> baum_welch(const std::vector<Eigen::MatrixXd>& sequences,
   SufficientStatistics stats;
   double previous = 0;
   for (int it = 0; it <= options.max_iterations; ++it) {
+    if (options.stop_requested && options.stop_requested()) return Status::Error(kTrainingCancelled);
     const auto start = Clock::now();
     IterationReport step;
     auto ll = expectation(sequences, data, *model, options, &stats, &step);

@@ -101,7 +101,14 @@ struct BaumWelchOptions {
   UpdateFlags update;
   ParallelFor parallel_for;                              // empty: serial
   std::function<void(const IterationReport&)> progress;  // after every iteration; may be empty
+  // Asked before every iteration's E-step; true stops training with the Status
+  // kTrainingCancelled (*model then holds the last completed model). May be empty.
+  std::function<bool()> stop_requested;
 };
+
+// The message of the Status a training stopped by stop_requested (or by a progress
+// callback, training/train_corpus.h) returns.
+inline constexpr const char* kTrainingCancelled = "training cancelled";
 
 // Trains *model in place from sequences (each [T_s, D], D = model->dim()). On success
 // *model is the re-estimated model; on failure (invalid model or data, underflow in the

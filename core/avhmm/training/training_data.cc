@@ -11,7 +11,7 @@ namespace avhmm {
 
 Result<CorpusFeatures> corpus_features(const TrainingCorpus& corpus, const std::vector<int>& selected,
                                        const MfccOptions& mfcc, const HeadReference* head,
-                                       const std::function<void(int, int)>& progress) {
+                                       const std::function<bool(int, int)>& progress) {
   if (selected.empty()) return Status::Error("corpus " + corpus.name + ": no utterances selected");
   AVHMM_RETURN_IF_ERROR(validate_training_corpus(corpus, &selected));
   CorpusFeatures out;
@@ -39,7 +39,8 @@ Result<CorpusFeatures> corpus_features(const TrainingCorpus& corpus, const std::
       features.neutral = faces.neutrals[index];
     }
     out.utterances.push_back(std::move(features));
-    if (progress) progress(static_cast<int>(i + 1), static_cast<int>(selected.size()));
+    if (progress && !progress(static_cast<int>(i + 1), static_cast<int>(selected.size())))
+      return Status::Error(kTrainingCancelled);
   }
   return out;
 }

@@ -11,6 +11,7 @@
 
 #include "avhmm/common/result.h"
 #include "avhmm/frontend/mfcc_options.h"
+#include "avhmm/hmm/baum_welch.h"
 #include "avhmm/training/training_corpus.h"
 #include "avhmm/visual/visual_basis.h"
 
@@ -35,11 +36,11 @@ struct CorpusFeatures {
 // MFCC with `mfcc` (its rate replaced by each utterance's) and, unless audio-only, the
 // faces normalised with `head` (null: built from every utterance of the corpus, as is a
 // corpus-wide neutral frame; so only the selected utterances need samples). Validates the
-// corpus first (validate_training_corpus). progress(done, total) after each utterance,
-// may be empty.
+// corpus first (validate_training_corpus). progress(done, total) after each utterance, may
+// be empty; returning false stops with the Status kTrainingCancelled (hmm/baum_welch.h).
 Result<CorpusFeatures> corpus_features(const TrainingCorpus& corpus, const std::vector<int>& selected,
                                        const MfccOptions& mfcc, const HeadReference* head,
-                                       const std::function<void(int, int)>& progress = {});
+                                       const std::function<bool(int, int)>& progress = {});
 
 // Deformations d_t = f_t − f_0(utterance) of all utterances [ΣT, P·dim].
 Eigen::MatrixXd deformations(const CorpusFeatures& corpus);

@@ -45,7 +45,10 @@ Result<LoadedCorpus> load_corpus(const std::string& dir, const UtteranceSelectio
   std::vector<int> selected;
   auto corpus = read_training_corpus(dir, *info, selection, &selected);
   if (!corpus.ok()) return corpus.status();
-  auto features = corpus_features(*corpus, selected, mfcc, head, progress);
+  auto features = corpus_features(*corpus, selected, mfcc, head, [&progress](int done, int total) {
+    if (progress) progress(done, total);
+    return true;
+  });
   if (!features.ok()) return Status::Error(dir + ": " + features.message());
   LoadedCorpus out;
   static_cast<CorpusFeatures&>(out) = std::move(features).value();
