@@ -273,6 +273,56 @@ export async function loadAvhmm(options = {}) {
     /** Offline MFCC of a whole signal → {count, dim, data: Float64Array [count·dim], row-major}. */
     computeMfcc: (samples, options = {}) =>
       unwrap(raw.computeMfcc(samples instanceof Float32Array ? samples : Float32Array.from(samples), options)),
+    /**
+     * Trains a model as `avhmm train` does (core/avhmm/training/train_corpus.h), on a corpus
+     * in memory; returns {json, blob: Uint8Array, summary}, the file pair loadModel and
+     * createLipSyncEngine take. Synchronous and CPU-bound (seconds to minutes): on a page,
+     * call it in a Worker.
+     *
+     * corpus: {name, layout, utterances}
+     *   layout: {frameRateHz (of the marks), markNames: [P], markDim: 2|3, units,
+     *            referenceMarks: [...], headMotion: 'none'|'translation'|'rigid'|'similarity',
+     *            featurePoints: {mark: '8.3'} (empty: the mark names avhmm knows),
+     *            neutral: {method: 'first_last', count: 3} | {method: 'utterance_frames'} |
+     *                     {method: 'frame', utterance, frame}}  (corpus.json's fields, docs/corpus.md)
+     *   utterances: [{id, samples: Float32Array (mono, ±1), sampleRateHz,
+     *                 faces: Float64Array [frames·P·dim], row-major, one frame per row,
+     *                 coordinate-major within it (x_1..x_P, y_1..y_P[, z_1..z_P]); NaN rows
+     *                 are missing frames; frames (optional: then a wrong width is reported as
+     *                 such), neutralFrames (for 'utterance_frames')}]
+     * options: the CLI's train flags in camelCase, with its defaults (docs/cli.md): states 4,
+     *   mixtures 2, covariance 'full'|'diagonal', context 5 or 'P:F', components 2, seed 1,
+     *   iterations 20, tolerance 1e-4, ridge 1e-3, varianceFloor 1e-3, kernel 'auto'|'portable'
+     *   (in wasm auto is portable too; native --kernel portable and wasm then agree to ~1e-14,
+     *   not bit for bit, as their libm differ), c0 false, numCeps 11, window 0, highFreq 5512.5,
+     *   frameRate 0 (the layout's), adaptSeconds 0, adaptPriorSeconds,
+     *   adaptMeanOnly, audioDims 0, augmentWarp [], streamingLag, streamingHistory,
+     *   streamingIterations, smoothing 0, notice ''; and date (provenance, default: now).
+     *   An unknown option throws.
+     * onProgress({stage: 'features'|'basis'|'baum-welch', done, total}): return false to
+     *   cancel; the call then throws Error('training cancelled').
+     * Bad input throws the core's message naming the utterance and field.
+     */
+    trainModel: (corpus, options = {}, onProgress = undefined) => {
+      const withDate = { ...options };
+      if (withDate.date === undefined) withDate.date = new Date().toISOString().replace(/\.\d{3}Z$/, 'Z');
+      // An exception thrown in the callback must not unwind through the wasm frames (the
+      // core has no C++ exceptions): it cancels, and is rethrown once training has returned.
+      let thrown = null;
+      const progress = typeof onProgress === 'function'
+        ? (event) => {
+          try {
+            return onProgress(event) !== false;
+          } catch (error) {
+            thrown = error;
+            return false;
+          }
+        }
+        : onProgress;
+      const result = raw.trainModel(corpus, withDate, progress);
+      if (thrown) throw thrown;
+      return unwrap(result);
+    },
     /** log Σ exp(x_i) of an array of numbers. */
     logSumExp: (values) => unwrap(raw.logSumExp(Array.from(values))),
     // MPEG-4 FAPs (core/avhmm/fap). Mappings travel as their JSON text (fap_mapping_json.h).

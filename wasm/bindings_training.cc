@@ -1,0 +1,350 @@
+// Bindings of training (core/avhmm/training/train_corpus.h): `avhmm train` from JS, on an
+// in-memory corpus, with the CLI's options in camelCase and its defaults, a progress
+// callback that can cancel, and the model returned in its file form {json, blob}, which
+// loadModel and createLipSyncEngine accept. The ES wrapper (avhmm.mjs, trainModel)
+// documents the shapes; every failure comes back as {ok: false, message} naming the
+// utterance or option.
+#include <emscripten/bind.h>
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "avhmm/frontend/context.h"
+#include "avhmm/model/model.h"
+#include "avhmm/training/train_corpus.h"
+#include "result_to_js.h"
+
+namespace avhmm::wasm {
+namespace {
+
+using emscripten::val;
+
+std::string type_of(const val& v) { return v.typeOf().as<std::string>(); }
+
+std::vector<std::string> keys_of(const val& object) {
+  return emscripten::vecFromJSArray<std::string>(val::global("Object").call<val>("keys", object));
+}
+
+// Reads field `key` of `object` for the message prefix `where` ("utterance s1: samples").
+struct Fields {
+  const val& object;
+  std::string where;
+
+  bool has(const char* key) const { return !object[key].isUndefined() && !object[key].isNull(); }
+  std::string at(const std::string& key) const { return where + key; }
+
+  Status number(const char* key, double* out) const {
+    if (!has(key)) return Status::Ok();
+    const val v = object[key];
+    if (!v.isNumber() || !std::isfinite(v.as<double>())) return Status::Error(at(key) + " must be a finite number");
+    *out = v.as<double>();
+    return Status::Ok();
+  }
+  Status integer(const char* key, int* out) const {
+    double d = *out;
+    AVHMM_RETURN_IF_ERROR(number(key, &d));
+    if (d != std::floor(d) || std::abs(d) > 1e9) return Status::Error(at(key) + " must be an integer");
+    *out = static_cast<int>(d);
+    return Status::Ok();
+  }
+  Status boolean(const char* key, bool* out) const {
+    if (!has(key)) return Status::Ok();
+    if (type_of(object[key]) != "boolean") return Status::Error(at(key) + " must be true or false");
+    *out = object[key].as<bool>();
+    return Status::Ok();
+  }
+  Status string(const char* key, std::string* out) const {
+    if (!has(key)) return Status::Ok();
+    if (!object[key].isString()) return Status::Error(at(key) + " must be a string");
+    *out = object[key].as<std::string>();
+    return Status::Ok();
+  }
+  Status strings(const char* key, std::vector<std::string>* out) const {
+    if (!has(key)) return Status::Ok();
+    if (!object[key].isArray()) return Status::Error(at(key) + " must be an array of strings");
+    out->clear();
+    for (const val& v : emscripten::vecFromJSArray<val>(object[key])) {
+      if (!v.isString()) return Status::Error(at(key) + " must be an array of strings");
+      out->push_back(v.as<std::string>());
+    }
+    return Status::Ok();
+  }
+  Status numbers(const char* key, std::vector<double>* out) const {
+    if (!has(key)) return Status::Ok();
+    const val v = object[key];
+    if (!v.isArray() && !v.instanceof(val::global("Float64Array")))
+      return Status::Error(at(key) + " must be an array of numbers");
+    out->assign(v["length"].as<size_t>(), 0.0);
+    for (size_t i = 0; i < out->size(); ++i) {
+      const val x = v[i];
+      if (!x.isNumber()) return Status::Error(at(key) + "[" + std::to_string(i) + "] must be a number");
+      (*out)[i] = x.as<double>();
+    }
+    return Status::Ok();
+  }
+};
+
+// One copy of a typed array into wasm memory (TypedArray.set), not a JS call per element.
+template <class T>
+Status copy_typed_array(const val& v, const char* type, const std::string& where, std::vector<T>* out) {
+  if (!v.instanceof(val::global(type))) return Status::Error(where + " must be a " + type);
+  out->resize(v["length"].as<size_t>());
+  val(emscripten::typed_memory_view(out->size(), out->data())).call<void>("set", v);
+  return Status::Ok();
+}
+
+Result<HeadMotion> parse_head_motion(const std::string& name, const std::string& where) {
+  if (name == "none") return HeadMotion::kNone;
+  if (name == "translation") return HeadMotion::kTranslation;
+  if (name == "rigid") return HeadMotion::kRigid;
+  if (name == "similarity") return HeadMotion::kSimilarity;
+  return Status::Error(where + " is \"" + name + "\", expected none, translation, rigid or similarity");
+}
+
+Result<NeutralSpec> parse_neutral(const val& js) {
+  NeutralSpec spec;
+  if (js.isUndefined() || js.isNull()) return spec;
+  if (type_of(js) != "object") return Status::Error("corpus.layout.neutral must be an object");
+  const Fields f{js, "corpus.layout.neutral."};
+  std::string method = "first_last";
+  AVHMM_RETURN_IF_ERROR(f.string("method", &method));
+  if (method == "first_last") {
+    spec.method = NeutralMethod::kFirstLast;
+    AVHMM_RETURN_IF_ERROR(f.integer("count", &spec.count));
+  } else if (method == "utterance_frames") {
+    spec.method = NeutralMethod::kUtteranceFrames;
+  } else if (method == "frame") {
+    spec.method = NeutralMethod::kFrame;
+    AVHMM_RETURN_IF_ERROR(f.string("utterance", &spec.utterance));
+    AVHMM_RETURN_IF_ERROR(f.integer("frame", &spec.frame));
+  } else {
+    return Status::Error("corpus.layout.neutral.method is \"" + method +
+                         "\", expected first_last, utterance_frames or frame");
+  }
+  return spec;
+}
+
+Result<CorpusLayout> parse_layout(const val& js) {
+  if (type_of(js) != "object" || js.isNull()) return Status::Error("corpus.layout must be an object");
+  CorpusLayout layout;
+  const Fields f{js, "corpus.layout."};
+  AVHMM_RETURN_IF_ERROR(f.number("frameRateHz", &layout.frame_rate_hz));
+  AVHMM_RETURN_IF_ERROR(f.strings("markNames", &layout.marks.names));
+  AVHMM_RETURN_IF_ERROR(f.integer("markDim", &layout.marks.dim));
+  AVHMM_RETURN_IF_ERROR(f.string("units", &layout.units));
+  AVHMM_RETURN_IF_ERROR(f.strings("referenceMarks", &layout.reference_marks));
+  std::string motion = "none";
+  AVHMM_RETURN_IF_ERROR(f.string("headMotion", &motion));
+  auto parsed = parse_head_motion(motion, "corpus.layout.headMotion");
+  if (!parsed.ok()) return parsed.status();
+  layout.head_motion = *parsed;
+  auto neutral = parse_neutral(js["neutral"]);
+  if (!neutral.ok()) return neutral.status();
+  layout.neutral = *neutral;
+  if (f.has("featurePoints")) {
+    const val points = js["featurePoints"];
+    if (type_of(points) != "object") return Status::Error("corpus.layout.featurePoints must be an object {mark: \"8.3\"}");
+    for (const std::string& mark : keys_of(points)) {
+      if (!points[mark].isString())
+        return Status::Error("corpus.layout.featurePoints." + mark + " must be a string such as \"8.3\"");
+      layout.feature_points[mark] = points[mark].as<std::string>();
+    }
+  }
+  return layout;
+}
+
+Result<TrainingUtterance> parse_utterance(const val& js, size_t index, const CorpusLayout& layout) {
+  const std::string at = "corpus.utterances[" + std::to_string(index) + "]";
+  if (type_of(js) != "object" || js.isNull()) return Status::Error(at + " must be an object");
+  TrainingUtterance u;
+  AVHMM_RETURN_IF_ERROR((Fields{js, at + "."}.string("id", &u.id)));
+  if (u.id.empty()) return Status::Error(at + ".id must be a non-empty string");
+  const std::string where = "utterance " + u.id + ": ";
+  const Fields f{js, where};
+  AVHMM_RETURN_IF_ERROR(f.number("sampleRateHz", &u.sample_rate_hz));
+  if (!f.has("samples")) return Status::Error(where + "samples is missing (a Float32Array)");
+  AVHMM_RETURN_IF_ERROR(copy_typed_array(js["samples"], "Float32Array", where + "samples", &u.samples));
+  if (!f.has("faces")) return Status::Error(where + "faces is missing (a Float64Array [frames · P·dim])");
+  std::vector<double> faces;
+  AVHMM_RETURN_IF_ERROR(copy_typed_array(js["faces"], "Float64Array", where + "faces", &faces));
+  // Rows from `frames` when given (then a wrong width is reported as such), else from P·dim.
+  const long size = static_cast<long>(faces.size());
+  long width = layout.marks.face_size();
+  int frames = 0;
+  AVHMM_RETURN_IF_ERROR(f.integer("frames", &frames));
+  if (f.has("frames")) {
+    if (frames < 1 || size % frames != 0)
+      return Status::Error(where + "faces has " + std::to_string(size) + " values, not a multiple of frames " +
+                           std::to_string(frames));
+    width = size / frames;
+  } else if (width < 1 || size % width != 0) {
+    return Status::Error(where + "faces has " + std::to_string(size) + " values, not a multiple of P·dim = " +
+                         std::to_string(width));
+  }
+  const long rows = width > 0 ? size / width : 0;
+  u.faces = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(faces.data(), rows, width);
+  std::vector<double> neutral_frames;
+  AVHMM_RETURN_IF_ERROR(f.numbers("neutralFrames", &neutral_frames));
+  for (double n : neutral_frames) {
+    if (n != std::floor(n) || std::abs(n) > 1e9) return Status::Error(where + "neutralFrames must hold frame numbers");
+    u.neutral_frames.push_back(static_cast<int>(n));
+  }
+  return u;
+}
+
+Result<TrainingCorpus> parse_corpus(const val& js) {
+  if (type_of(js) != "object" || js.isNull()) return Status::Error("corpus must be an object {name, layout, utterances}");
+  TrainingCorpus corpus;
+  corpus.name = "corpus";
+  AVHMM_RETURN_IF_ERROR((Fields{js, "corpus."}.string("name", &corpus.name)));
+  auto layout = parse_layout(js["layout"]);
+  if (!layout.ok()) return layout.status();
+  corpus.layout = *layout;
+  const val utterances = js["utterances"];
+  if (!utterances.isArray()) return Status::Error("corpus.utterances must be an array");
+  const size_t n = utterances["length"].as<size_t>();
+  for (size_t i = 0; i < n; ++i) {
+    auto u = parse_utterance(utterances[i], i, corpus.layout);
+    if (!u.ok()) return u.status();
+    corpus.utterances.push_back(std::move(u).value());
+  }
+  return corpus;
+}
+
+// The CLI's train flags in camelCase (docs/cli.md); an unknown key is an error, so that a
+// misspelt option does not silently train with the default.
+Result<TrainingOptions> parse_options(const val& js) {
+  TrainingOptions o;
+  if (js.isUndefined() || js.isNull()) return o;
+  if (type_of(js) != "object") return Status::Error("trainModel: options must be an object");
+  const Fields f{js, "trainModel: option "};
+  for (const std::string& key : keys_of(js)) {
+    const char* k = key.c_str();
+    Status s = Status::Ok();
+    if (key == "states") s = f.integer(k, &o.hmm.states);
+    else if (key == "mixtures") s = f.integer(k, &o.hmm.mixtures);
+    else if (key == "components") s = f.integer(k, &o.components);
+    else if (key == "audioDims") s = f.integer(k, &o.hmm.audio_dims);
+    else if (key == "numCeps") s = f.integer(k, &o.mfcc.num_ceps);
+    else if (key == "c0") s = f.boolean(k, &o.mfcc.include_c0);
+    else if (key == "window") s = f.number(k, &o.mfcc.window_length_s);
+    else if (key == "highFreq") s = f.number(k, &o.mfcc.high_freq_hz);
+    else if (key == "frameRate") s = f.number(k, &o.frame_rate_hz);
+    else if (key == "adaptSeconds") s = f.number(k, &o.adapt_seconds);
+    else if (key == "adaptPriorSeconds") s = f.number(k, &o.adapt_prior_seconds);
+    else if (key == "adaptMeanOnly") s = f.boolean(k, &o.adapt_mean_only);
+    else if (key == "augmentWarp") s = f.numbers(k, &o.augment_warp);
+    else if (key == "streamingLag") s = f.integer(k, &o.streaming_lag);
+    else if (key == "streamingHistory") s = f.integer(k, &o.streaming_history);
+    else if (key == "streamingIterations") s = f.integer(k, &o.streaming_iterations);
+    else if (key == "smoothing") s = f.number(k, &o.smoothing);
+    else if (key == "notice") s = f.string(k, &o.notice);
+    else if (key == "date") s = f.string(k, &o.date);
+    else if (key == "iterations") s = f.integer(k, &o.baum_welch.max_iterations);
+    else if (key == "tolerance") s = f.number(k, &o.baum_welch.tolerance);
+    else if (key == "ridge") s = f.number(k, &o.baum_welch.ridge);
+    else if (key == "varianceFloor") s = f.number(k, &o.baum_welch.variance_floor);
+    else if (key == "seed") {
+      double d = 1;
+      s = f.number(k, &d);
+      if (s.ok() && (d < 0 || d != std::floor(d) || d > 9007199254740992.0))
+        s = Status::Error("trainModel: option seed must be a non-negative integer");
+      o.hmm.seed = static_cast<std::uint64_t>(d);
+    } else if (key == "covariance") {
+      std::string name;
+      s = f.string(k, &name);
+      if (s.ok()) {
+        auto c = parse_covariance(name);
+        if (c.ok()) o.hmm.covariance = *c;
+        else s = Status::Error("trainModel: option covariance: " + c.message());
+      }
+    } else if (key == "context") {
+      // "5", "3:1" or a number tc.
+      const val v = js[k];
+      const std::string text = v.isNumber() ? std::to_string(v.as<int>()) : v.isString() ? v.as<std::string>() : "";
+      auto c = parse_context(text);
+      if (c.ok()) o.hmm.context = *c;
+      else s = Status::Error("trainModel: option context: " + c.message());
+    } else if (key == "kernel") {
+      std::string name;
+      s = f.string(k, &name);
+      if (s.ok() && name == "portable") o.baum_welch.kernel = ProjectionKernel::kPortable;
+      else if (s.ok() && name != "auto") s = Status::Error("trainModel: option kernel is \"" + name + "\", expected auto or portable");
+    } else {
+      s = Status::Error("trainModel: unknown option " + key);
+    }
+    AVHMM_RETURN_IF_ERROR(s);
+  }
+  return o;
+}
+
+val summary_to_js(const TrainingSummary& s) {
+  val out = val::object();
+  out.set("components", s.components);
+  out.set("basisFramesUsed", s.basis_report.frames_used);
+  out.set("basisFramesSkipped", s.basis_report.frames_skipped);
+  out.set("icaConverged", s.basis_report.ica_converged);
+  out.set("icaIterations", s.basis_report.ica_iterations);
+  out.set("hasFaps", s.has_fap);
+  out.set("fapNote", s.fap_note);
+  out.set("iterations", static_cast<int>(s.report.iterations.size()));
+  out.set("finalLogLikelihood", s.report.final_log_likelihood);
+  out.set("converged", s.report.converged);
+  out.set("numSequences", s.report.num_sequences);
+  out.set("totalFrames", static_cast<double>(s.report.total_frames));
+  val ll = val::array(), seconds = val::array();
+  for (const IterationReport& r : s.report.iterations) {
+    ll.call<void>("push", r.log_likelihood);
+    seconds.call<void>("push", r.seconds);
+  }
+  out.set("logLikelihoods", ll);    // per iteration, of the model before its M-step
+  out.set("iterationSeconds", seconds);  // per iteration, wall clock (E-step + M-step)
+  out.set("flooredVariances", s.report.floored_variances);
+  out.set("repairedCovariances", s.report.repaired_covariances);
+  out.set("reseededMixtures", s.report.reseeded_mixtures);
+  out.set("deadStates", s.report.dead_states);
+  return out;
+}
+
+// → {ok, value: {json, blob: Uint8Array, summary}} | {ok: false, message}. `progress`:
+// undefined or a function ({stage, done, total}) → false to cancel.
+val train_model_js(const val& corpus_js, const val& options_js, const val& progress_js) {
+  auto corpus = parse_corpus(corpus_js);
+  if (!corpus.ok()) return error_to_js(corpus.status());
+  auto options = parse_options(options_js);
+  if (!options.ok()) return error_to_js(options.status());
+  TrainingProgressFn progress;
+  if (type_of(progress_js) == "function") {
+    progress = [&progress_js](const TrainingProgress& p) {
+      val event = val::object();
+      event.set("stage", std::string(training_stage_name(p.stage)));
+      event.set("done", p.done);
+      event.set("total", p.total);
+      return !progress_js(event).isFalse();
+    };
+  } else if (!progress_js.isUndefined() && !progress_js.isNull()) {
+    return error_to_js(Status::Error("trainModel: progress must be a function"));
+  }
+  TrainingSummary summary;
+  auto model = train_corpus(*corpus, {}, *options, progress, &summary);
+  if (!model.ok()) return error_to_js(model.status());
+  auto serialized = serialize_model(*model);
+  if (!serialized.ok()) return error_to_js(serialized.status());
+  const std::string& blob = serialized->blob;
+  val out = val::object();
+  out.set("json", serialized->json);
+  // new Uint8Array(view) copies out of the wasm heap, which the next call may move.
+  out.set("blob", val::global("Uint8Array")
+                      .new_(val(emscripten::typed_memory_view(blob.size(), reinterpret_cast<const uint8_t*>(blob.data())))));
+  out.set("summary", summary_to_js(summary));
+  return value_to_js(out);
+}
+
+}  // namespace
+}  // namespace avhmm::wasm
+
+EMSCRIPTEN_BINDINGS(avhmm_training) { emscripten::function("trainModel", &avhmm::wasm::train_model_js); }
