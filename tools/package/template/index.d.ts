@@ -79,6 +79,19 @@ export interface LoadedModel {
  */
 export type ModelSource = string | URL | { json: string | Uint8Array | ArrayBuffer; blob: Uint8Array | ArrayBuffer; url?: string };
 
+/** An audio-visual corpus in memory, for Avhmm.trainModel (corpus.json's fields, docs/corpus.md). */
+export interface TrainingCorpus {
+  name?: string;
+  layout: {
+    frameRateHz: number; markNames: string[]; markDim: 2 | 3; units?: string; referenceMarks?: string[];
+    headMotion?: 'none' | 'translation' | 'rigid' | 'similarity'; featurePoints?: Record<string, string>;
+    neutral?: { method: 'first_last'; count?: number } | { method: 'utterance_frames' } | { method: 'frame'; utterance: string; frame: number };
+  };
+  /** faces: [frames·P·dim] row-major, a frame per row, x_1..x_P y_1..y_P (z_1..z_P); NaN rows are missing frames. */
+  utterances: Array<{ id: string; samples: Float32Array; sampleRateHz: number; faces: Float64Array; frames?: number;
+    neutralFrames?: number[] }>;
+}
+
 /** The instantiated wasm module (wasm/avhmm.mjs); see docs/js-api.md and docs/web.md. */
 export interface Avhmm {
   version: string;
@@ -96,6 +109,13 @@ export interface Avhmm {
   /** Parses .fap text → {name, frameRateHz, frames, warnings}: out-of-range values are kept and counted; a structure error throws naming the line. */
   parseFap(text: string, source?: string): { name: string; frameRateHz: number; frames: Array<{ number: number; faps: Faps }>;
     warnings: Array<{ fap: number; count: number; message: string; [field: string]: unknown }> };
+  /**
+   * `avhmm train` on a corpus in memory (docs/js-api.md, "Training in the page"): options are the
+   * CLI's train flags in camelCase; onProgress returning false cancels (throws 'training cancelled').
+   */
+  trainModel(corpus: TrainingCorpus, options?: Record<string, unknown>,
+    onProgress?: (progress: { stage: 'features' | 'basis' | 'baum-welch'; done: number; total: number }) => boolean | void):
+    { json: string; blob: Uint8Array; summary: Record<string, unknown> };
   /** The lower-level calls (createLipSyncEngine, invertBatch, computeMfcc, …): docs/js-api.md. */
   [call: string]: unknown;
 }
