@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Every benchmark in one invocation (`make bench`), each beside its peers from ../shared/peers
 # measured in the same run: MFCC (numpy, meyda, essentia.js…), Baum-Welch (numpy, pomegranate),
-# batch inversion (native vs wasm; factorised vs literal eq. 7) and the in-browser engine and
-# face. Prints each report; nothing is asserted. Needs ../shared (the peers' set-up runs once).
+# batch inversion (native vs wasm; factorised vs literal eq. 7), training (native vs wasm) and
+# the in-browser engine and face. Prints each report; nothing is asserted. Needs ../shared
+# (the peers' set-up runs once).
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 export PEERS_WORK=${PEERS_WORK:-/tmp/avhmm-peers}
@@ -21,6 +22,7 @@ build/native/tools/avhmm corpus synth -o build/bench/synth --seed 1 --utterances
 build/native/tools/avhmm train build/bench/synth -o build/bench/diag19.json -N 19 -M 3 --covariance diagonal -q
 build/native/tests/bench/avhmm_inversion_bench build/bench/diag19.json "$wav"
 node tests/bench/inversion_bench_wasm.mjs build/bench/diag19.json "$wav"
+section "Training: Baum-Welch per iteration, native vs wasm, GRID s1"; node tests/bench/training_bench_wasm.mjs
 section "In-browser engine"; node tests/bench/engine_page.mjs
 section "Engine in node (no page), 60 s of GRID s1 at 16 kHz, the models engine_page.mjs trained"
 sox $(ls ../shared/data/grid_s1/audio/*.wav | head -20) build/bench/grid60.wav
