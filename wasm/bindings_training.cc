@@ -265,7 +265,11 @@ Result<TrainingOptions> parse_options(const val& js) {
     } else if (key == "context") {
       // "5", "3:1" or a number tc.
       const val v = js[k];
-      const std::string text = v.isNumber() ? std::to_string(v.as<int>()) : v.isString() ? v.as<std::string>() : "";
+      std::string text = v.isString() ? v.as<std::string>() : "";
+      if (v.isNumber()) {
+        const double tc = v.as<double>();
+        text = tc == std::floor(tc) && std::abs(tc) < 1e6 ? std::to_string(static_cast<int>(tc)) : "not an integer";
+      }
       auto c = parse_context(text);
       if (c.ok()) o.hmm.context = *c;
       else s = Status::Error("trainModel: option context: " + c.message());

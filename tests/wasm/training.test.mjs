@@ -176,6 +176,7 @@ test('bad input throws naming the utterance and field', () => {
     { message: 'corpus.layout.headMotion is "wobble", expected none, translation, rigid or similarity' });
   assert.throws(bad(() => {}, { ...toyOptions, statse: 3 }), { message: 'trainModel: unknown option statse' });
   assert.throws(bad(() => {}, { ...toyOptions, states: 0 }), { message: 'training options: states 0, expected at least 1' });
+  assert.throws(bad(() => {}, { ...toyOptions, context: 2.5 }), { message: /^trainModel: option context: / });
   assert.throws(bad(() => {}, { ...toyOptions, covariance: 'spherical' }),
     { message: "trainModel: option covariance: unknown covariance 'spherical', expected full or diagonal" });
 });

@@ -69,7 +69,9 @@ struct TrainingSummary {
   TrainingReport report;
 };
 
-// Checks the options alone, naming the bad one (e.g. "states 0, expected at least 1").
+// Checks the options alone, naming the bad one by its trainModel (JS) name, which is the
+// CLI flag's in camelCase (e.g. "adaptSeconds -1, expected 0..3600"); the CLI's own checks
+// catch these first.
 Status validate_training_options(const TrainingOptions& options);
 
 // Trains on corpus.utterances[i] for i in `utterances` (empty: all); the faces of every
