@@ -20,6 +20,7 @@
 #include "avhmm/corpus/corpus.h"
 #include "avhmm/corpus/import_video_mesh.h"
 #include "avhmm/corpus/importers.h"
+#include "avhmm/training/face_mesh_marks.h"
 #include "corpus/corpus_test_support.h"
 #include "test_support.h"
 
@@ -65,12 +66,12 @@ TEST(MeshTrack, EachMarkTakesItsVertexAndFacelessFramesAreMissing) {
   ASSERT_EQ(track->faces.cols(), layout.marks.face_size());
   EXPECT_EQ(missing_frames(track->faces), std::vector<int>{2});
   // The inner-lip midpoints are the mesh's 13 and 14 (feature points 2.2 and 2.3).
-  EXPECT_EQ(mesh_vertex_for_ibug(62), 13);
-  EXPECT_EQ(mesh_vertex_for_ibug(66), 14);
-  EXPECT_EQ(mesh_vertex_for_ibug(8), 152);
-  EXPECT_EQ(mesh_vertex_for_ibug(0), -1);  // the jaw line is not a mark
+  EXPECT_EQ(face_mesh_vertex_for_ibug(62), 13);
+  EXPECT_EQ(face_mesh_vertex_for_ibug(66), 14);
+  EXPECT_EQ(face_mesh_vertex_for_ibug(8), 152);
+  EXPECT_EQ(face_mesh_vertex_for_ibug(0), -1);  // the jaw line is not a mark
   for (int m = 0; m < layout.marks.num_marks(); ++m) {
-    const int vertex = mesh_vertex_for_ibug(ibug[m]);
+    const int vertex = face_mesh_vertex_for_ibug(ibug[m]);
     ASSERT_GE(vertex, 0) << layout.marks.names[m];
     for (int f : {0, 3}) {
       EXPECT_EQ(track->faces(f, layout.marks.column(m, 0)), 1000 + vertex + f) << layout.marks.names[m];
@@ -96,15 +97,6 @@ TEST(MeshTrack, RefusesFilesItDidNotWrite) {
   auto c = read_mesh_track(dir / "short.csv");
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.message().find("expected frame,face,x0,y0,z0..x467,y467,z467"), std::string::npos) << c.message();
-}
-
-TEST(MeshNeutral, TheEndFramesWithAFaceElseTheFirstAndLastThatHaveOne) {
-  EXPECT_EQ(neutral_frames_with_face(10, {}, 3), (std::vector<int>{0, 1, 2, 7, 8, 9}));
-  EXPECT_EQ(neutral_frames_with_face(10, {0, 1, 8}, 3), (std::vector<int>{2, 7, 9}));
-  // No end frame has a face: the first and last three that do.
-  EXPECT_EQ(neutral_frames_with_face(12, {0, 1, 2, 9, 10, 11}, 3), (std::vector<int>{3, 4, 5, 6, 7, 8}));
-  EXPECT_EQ(neutral_frames_with_face(12, {0, 1, 2, 3, 4, 9, 10, 11}, 3), (std::vector<int>{5, 6, 7, 8}));
-  EXPECT_EQ(neutral_frames_with_face(4, {}, 3), (std::vector<int>{0, 1, 2, 3}));  // short: every frame once
 }
 
 bool have_browser() {

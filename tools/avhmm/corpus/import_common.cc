@@ -28,16 +28,4 @@ std::vector<int> frames_inside(const std::vector<std::pair<double, double>>& int
   return out;
 }
 
-Eigen::MatrixXd interpolate_rows(const Eigen::Ref<const Eigen::MatrixXd>& x, double from, double to, Eigen::Index frames) {
-  const Eigen::Index n = x.rows();
-  Eigen::MatrixXd out(frames, x.cols());
-  for (Eigen::Index k = 0; k < frames; ++k) {
-    const double pos = k / to * from;
-    const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(pos), n - 1);
-    const double w = std::min(pos - static_cast<double>(i), 1.0);
-    out.row(k) = i + 1 < n ? ((1 - w) * x.row(i) + w * x.row(i + 1)).eval() : x.row(n - 1).eval();
-  }
-  return out;
-}
-
 }  // namespace avhmm::corpus

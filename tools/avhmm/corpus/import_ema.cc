@@ -10,6 +10,7 @@
 #include "avhmm/corpus/importers.h"
 #include "avhmm/io/atomic_file.h"
 #include "avhmm/io/csv_table.h"
+#include "avhmm/training/frame_resampling.h"
 
 namespace avhmm::corpus {
 
@@ -105,7 +106,7 @@ Eigen::VectorXd resample_track(const Eigen::VectorXd& x, double source_rate, dou
   Eigen::VectorXd s(n);
   for (Eigen::Index i = 0; i < n; ++i)
     s(i) = 0.25 * x(std::max<Eigen::Index>(i - 1, 0)) + 0.5 * x(i) + 0.25 * x(std::min(i + 1, n - 1));
-  return interpolate_rows(s, source_rate, rate, frames);
+  return resample_constant_rate(s, source_rate, rate, frames);
 }
 
 }  // namespace

@@ -11,6 +11,8 @@
 #include "avhmm/corpus/importers.h"
 #include "avhmm/io/atomic_file.h"
 #include "avhmm/io/csv_table.h"
+#include "avhmm/training/frame_resampling.h"
+#include "avhmm/training/ibug68_layout.h"
 
 namespace avhmm::corpus {
 
@@ -20,35 +22,6 @@ namespace {
 
 constexpr double kGridFrameRate = 25.0;
 constexpr double kAlignUnitsPerSecond = 25000.0;  // GRID .align times (SOURCE.txt)
-
-// iBUG-300W index → mark name. Left/right are the subject's own (image right = subject left).
-struct IbugMark {
-  int index;
-  const char* name;
-  const char* feature_point;  // MPEG-4 FP, "" when none corresponds
-};
-constexpr IbugMark kMarks[] = {
-    {48, "lip_corner_right", "8.4"},      {49, "upper_lip_outer_right", "8.6"},
-    {50, "upper_lip_peak_right", "8.9"},  {51, "upper_lip_outer_mid", "8.1"},
-    {52, "upper_lip_peak_left", "8.10"},  {53, "upper_lip_outer_left", "8.5"},
-    {54, "lip_corner_left", "8.3"},       {55, "lower_lip_outer_left", "8.7"},
-    {56, "lower_lip_outer_left_mid", ""}, {57, "lower_lip_outer_mid", "8.2"},
-    {58, "lower_lip_outer_right_mid", ""}, {59, "lower_lip_outer_right", "8.8"},
-    {60, "inner_lip_corner_right", "2.5"}, {61, "upper_lip_inner_right", "2.7"},
-    {62, "upper_lip_inner_mid", "2.2"},   {63, "upper_lip_inner_left", "2.6"},
-    {64, "inner_lip_corner_left", "2.4"}, {65, "lower_lip_inner_left", "2.8"},
-    {66, "lower_lip_inner_mid", "2.3"},   {67, "lower_lip_inner_right", "2.9"},
-    {8, "chin", "2.1"},
-    {27, "nose_bridge", ""},              {28, "nose_ridge_upper", ""},
-    {29, "nose_ridge_lower", ""},         {30, "nose_tip", "9.3"},
-    {31, "nostril_right", ""},            {32, "nose_base_right", ""},
-    {33, "subnasale", "9.15"},            {34, "nose_base_left", ""},
-    {35, "nostril_left", ""},
-};
-// Nose points that do not move with speech: bridge, ridge, tip and the nostril wings
-// (33 and its neighbours follow the upper lip a little, so they are not references).
-constexpr const char* kReferences[] = {"nose_bridge", "nose_ridge_upper", "nose_ridge_lower", "nose_tip",
-                                       "nostril_right", "nostril_left"};
 
 struct Segment {
   double start_s, end_s;
@@ -127,8 +100,8 @@ Result<Eigen::MatrixXd> read_landmarks68(const std::string& csv_path, const Mark
     if (v(f, 1) != static_cast<double>(f))
       return Status::Error(csv_path + ": row " + std::to_string(f) + " has frame " + std::to_string(v(f, 1)));
     for (int m = 0; m < marks.num_marks(); ++m) {
-      faces(f, marks.column(m, 0)) = v(f, 3 + 2 * kMarks[m].index);
-      faces(f, marks.column(m, 1)) = v(f, 4 + 2 * kMarks[m].index);
+      faces(f, marks.column(m, 0)) = v(f, 3 + 2 * kIbug68Marks[m].ibug_index);
+      faces(f, marks.column(m, 1)) = v(f, 4 + 2 * kIbug68Marks[m].ibug_index);
     }
   }
   return faces;
@@ -140,14 +113,7 @@ Status import_folder(const std::string& dir, const std::string& out, bool overwr
   CorpusInfo info;
   info.name = spec.name;
   info.frame_rate_hz = spec.frame_rate_hz;
-  info.units = "px";
-  info.marks.dim = 2;
-  for (const IbugMark& m : kMarks) {
-    info.marks.names.push_back(m.name);
-    if (*m.feature_point) info.feature_points[m.name] = m.feature_point;
-  }
-  for (const char* r : kReferences) info.reference_marks.push_back(r);
-  info.head_motion = HeadMotion::kSimilarity;
+  set_ibug68_layout(&info, nullptr);
   info.neutral.method = spec.neutral_from_silence ? NeutralMethod::kUtteranceFrames : NeutralMethod::kFirstLast;
   info.source = spec.source;
   info.licence = spec.licence;
@@ -183,7 +149,7 @@ Status import_folder(const std::string& dir, const std::string& out, bool overwr
                             " fps resampled to " + std::to_string(frames) + " at " + format_rate(rate) + " fps");
     const Eigen::MatrixXd faces = clip_fps == rate && frames == tracked->rows()
                                       ? *tracked
-                                      : interpolate_rows(*tracked, clip_fps, rate, frames);
+                                      : resample_constant_rate(*tracked, clip_fps, rate, frames);
     UtteranceInfo ui;
     ui.id = id;
     ui.speaker = speaker;
@@ -253,19 +219,16 @@ Result<std::vector<std::string>> folder_ids(const fs::path& root, const std::vec
 }  // namespace
 
 void set_ibug68_layout(CorpusInfo* info, std::vector<int>* ibug_indices) {
-  info->units = "px";
-  info->marks.dim = 2;
-  info->marks.names.clear();
-  info->feature_points.clear();
-  info->reference_marks.clear();
-  if (ibug_indices) ibug_indices->clear();
-  for (const IbugMark& m : kMarks) {
-    info->marks.names.push_back(m.name);
-    if (*m.feature_point) info->feature_points[m.name] = m.feature_point;
-    if (ibug_indices) ibug_indices->push_back(m.index);
+  const CorpusLayout layout = ibug68_layout(info->frame_rate_hz);
+  info->units = layout.units;
+  info->marks = layout.marks;
+  info->feature_points = layout.feature_points;
+  info->reference_marks = layout.reference_marks;
+  info->head_motion = layout.head_motion;
+  if (ibug_indices) {
+    ibug_indices->clear();
+    for (const Ibug68Mark& m : kIbug68Marks) ibug_indices->push_back(m.ibug_index);
   }
-  for (const char* r : kReferences) info->reference_marks.push_back(r);
-  info->head_motion = HeadMotion::kSimilarity;
 }
 
 Status import_grid(const std::string& dir, const std::string& out, bool overwrite, const GridImportOptions& options,

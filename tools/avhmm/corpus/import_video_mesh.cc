@@ -14,6 +14,7 @@
 #include "avhmm/io/csv_table.h"
 #include "avhmm/tracking/video_audio.h"
 #include "avhmm/tracking/video_import.h"
+#include "avhmm/training/face_mesh_marks.h"
 
 namespace avhmm::corpus {
 
@@ -24,20 +25,8 @@ using io::run_program;
 
 namespace {
 
-constexpr int kMeshVertices = 468;
 constexpr int kTrackerMissingTool = 3;  // mesh_landmarks.mjs exit codes
 constexpr int kTrackerNoBrowser = 4;
-
-// iBUG-300W point → MediaPipe mesh vertex. Lips and chin: the vertices web/face/feature_points.json
-// gives their MPEG-4 feature points (8.x outer and 2.x inner lip contour, 2.1 chin), the points
-// between them on the same contours (FACEMESH_LIPS); nose: the vertex nearest to face-api's point
-// on GRID s1 (mean over 7 clips, 0.9-2.9 px), 2 being 9.15 (subnasale).
-constexpr std::pair<int, int> kIbugToMesh[] = {
-    {48, 61},  {49, 39},  {50, 37},  {51, 0},   {52, 267}, {53, 269}, {54, 291}, {55, 405},
-    {56, 314}, {57, 17},  {58, 84},  {59, 181}, {60, 78},  {61, 81},  {62, 13},  {63, 311},
-    {64, 308}, {65, 402}, {66, 14},  {67, 178}, {8, 152},  {27, 6},   {28, 197}, {29, 5},
-    {30, 4},   {31, 75},  {32, 20},  {33, 2},   {34, 250}, {35, 290},
-};
 
 std::string frame_list(const std::vector<int>& frames) {
   std::string list;
@@ -119,27 +108,6 @@ Status run_tracker(const MeshVideoImportOptions& options, const std::vector<std:
 
 }  // namespace
 
-std::vector<int> neutral_frames_with_face(int frames, const std::vector<int>& missing, int count) {
-  auto has_face = [&](int f) { return !std::binary_search(missing.begin(), missing.end(), f); };
-  std::vector<int> out;
-  for (int f = 0; f < frames; ++f)
-    if ((f < count || f >= frames - count) && has_face(f)) out.push_back(f);
-  if (!out.empty()) return out;
-  std::vector<int> tracked;
-  for (int f = 0; f < frames; ++f)
-    if (has_face(f)) tracked.push_back(f);
-  const size_t n = std::min(tracked.size(), static_cast<size_t>(2 * count));
-  out.assign(tracked.begin(), tracked.begin() + n / 2);
-  out.insert(out.end(), tracked.end() - (n - n / 2), tracked.end());
-  return out;
-}
-
-int mesh_vertex_for_ibug(int ibug_index) {
-  for (const auto& [ibug, vertex] : kIbugToMesh)
-    if (ibug == ibug_index) return vertex;
-  return -1;
-}
-
 Result<MeshTrack> read_mesh_track(const std::string& csv_path) {
   auto text = io::read_file(csv_path);
   if (!text.ok()) return text.status();
@@ -156,27 +124,24 @@ Result<MeshTrack> read_mesh_track(const std::string& csv_path) {
   if (!(track.frame_rate_hz > 0)) return Status::Error(csv_path + ": fps " + fields.at("fps") + " is not a frame rate");
   auto table = io::parse_csv(strip_comment_lines(*text), csv_path);
   if (!table.ok()) return table.status();
-  if (table->header.size() != 2 + 3 * kMeshVertices || table->header[0] != "frame" || table->header[1] != "face" ||
+  if (table->header.size() != 2 + 3 * kFaceMeshVertices || table->header[0] != "frame" || table->header[1] != "face" ||
       table->header[2] != "x0")
     return Status::Error(csv_path + ": " + std::to_string(table->header.size()) +
                          " columns, expected frame,face,x0,y0,z0..x467,y467,z467 (1406)");
-  CorpusInfo layout;
-  std::vector<int> ibug;
-  set_ibug68_layout(&layout, &ibug);
+  // The vertices, NaN in the frames the tracker found no face in (face = 0), to the core's mapping.
   const Eigen::MatrixXd& v = table->values;
-  track.faces.setConstant(v.rows(), layout.marks.face_size(), std::nan(""));
+  Eigen::MatrixXd vertices = v.rightCols(3 * kFaceMeshVertices);
   for (Eigen::Index f = 0; f < v.rows(); ++f) {
     if (v(f, 0) != static_cast<double>(f))
       return Status::Error(csv_path + ": row " + std::to_string(f) + " has frame " + std::to_string(v(f, 0)));
-    if (v(f, 1) == 0) continue;
-    for (int m = 0; m < layout.marks.num_marks(); ++m) {
-      const int vertex = mesh_vertex_for_ibug(ibug[m]);
-      track.faces(f, layout.marks.column(m, 0)) = v(f, 2 + 3 * vertex);
-      track.faces(f, layout.marks.column(m, 1)) = v(f, 3 + 3 * vertex);
-    }
-    if (!track.faces.row(f).allFinite())
-      return Status::Error(csv_path + ": frame " + std::to_string(f) + " has a face but non-finite coordinates");
+    if (v(f, 1) == 0) vertices.row(f).setConstant(std::nan(""));
   }
+  auto faces = face_mesh_to_marks(vertices);
+  if (!faces.ok()) return Status::Error(csv_path + ": " + faces.message());
+  track.faces = std::move(faces).value();
+  for (Eigen::Index f = 0; f < v.rows(); ++f)
+    if (v(f, 1) != 0 && !track.faces.row(f).allFinite())
+      return Status::Error(csv_path + ": frame " + std::to_string(f) + " has a face but non-finite coordinates");
   if (track.faces.rows() == 0) return Status::Error(csv_path + ": no frames");
   return track;
 }
@@ -234,7 +199,7 @@ Status import_videos_mesh(const std::vector<std::string>& inputs, const std::str
   CorpusInfo info;
   info.name = options.name.empty() ? fs::path(out).filename().string() : options.name;
   set_ibug68_layout(&info, nullptr);
-  // Neutral face per utterance: neutral_frames_with_face.
+  // Neutral face per utterance: the core's neutral_frames_with_face (face_mesh_marks.h).
   info.neutral.method = NeutralMethod::kUtteranceFrames;
   info.source = options.source.empty()
                     ? "videos tracked with the MediaPipe face mesh (@mediapipe/face_mesh, tools/track/mesh_landmarks.mjs); "

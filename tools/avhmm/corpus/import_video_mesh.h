@@ -1,9 +1,9 @@
 // `avhmm corpus import video --landmarks mesh`: a corpus folder (docs/corpus.md) from plain
 // talking-head videos (no painted marks). The MediaPipe face mesh runs on every decoded frame
 // in headless Chromium (tools/track/mesh_landmarks.mjs, spawned with node); its vertices are
-// mapped to the marks the iBUG-68 importers write (set_ibug68_layout: upper_lip_inner_mid,
-// lower_lip_inner_mid, …; the nose as reference marks, similarity head motion), so a corpus
-// from video has the layout of one from ../shared/data/grid_s1/landmarks68. One utterance per
+// mapped to the marks the iBUG-68 importers write by the core's face_mesh_marks.h, which a
+// page uses too (set_ibug68_layout: upper_lip_inner_mid, lower_lip_inner_mid, …; the nose as
+// reference marks, similarity head motion), so a corpus from video has the layout of one from ../shared/data/grid_s1/landmarks68. One utterance per
 // video (id = file stem); its sound track is extracted with ffmpeg as mono at the corpus's
 // sample rate. Frames without a face are missing (NaN) rows.
 #pragma once
@@ -41,18 +41,6 @@ struct MeshVideoImportOptions {
   std::function<void(const std::string&)> log;  // progress lines
 };
 
-// The mesh vertex (0..467) that stands for iBUG-300W point `ibug_index` (the points
-// set_ibug68_layout uses: 8, 27-35, 48-67), or -1. Lip contours and the chin are the
-// vertices of web/face/feature_points.json where it has the feature point.
-int mesh_vertex_for_ibug(int ibug_index);
-
-// The neutral frames of a video of `frames` frames with no face in `missing` (sorted): those
-// of the first and last `count` frames that have a face; when none of them has one, the first
-// and last `count` frames with a face (a take that begins before the speaker is in the
-// picture). Not simply the first frames with a face: after a broken start the speaker may be
-// talking already (GRID lgbf8n: frames 12-14 are speech, its last frames are rest).
-std::vector<int> neutral_frames_with_face(int frames, const std::vector<int>& missing, int count);
-
 // One CSV of mesh_landmarks.mjs.
 struct MeshTrack {
   double frame_rate_hz = 0;
@@ -63,7 +51,8 @@ struct MeshTrack {
 };
 
 // Reads and checks a mesh_landmarks.mjs CSV (comment line with fps, header
-// frame,face,x0,y0,z0..x467,y467,z467, frames counting 0, 1, …) and maps it to the marks.
+// frame,face,x0,y0,z0..x467,y467,z467, frames counting 0, 1, …) and maps it to the marks
+// with the core's face_mesh_to_marks (training/face_mesh_marks.h), as a page does in wasm.
 Result<MeshTrack> read_mesh_track(const std::string& csv_path);
 
 // Tracks every video (files or folders of them, as tracking::list_videos), then writes the

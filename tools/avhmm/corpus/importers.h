@@ -49,10 +49,11 @@ struct Landmarks68ImportOptions {
 Status import_landmarks68(const std::string& dir, const std::string& out, bool overwrite,
                           const Landmarks68ImportOptions& options, ImportReport* report);
 
-// The marks the iBUG-68 importers (grid, landmarks68) write, for other importers that must
-// produce the same layout (import video --landmarks mesh): names in corpus order, their MPEG-4
-// feature points, the reference marks, similarity head motion, 2-D pixels. `ibug_indices`
-// (if given) gets each mark's iBUG-300W point index, in the same order.
+// The marks the iBUG-68 importers (grid, landmarks68, video --landmarks mesh) write: the
+// core's ibug68_layout (training/ibug68_layout.h) — names in corpus order, their MPEG-4
+// feature points, the reference marks, similarity head motion, 2-D pixels — set in `info`
+// (its frame rate and neutral spec are left as they are). `ibug_indices` (if given) gets
+// each mark's iBUG-300W point index, in the same order.
 void set_ibug68_layout(CorpusInfo* info, std::vector<int>* ibug_indices);
 
 // Haskins IEEE EMA (../shared/data/haskins_ieee): ID_ema.csv at 100 Hz, ID.wav,
@@ -98,9 +99,5 @@ std::string strip_comment_lines(const std::string& text);
 // Frames f (of `frames` at `rate`) whose span [f/rate, (f+1)/rate) lies inside one of the
 // [start, end] intervals (seconds).
 std::vector<int> frames_inside(const std::vector<std::pair<double, double>>& intervals, int frames, double rate);
-// Rows of `x` (samples at `from` Hz) linearly interpolated at t = k / to for k < frames;
-// past the last sample it holds the last. A NaN neighbour makes the frame NaN (missing
-// marks are never interpolated over).
-Eigen::MatrixXd interpolate_rows(const Eigen::Ref<const Eigen::MatrixXd>& x, double from, double to, Eigen::Index frames);
 
 }  // namespace avhmm::corpus
