@@ -323,6 +323,37 @@ export async function loadAvhmm(options = {}) {
       if (thrown) throw thrown;
       return unwrap(result);
     },
+    // Face-mesh marks for trainModel (core/avhmm/training/face_mesh_marks.h, ibug68_layout.h,
+    // frame_resampling.h): the mapping `avhmm corpus import video --landmarks mesh` uses.
+    /**
+     * The corpus layout of face-mesh (and iBUG-68) marks, as trainModel's corpus.layout:
+     * {frameRateHz, markNames [30], markDim: 2, units: 'px', referenceMarks, headMotion:
+     * 'similarity', featurePoints, neutral: {method: 'utterance_frames'}} (each utterance then
+     * gives neutralFrames, e.g. faceMeshNeutralFrames). frameRateHz: of the resampled marks.
+     */
+    faceMeshLayout: (frameRateHz = 25) => unwrap(raw.faceMeshLayout(frameRateHz)),
+    /**
+     * MediaPipe face-mesh vertices (Float32Array or Float64Array [frames·468·3], a frame per
+     * row, x, y, z of every vertex in pixels, y down) → Float64Array faces [frames·30·2] in the
+     * layout's order (x_1..x_30, y_1..y_30 per frame). A frame whose vertices are NaN (no face)
+     * is a NaN row; a frame with only some non-finite throws naming the frame and vertex.
+     */
+    faceMeshToMarks: (vertices, frames) => unwrap(raw.faceMeshToMarks(vertices, frames)),
+    /**
+     * Frames tracked at `times` (seconds, increasing; Array or Float64Array [T]) with `faces`
+     * (Float64Array [T·D]) → Float64Array [K·D] on the grid k / frameRateHz, k = 0..K−1, linear
+     * between the neighbouring tracked frames, NaN (missing) where they are more than maxGapS
+     * apart or one is absent (before the first, after the last). K = `frames`, or by default
+     * floor(t_last · frameRateHz) + 1. Out-of-order times throw naming the index.
+     */
+    resampleTrackedFrames: (times, faces, frameRateHz, maxGapS, frames = 0) =>
+      unwrap(raw.resampleTrackedFrames(times, faces, frameRateHz, maxGapS, frames)),
+    /**
+     * The neutral frames of faces (Float64Array [frames·D], NaN rows = no face), as the mesh
+     * importer chooses them: those of the first and last `count` frames with a face (if none
+     * has one, the first and last `count` with a face). For the layout's 'utterance_frames'.
+     */
+    faceMeshNeutralFrames: (faces, frames, count = 3) => unwrap(raw.faceMeshNeutralFrames(faces, frames, count)),
     /** log Σ exp(x_i) of an array of numbers. */
     logSumExp: (values) => unwrap(raw.logSumExp(Array.from(values))),
     // MPEG-4 FAPs (core/avhmm/fap). Mappings travel as their JSON text (fap_mapping_json.h).
