@@ -93,7 +93,7 @@ function correlations(frames, reference, k) {
  * change between successive speech grabs and the change across the silence grabs (≥ 0.3 s
  * apart), as fractions of pixels whose max channel |Δ| > 24. The first grab of each part is kept in test-artifacts/.
  */
-async function checkMouth(page, loop, prefix, seconds, offset = 0) {
+async function checkMouth(page, loop, prefix, seconds, offset = 0, { requireGrabs = true } = {}) {
   const length = audio.samples.length / audio.sampleRateHz;
   // The silence ends a latency before the file does: looped (mic), the last frames' look-ahead
   // already hears the next loop (the estimate moved from 0.22 s before the end, measured).
@@ -138,8 +138,11 @@ async function checkMouth(page, loop, prefix, seconds, offset = 0) {
   }, { loop, offset, parts, seconds });
   if (result.speechPng.length) writeFileSync(artifactPath(`${prefix}-mouth-speech.png`), Buffer.from(result.speechPng));
   if (result.silencePng.length) writeFileSync(artifactPath(`${prefix}-mouth-silence.png`), Buffer.from(result.silencePng));
-  assert.ok(result.counts[0] >= 2, `only ${result.counts[0]} grabs during speech`);
-  assert.ok(result.counts[1] >= 2, `only ${result.counts[1]} grabs during silence`);
+  result.enough = result.counts[0] >= 2 && result.counts[1] >= 2;
+  if (requireGrabs) {
+    assert.ok(result.counts[0] >= 2, `only ${result.counts[0]} grabs during speech`);
+    assert.ok(result.counts[1] >= 2, `only ${result.counts[1]} grabs during silence`);
+  }
   return result;
 }
 
@@ -323,14 +326,24 @@ test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth mo
 test('file mode: streamed frames equal the engine on the file; offline render equals avhmm invert (batch) within 1e-6', { skip }, async () => {
   const browser = await launchBrowser();
   try {
-    const page = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=file&src=/test-audio/speech_then_silence.wav`,
-      { viewport: { width: 1280, height: 900 } });
-    await page.waitForSelector('body[data-app]', { timeout: 30000 });
-    await page.waitForFunction(() => window.avhmmApp.mode === 'file', null, { timeout: 45000 });
-    const info = await page.evaluate(() => ({ rate: window.avhmmApp.context.sampleRate, latency: window.avhmmApp.session.latencySeconds }));
-    assert.equal(info.rate, audio.sampleRateHz);  // a WAV plays at its own rate: nothing resampled
-    const loop = 1e9;  // no loop: the file plays once
-    const mouth = await checkMouth(page, loop, 'file', 2 * audio.samples.length / audio.sampleRateHz);
+    // The file plays once, and the mouth is grabbed while it plays: on a loaded machine the
+    // grabs (each a software render) can be too slow to land twice in its speech, so the file
+    // is played again in a fresh page, up to three times, rather than judged on too few grabs.
+    const attempts = 3;
+    let page, info, mouth;
+    for (let attempt = 1; ; attempt++) {
+      page = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=file&src=/test-audio/speech_then_silence.wav`,
+        { viewport: { width: 1280, height: 900 } });
+      await page.waitForSelector('body[data-app]', { timeout: 30000 });
+      await page.waitForFunction(() => window.avhmmApp.mode === 'file', null, { timeout: 45000 });
+      info = await page.evaluate(() => ({ rate: window.avhmmApp.context.sampleRate, latency: window.avhmmApp.session.latencySeconds }));
+      assert.equal(info.rate, audio.sampleRateHz);  // a WAV plays at its own rate: nothing resampled
+      const loop = 1e9;  // no loop: the file plays once
+      mouth = await checkMouth(page, loop, 'file', 2 * audio.samples.length / audio.sampleRateHz, 0, { requireGrabs: attempt === attempts });
+      if (mouth.enough) break;
+      console.log(`file: play ${attempt} grabbed the mouth ${mouth.counts[0]} times in speech, ${mouth.counts[1]} in silence; playing it again`);
+      await page.close();
+    }
     await page.waitForFunction(() => window.avhmmApp.mode === 'idle', null, { timeout: 45000 });
     const frames = await page.evaluate(() => window.avhmmApp.frames);
     // Same samples, same 128-sample quanta, same engine: the CLI's streaming output.
