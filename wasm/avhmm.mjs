@@ -323,6 +323,13 @@ export async function loadAvhmm(options = {}) {
       if (thrown) throw thrown;
       return unwrap(result);
     },
+    /**
+     * The held-out score of a model on utterances with tracked marks (trainModel's corpus
+     * shape, marks at the model's frame rate): per utterance Pearson r between the lip
+     * opening of the batch-inverted face and that of the tracked marks, the measure of
+     * `avhmm eval --opening` → {meanR, scored, utterances: [{id, r (NaN: unscored), frames}]}.
+     */
+    lipOpeningScore: (model, corpus) => unwrap(raw.lipOpeningScore(...modelParts(model), corpus)),
     // Face-mesh marks for trainModel (core/avhmm/training/face_mesh_marks.h, ibug68_layout.h,
     // frame_resampling.h): the mapping `avhmm corpus import video --landmarks mesh` uses.
     /**

@@ -2,10 +2,12 @@
 // in-memory corpus, with the CLI's options in camelCase and its defaults, a progress
 // callback that can cancel, and the model returned in its file form {json, blob}, which
 // loadModel and createLipSyncEngine accept. The ES wrapper (avhmm.mjs, trainModel)
-// documents the shapes; every failure comes back as {ok: false, message} naming the
+// documents the shapes; lipOpeningScore scores a model on held-out utterances of such a
+// corpus (the measure of `avhmm eval --opening`). Every failure comes back as {ok: false, message} naming the
 // utterance or option.
 #include <emscripten/bind.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -13,9 +15,13 @@
 
 #include <Eigen/Core>
 
+#include "avhmm/engine/offline_lip_sync.h"
+#include "avhmm/fap/fap_mapping.h"
 #include "avhmm/frontend/context.h"
+#include "avhmm/inversion/metrics.h"
 #include "avhmm/model/model.h"
 #include "avhmm/training/train_corpus.h"
+#include "avhmm/visual/lip_opening.h"
 #include "result_to_js.h"
 
 namespace avhmm::wasm {
@@ -348,7 +354,75 @@ val train_model_js(const val& corpus_js, const val& options_js, const val& progr
   return value_to_js(out);
 }
 
+// The lip midpoints of a mark set: its feature points (a corpus layout's, a model's FAP
+// mapping), else the names avhmm knows (fap_mapping.h).
+Result<LipOpeningMarks> opening_marks(const MarkLayout& marks, std::vector<std::pair<std::string, std::string>> points) {
+  if (points.empty()) points = known_feature_points(marks.names);
+  return find_lip_opening_marks(marks, points);
+}
+
+// The held-out score of a trained model on utterances with tracked marks, the measure of
+// `avhmm eval --opening` (Pearson r of the lip opening, visual/lip_opening.h): per utterance,
+// batch inversion of the samples (lip_sync_offline, the model's options) → the opening of
+// the estimated face against the opening of the tracked marks, frame for frame. The marks
+// must be at the model's frame rate (trainModel's frameRate default keeps the corpus's), so
+// nothing is resampled. → {ok, value: {meanR, scored, utterances: [{id, r, frames}]}}; an
+// unscorable utterance (a still mouth) has r NaN and does not count in meanR.
+val lip_opening_score_js(const std::string& json, const val& blob, const val& corpus_js) {
+  const std::vector<uint8_t> bytes = emscripten::convertJSArrayToNumberVector<uint8_t>(blob);
+  auto model = load_model(json, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  if (!model.ok()) return error_to_js(Status::Error("lipOpeningScore: model: " + model.message()));
+  auto corpus = parse_corpus(corpus_js);
+  if (!corpus.ok()) return error_to_js(corpus.status());
+  const CorpusLayout& layout = corpus->layout;
+  if (std::abs(layout.frame_rate_hz - model->mfcc.frame_rate_hz) > 1e-9)
+    return error_to_js(Status::Error("lipOpeningScore: corpus.layout.frameRateHz is " + std::to_string(layout.frame_rate_hz) +
+                                     ", expected the model's frame rate " + std::to_string(model->mfcc.frame_rate_hz)));
+  std::vector<std::pair<std::string, std::string>> corpus_points, model_points;
+  for (const auto& [mark, feature_point] : layout.feature_points) corpus_points.emplace_back(feature_point, mark);
+  if (model->fap) {
+    for (const FeaturePointMark& p : model->fap->points) model_points.emplace_back(p.feature_point, p.mark);
+  }
+  auto measured_marks = opening_marks(layout.marks, corpus_points);
+  if (!measured_marks.ok()) return error_to_js(Status::Error("lipOpeningScore: corpus: " + measured_marks.message()));
+  auto estimated_marks = opening_marks(model->basis.marks, model_points);
+  if (!estimated_marks.ok()) return error_to_js(Status::Error("lipOpeningScore: model: " + estimated_marks.message()));
+  OfflineLipSyncOptions options = OfflineLipSyncOptions::ForModel(*model);
+  options.compute_faps = false;  // the opening comes from the faces
+  val utterances = val::array();
+  double sum = 0;
+  int scored = 0;
+  for (const TrainingUtterance& u : corpus->utterances) {
+    auto track = lip_sync_offline(*model, u.samples.data(), u.samples.size(), u.sample_rate_hz, options);
+    if (!track.ok()) return error_to_js(Status::Error("utterance " + u.id + ": " + track.message()));
+    const Eigen::Index frames = std::min(track->faces.rows(), u.faces.rows());
+    const Eigen::VectorXd estimated = lip_opening(model->basis.marks, *estimated_marks, track->faces).head(frames);
+    const Eigen::VectorXd measured = lip_opening(layout.marks, *measured_marks, u.faces).head(frames);
+    int finite = 0;
+    for (Eigen::Index t = 0; t < frames; ++t) finite += std::isfinite(measured(t)) ? 1 : 0;
+    auto r = pearson_correlation(estimated, measured);
+    val e = val::object();
+    e.set("id", u.id);
+    e.set("frames", finite);
+    e.set("r", r.ok() ? *r : std::nan(""));
+    utterances.call<void>("push", e);
+    if (r.ok()) {
+      sum += *r;
+      ++scored;
+    }
+  }
+  if (scored == 0) return error_to_js(Status::Error("lipOpeningScore: no utterance could be scored (still mouths, or no tracked frames?)"));
+  val out = val::object();
+  out.set("meanR", sum / scored);
+  out.set("scored", scored);
+  out.set("utterances", utterances);
+  return value_to_js(out);
+}
+
 }  // namespace
 }  // namespace avhmm::wasm
 
-EMSCRIPTEN_BINDINGS(avhmm_training) { emscripten::function("trainModel", &avhmm::wasm::train_model_js); }
+EMSCRIPTEN_BINDINGS(avhmm_training) {
+  emscripten::function("trainModel", &avhmm::wasm::train_model_js);
+  emscripten::function("lipOpeningScore", &avhmm::wasm::lip_opening_score_js);
+}

@@ -180,3 +180,30 @@ test('bad input throws naming the utterance and field', () => {
   assert.throws(bad(() => {}, { ...toyOptions, covariance: 'spherical' }),
     { message: "trainModel: option covariance: unknown covariance 'spherical', expected full or diagonal" });
 });
+
+// lipOpeningScore (the training panel's held-out figure) is `avhmm eval --opening`'s measure:
+// a model trained on the GRID corpus, scored on the same corpus both ways, gives the same r.
+test('lipOpeningScore gives the r of avhmm eval --opening', { skip }, () => {
+  const cli = cliTrain('opening', ['--iterations', '3']);
+  const json = path.join(work, 'opening.json');
+  const expected = JSON.parse(execFileSync(cliPath, ['eval', json, corpusDir, '--opening', '--json']).toString());
+  const score = avhmm.lipOpeningScore(cli, gridCorpus);
+  assert.equal(score.scored, expected.scored);
+  assert.ok(Math.abs(score.meanR - expected.opening_r) < 1e-6, `wasm r ${score.meanR} vs CLI ${expected.opening_r}`);
+  score.utterances.forEach((u, i) => {
+    const e = expected.utterances[i];
+    assert.equal(u.id, e.id);
+    if (e.opening_r === null) assert.ok(Number.isNaN(u.r), u.id);
+    else assert.ok(Math.abs(u.r - e.opening_r) < 1e-6, `${u.id}: wasm r ${u.r} vs CLI ${e.opening_r}`);
+  });
+});
+
+test('lipOpeningScore scores a toy model, and refuses marks at another rate than the model', () => {
+  const trained = avhmm.trainModel(toyCorpus(), toyOptions);
+  const score = avhmm.lipOpeningScore(trained, toyCorpus(2));
+  assert.equal(score.utterances.length, 2);
+  assert.ok(score.scored >= 1 && score.meanR >= -1 && score.meanR <= 1, JSON.stringify(score));
+  const other = toyCorpus(2);
+  other.layout.frameRateHz = 25;
+  assert.throws(() => avhmm.lipOpeningScore(trained, other), { message: /^lipOpeningScore: corpus.layout.frameRateHz is 25/ });
+});
