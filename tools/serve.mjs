@@ -1,6 +1,7 @@
 #!/usr/bin/env node
 // Serves the demo page with no dependencies: web/ at /, the built wasm package at /wasm/,
-// the shipped models at /models/, three.js at /vendor/three/ and the face mesh at /face-data/. Cross-origin isolation
+// the shipped models at /models/, three.js at /vendor/three/, the face mesh at /face-data/ and the
+// MediaPipe face tracker (the training panel's) at /face-mesh/. Cross-origin isolation
 // headers are set so the page may use SharedArrayBuffer (audio ring buffers).
 //
 //   node tools/serve.mjs [--port 8080] [--host 127.0.0.1] [--wasm-dir build/wasm/wasm]
@@ -28,6 +29,7 @@ export function defaultMounts({ wasmDir = path.join(root, 'build/wasm/wasm') } =
     ['/models/', path.join(root, 'models')],
     ['/vendor/three/', path.join(root, 'node_modules/three')],
     ['/face-data/', path.join(root, 'build/face')],  // the face mesh, extracted by tools/face/extract_face_mesh.mjs
+    ['/face-mesh/', path.join(root, 'node_modules/@mediapipe/face_mesh')],  // the MediaPipe tracker of the training panel (web/train/)
     ['/', path.join(root, 'web')],
   ];
 }

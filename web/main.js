@@ -14,6 +14,7 @@
 import { getAvhmm, loadModel, createEngine } from './engine.js';
 import { checkSupport, decodePcm16Wav, monoSamples, openMicrophone, playBuffer, startSession, wavSampleRate } from './app/audio.js';
 import { ScrollingPlot } from './app/plot.js';
+import { createTrainPanel } from './train/panel.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -390,6 +391,21 @@ async function loadModelFiles(files) {
   }
 }
 
+// ---- "Train on my voice" (web/train/) ----
+/** Opens the training panel (made on first use): app.train is its API. */
+app.openTrainPanel = () => {
+  app.train ??= createTrainPanel({ container: $('train-panel'), avhmm: app.avhmm, useModel: useTrainedModel });
+  return app.train.open();
+};
+
+/** A model trained in the page ({url, json, blob}) runs in every mode, as one the user loads. */
+async function useTrainedModel(pair) {
+  const model = await loadModel(pair, { avhmm: app.avhmm });
+  app.liveModel = null;
+  await useModel(model);
+  showMessage('');
+}
+
 // ---- wiring ----
 const plots = {
   visual: new ScrollingPlot($('plot-visual'), ['v1', 'v2']),  // replaced per model (K series)
@@ -405,6 +421,7 @@ $('audio-file').addEventListener('change', async (event) => {
 });
 $('model-file').addEventListener('change', (event) => loadModelFiles(event.target.files));
 $('face-back').addEventListener('click', showFace);
+$('train-open').addEventListener('click', () => app.openTrainPanel());
 $('avatar-file').addEventListener('change', async (event) => {
   const file = event.target.files[0];
   if (file) await loadAvatar({ data: await file.arrayBuffer(), name: file.name });
@@ -434,6 +451,7 @@ async function main() {
     return;
   }
   app.fapTable = app.avhmm.fapTable();
+  $('train-open').disabled = false;
   const face = startFace(app.fapTable);
   const modelUrl = params.get('model') || '/models/default.json';
   // The microphone's low-latency model; ?model= alone means that model everywhere.

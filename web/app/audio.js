@@ -15,13 +15,14 @@ export function checkSupport() {
   if (typeof Atomics.waitAsync !== 'function') throw new Error('Atomics.waitAsync is not supported by this browser.');
 }
 
+/** The microphone's constraints: the processing that distorts MFCCs turned off (also the training panel's). */
+export const MICROPHONE_CONSTRAINTS = Object.freeze({ echoCancellation: false, noiseSuppression: false, autoGainControl: false, channelCount: 1 });
+
 /** getUserMedia with the processing that distorts MFCCs turned off; errors become readable. */
 export async function openMicrophone() {
   if (!navigator.mediaDevices?.getUserMedia) throw new Error('This browser cannot capture audio (no mediaDevices.getUserMedia).');
   try {
-    return await navigator.mediaDevices.getUserMedia({
-      audio: { echoCancellation: false, noiseSuppression: false, autoGainControl: false, channelCount: 1 },
-    });
+    return await navigator.mediaDevices.getUserMedia({ audio: MICROPHONE_CONSTRAINTS });
   } catch (error) {
     if (error.name === 'NotAllowedError' || error.name === 'SecurityError') {
       throw new Error('Microphone access was denied. Allow the microphone for this site (the address bar\'s permission icon) and press Start again.');
