@@ -21,6 +21,7 @@
 #include "avhmm/inversion/metrics.h"
 #include "avhmm/model/model.h"
 #include "avhmm/training/train_corpus.h"
+#include "avhmm/training/training_data.h"
 #include "avhmm/visual/lip_opening.h"
 #include "result_to_js.h"
 
@@ -361,13 +362,15 @@ Result<LipOpeningMarks> opening_marks(const MarkLayout& marks, std::vector<std::
   return find_lip_opening_marks(marks, points);
 }
 
-// The held-out score of a trained model on utterances with tracked marks, the measure of
-// `avhmm eval --opening` (Pearson r of the lip opening, visual/lip_opening.h): per utterance,
-// batch inversion of the samples (lip_sync_offline, the model's options) → the opening of
-// the estimated face against the opening of the tracked marks, frame for frame. The marks
-// must be at the model's frame rate (trainModel's frameRate default keeps the corpus's), so
-// nothing is resampled. → {ok, value: {meanR, scored, utterances: [{id, r, frames}]}}; an
-// unscorable utterance (a still mouth) has r NaN and does not count in meanR.
+// The held-out score of a trained model on utterances with tracked marks, what `avhmm eval
+// --opening` computes (Pearson r of the lip opening, visual/lip_opening.h): the corpus's
+// features as the CLI loads a test corpus (corpus_features: the model's MFCC options, the
+// faces head-normalised to the model's reference when the marks are the model's), batch
+// inversion (lip_sync_offline, the model's options) → the opening of the estimated face
+// against the opening of the marks, frame for frame. The marks must be at the model's frame
+// rate (trainModel's frameRate default keeps the corpus's), so nothing is resampled.
+// → {ok, value: {meanR, scored, utterances: [{id, r, frames}]}}; an unscorable utterance (a
+// still mouth) has r NaN and does not count in meanR.
 val lip_opening_score_js(const std::string& json, const val& blob, const val& corpus_js) {
   const std::vector<uint8_t> bytes = emscripten::convertJSArrayToNumberVector<uint8_t>(blob);
   auto model = load_model(json, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
@@ -387,13 +390,20 @@ val lip_opening_score_js(const std::string& json, const val& blob, const val& co
   if (!measured_marks.ok()) return error_to_js(Status::Error("lipOpeningScore: corpus: " + measured_marks.message()));
   auto estimated_marks = opening_marks(model->basis.marks, model_points);
   if (!estimated_marks.ok()) return error_to_js(Status::Error("lipOpeningScore: model: " + estimated_marks.message()));
+  std::vector<int> all(corpus->utterances.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  const bool same_marks = layout.marks.names == model->basis.marks.names && layout.marks.dim == model->basis.marks.dim;
+  auto features = corpus_features(*corpus, all, model->mfcc, same_marks ? &model->basis.head : nullptr);
+  if (!features.ok()) return error_to_js(Status::Error("lipOpeningScore: " + features.message()));
+  auto conditional = make_conditional_model(model->av);
+  if (!conditional.ok()) return error_to_js(conditional.status());
   OfflineLipSyncOptions options = OfflineLipSyncOptions::ForModel(*model);
   options.compute_faps = false;  // the opening comes from the faces
   val utterances = val::array();
   double sum = 0;
   int scored = 0;
-  for (const TrainingUtterance& u : corpus->utterances) {
-    auto track = lip_sync_offline(*model, u.samples.data(), u.samples.size(), u.sample_rate_hz, options);
+  for (const UtteranceFeatures& u : features->utterances) {
+    auto track = lip_sync_offline(*model, *conditional, u.mfcc, options);
     if (!track.ok()) return error_to_js(Status::Error("utterance " + u.id + ": " + track.message()));
     const Eigen::Index frames = std::min(track->faces.rows(), u.faces.rows());
     const Eigen::VectorXd estimated = lip_opening(model->basis.marks, *estimated_marks, track->faces).head(frames);
