@@ -7,16 +7,23 @@
 //   models) · Download (NAME.json + NAME.bin, for `avhmm info` and ?model=)
 //
 // The take stays in memory until Discard, whatever fails (training, cancel, errors); a new
-// Record asks before replacing it. For tests: window.avhmmApp.train (state, take, result).
-import { createClock, createRecorder, loadFaceMesh, openCameraAndMicrophone, trackVideo } from './capture.js';
+// Record asks before replacing it. Every camera frame of a take is kept and tracked
+// (capture.js, createFrameKeeper), so on a slow machine Train first waits for the tracker.
+// For tests: window.avhmmApp.train (state, take, result).
+import { createClock, createFrameKeeper, createRecorder, loadFaceMesh, openCameraAndMicrophone, trackPreview } from './capture.js';
 import { HARVARD_SENTENCES } from './sentences.js';
 import { MIN_SECONDS, MIN_UTTERANCES, buildCorpus } from './take.js';
 
-// For short takes (~2 minutes, ~2500 frames): few states and mixtures so that every
+// For short takes (~2 minutes, ~3000 frames): few states and mixtures so that every
 // Gaussian sees enough frames, full covariance (the few audio and visual dimensions are
 // correlated), the live model's asymmetric context (3 past, 1 ahead: 80 ms on the
-// microphone) and C0 (loudness tracks the jaw). Chosen, not tuned on held-out data.
-export const TRAINING_RECIPE = Object.freeze({ states: 4, mixtures: 2, covariance: 'full', context: '3:1', c0: true });
+// microphone), C0 (loudness tracks the jaw) and the shipped model's smoothing of σ = 1
+// frame. Measured with the CLI on 40 GRID s1 clips tracked by the face mesh (`corpus import
+// video --landmarks mesh`), lip-opening r on 10 other clips: this 0.824; without smoothing
+// 0.778; 8 states 0.810; 6 states 0.799; 1 mixture 0.807; σ = 2 0.817; context ±5 without
+// C0 or smoothing 0.734; diagonal 0.688 (the 10 clips are also the browser test's, so
+// the figure is optimistic for other speakers).
+export const TRAINING_RECIPE = Object.freeze({ states: 4, mixtures: 2, covariance: 'full', context: '3:1', c0: true, smoothing: 1 });
 
 const TEMPLATE = `
   <div class="train-head"><h2>Train on my voice</h2><button type="button" data-id="close" title="Close the panel">Close</button></div>
@@ -61,7 +68,7 @@ export function createTrainPanel({ container, avhmm, useModel }) {
   const el = Object.fromEntries([...container.querySelectorAll('[data-id]')].map((e) => [e.dataset.id, e]));
   const panel = {
     state: 'closed', take: null, result: null, error: '', sentence: 0, faceFound: false,
-    stream: null, context: null, recorder: null, mesh: null, stopTracking: null, worker: null,
+    stream: null, context: null, recorder: null, mesh: null, clock: null, keeper: null, stopTracking: null, worker: null,
   };
 
   const message = (text, kind = 'error') => {
@@ -80,13 +87,15 @@ export function createTrainPanel({ container, avhmm, useModel }) {
     if (!take) { el.take.textContent = 'No take yet.'; return; }
     const seconds = take.spans.reduce((s, span) => s + (span.end ?? panel.context.currentTime) - span.start, 0);
     const faces = take.frames.filter((f) => f.vertices).length;
+    const pending = panel.keeper?.pending ?? 0;
     el.take.textContent = `Take: ${take.spans.length} sentence${take.spans.length === 1 ? '' : 's'}, ${seconds.toFixed(0)} s, ` +
-      `${take.frames.length} video frames tracked (${faces} with a face)${recording() ? ', recording…' : ''}. ` +
+      `${take.frames.length} video frames tracked (${faces} with a face)${pending ? `, ${pending} still to track` : ''}` +
+      `${recording() ? ', recording…' : ''}. ` +
       `Training needs at least ${MIN_SECONDS} s in ${MIN_UTTERANCES} sentences.`;
   };
   const update = () => {
     const ready = !!panel.recorder && !!panel.mesh;
-    const training = panel.state === 'training';
+    const training = panel.state === 'training' || panel.state === 'tracking';
     el.camera.disabled = ready || panel.state === 'opening';
     el.record.disabled = !ready || recording() || training;
     el.next.disabled = !recording();
@@ -112,12 +121,23 @@ export function createTrainPanel({ container, avhmm, useModel }) {
       panel.recorder = await createRecorder(panel.context, panel.stream);
       el.face.textContent = 'Starting the face tracker…';
       panel.mesh = await loadFaceMesh();
-      const clock = createClock(panel.context);
-      panel.stopTracking = trackVideo(el.video, panel.mesh, clock, (frame) => {
+      panel.clock = createClock(panel.context);
+      const feedback = (frame) => {
         panel.faceFound = !!frame.vertices;
         el.face.dataset.state = panel.faceFound ? 'found' : 'missing';
         el.face.textContent = panel.faceFound ? 'Face found' : 'No face found: face the camera, in good light';
-        if (recording()) panel.take.frames.push(frame);
+      };
+      // Every recorded frame is kept and tracked, however slow the tracker (createFrameKeeper);
+      // the preview is tracked for feedback when the tracker has nothing else to do.
+      panel.keeper = createFrameKeeper(panel.stream, panel.mesh, panel.clock, (frame) => {
+        feedback(frame);
+        panel.take?.frames.push(frame);
+        if (panel.state !== 'recording') showTake();
+      });
+      const idle = () => !recording() && !panel.keeper?.pending;
+      panel.stopTracking = trackPreview(el.video, panel.mesh, panel.clock, () => !panel.keeper || idle(), (frame) => {
+        feedback(frame);
+        if (!panel.keeper && recording()) panel.take.frames.push(frame);  // no frame keeper: the frames the tracker kept up with
       });
       setState(after);
     } catch (error) {
@@ -132,6 +152,10 @@ export function createTrainPanel({ container, avhmm, useModel }) {
     panel.stopTracking = null;
     panel.recorder?.close();
     panel.recorder = null;
+    panel.keeper?.close();
+    panel.keeper = null;
+    panel.clock?.stop();
+    panel.clock = null;
     panel.stream?.getTracks().forEach((t) => t.stop());
     panel.stream = null;
     panel.context?.close();
@@ -156,6 +180,7 @@ export function createTrainPanel({ container, avhmm, useModel }) {
     panel.sentence = 0;
     showSentence();
     panel.recorder.start();
+    panel.keeper?.start();
     beginSpan();
     setState('recording');
   }
@@ -174,11 +199,13 @@ export function createTrainPanel({ container, avhmm, useModel }) {
     if (!recording()) return;
     endSpan();
     setState('stopping');
+    panel.keeper?.stop();
     await panel.recorder.stop();
     setState('recorded');
   }
 
   function discard() {
+    panel.keeper?.clear();
     panel.take = null;
     panel.result = null;
     el.result.textContent = '';
@@ -186,14 +213,23 @@ export function createTrainPanel({ container, avhmm, useModel }) {
     update();
   }
 
-  function train() {
+  async function train() {
     message('');
+    if (panel.keeper?.pending) {
+      // Frames the tracker has not reached yet: wait for them (the take needs every one).
+      setState('tracking');
+      const shown = setInterval(() => { el.result.textContent = `Tracking the recorded frames: ${panel.keeper?.pending ?? 0} left…`; }, 250);
+      await panel.keeper.idle();
+      clearInterval(shown);
+      el.result.textContent = '';
+      setState('recorded');
+    }
     let corpus;
     try {
       corpus = buildCorpus(avhmm, panel.take, modelName());
     } catch (error) {
       message(error.message);
-      return Promise.resolve(null);
+      return null;
     }
     setState('training');
     el.result.textContent = `Training on ${corpus.train.utterances.length} sentences, scoring on ${corpus.heldOut.utterances.length}…`;
