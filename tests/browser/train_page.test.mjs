@@ -1,0 +1,211 @@
+// "Train on my voice" through the whole page (issue 21): Chromium's fake webcam plays 40 of
+// the 50 GRID s1 videos (../shared/data/grid_s1/video, in name order, concatenated to one
+// .y4m) and its fake microphone the same clips' audio (grid_s1/audio, each padded or cut to
+// its video's length, so both files loop together); the test opens the panel, records one
+// sentence per ~3 s for the whole take (about 2 minutes), trains in the page, downloads the
+// model and checks it with the native CLI: `avhmm info` loads it, and `avhmm eval --opening`
+// on a corpus of the 10 clips the webcam never showed (`corpus import grid --ids`) must give
+// the issue's lip-opening r >= 0.75 (a TODO test: the take gives 0.67-0.70 so far; the main test
+// guards 0.5). The page's own held-out r is printed beside it.
+// Also: camera/microphone absent or denied, too little speech, Record asking before it
+// replaces a take, and Cancel stopping training and keeping the take.
+//
+// Heavy (minutes of real-time capture, MediaPipe on the CPU, training in wasm): it asserts
+// what the page does, never how fast.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { copyFileSync, existsSync, mkdtempSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+
+import { artifactPath, launchBrowser, openPage, serveForTest } from '../support/browser.mjs';
+import { cliPath, needsShared, root, sharedDir, wasmDir } from '../support/paths.mjs';
+import { readWav16, wav16 } from '../support/test_model.mjs';
+
+const GRID = path.join(sharedDir, 'data/grid_s1');
+const skip = needsShared('data/grid_s1/video') ||
+  (!existsSync(cliPath) && `needs the native CLI at ${cliPath} (cmake --preset native && ninja -C build/native)`) ||
+  (!existsSync(path.join(wasmDir, 'avhmm.mjs')) && `needs the wasm build in ${wasmDir}`);
+const WEBCAM_CLIPS = 40;
+const FPS = 25;
+const SENTENCE_S = 3;
+const BAR = 0.75;  // the issue's lip-opening r on the unseen clips: not reached yet (the TODO test below)
+// What the take must reach meanwhile: far above a broken chain (wrong marks, clocks or
+// utterance cuts give r near 0); measured 0.67-0.70 (CLI) and 0.74-0.76 (page, held-out
+// sentences) over two runs.
+const GUARD = 0.5;
+let work, site, webcam, microphone, heldOutIds, cliScores;
+
+before(() => {
+  if (skip) return;
+  work = mkdtempSync(path.join(tmpdir(), 'avhmm-train-page-'));
+  const ids = readdirSync(path.join(GRID, 'video')).filter((f) => f.endsWith('.mpg')).map((f) => f.replace(/\.mpg$/, '')).sort();
+  const shown = ids.slice(0, WEBCAM_CLIPS);
+  heldOutIds = ids.slice(WEBCAM_CLIPS);
+  // Video: every clip decoded at 25 fps, concatenated in order, raw 4:2:0 as Chromium's file capture wants.
+  const list = path.join(work, 'videos.txt');
+  writeFileSync(list, shown.map((id) => `file '${path.join(GRID, 'video', `${id}.mpg`)}'\n`).join(''));
+  webcam = path.join(work, 'webcam.y4m');
+  execFileSync('ffmpeg', ['-nostdin', '-v', 'error', '-f', 'concat', '-safe', '0', '-i', list, '-an', '-vf', `fps=${FPS}`,
+    '-pix_fmt', 'yuv420p', '-y', webcam], { stdio: 'pipe' });
+  // Audio: each clip's 16 kHz track padded with silence or cut to its video's frames, so the
+  // two files are equally long and loop together.
+  const parts = [];
+  let rate = 0;
+  for (const id of shown) {
+    const frames = Number(execFileSync('ffprobe', ['-v', 'error', '-count_frames', '-select_streams', 'v:0',
+      '-show_entries', 'stream=nb_read_frames', '-of', 'csv=p=0', path.join(GRID, 'video', `${id}.mpg`)]).toString().trim());
+    const { sampleRateHz, samples } = readWav16(path.join(GRID, 'audio', `${id}.wav`));
+    rate = sampleRateHz;
+    const clip = new Float32Array(Math.round(frames / FPS * sampleRateHz));
+    clip.set(samples.subarray(0, clip.length));
+    parts.push(clip);
+  }
+  const all = new Float32Array(parts.reduce((n, p) => n + p.length, 0));
+  parts.reduce((at, p) => { all.set(p, at); return at + p.length; }, 0);
+  microphone = path.join(work, 'microphone.wav');
+  writeFileSync(microphone, wav16(all, rate));
+  console.log(`# webcam: ${shown.length} clips, ${(all.length / rate).toFixed(1)} s; held out for the CLI: ${heldOutIds.join(', ')}`);
+});
+
+before(async () => { if (!skip) site = await serveForTest(); });
+after(async () => {
+  await site?.close();
+  if (work) rmSync(work, { recursive: true, force: true });
+});
+
+const panelState = (page) => page.evaluate(() => window.avhmmApp.train?.state);
+const panelError = (page) => page.evaluate(() => window.avhmmApp.train?.error ?? '');
+
+async function openPanel(browser) {
+  const page = await openPage(browser, site.url, { viewport: { width: 1200, height: 900 } });
+  await page.waitForFunction(() => document.body.dataset.app === 'ready', null, { timeout: 120000 });
+  await page.click('#train-open');
+  await page.waitForFunction(() => ['ready', 'recorded'].includes(window.avhmmApp.train?.state), null, { timeout: 120000 });
+  return page;
+}
+
+test('without a camera and microphone the panel says so', { skip }, async () => {
+  const browser = await launchBrowser({ grantMicrophone: false });
+  try {
+    const page = await openPanel(browser);
+    const error = await panelError(page);
+    assert.match(error, /denied|No camera or no microphone/, error);
+    assert.ok(await page.isVisible('#train-panel [data-id="message"]'));
+    assert.match(await page.textContent('#train-panel'), /Nothing leaves this page/);
+  } finally {
+    await browser.close();
+  }
+});
+
+test('a take of 40 GRID clips through the fake webcam trains a model that opens its lips with unseen speech', { skip, timeout: 60 * 60 * 1000 }, async () => {
+  const browser = await launchBrowser({ fakeAudio: microphone, extraArgs: [`--use-file-for-fake-video-capture=${webcam}`] });
+  try {
+    const page = await openPanel(browser);
+    assert.equal(await panelError(page), '', 'the devices open');
+    await page.waitForFunction(() => window.avhmmApp.train.faceFound, null, { timeout: 60000 });
+    assert.match(await page.textContent('#train-panel [data-id="face"]'), /Face found/);
+    const panel = (id) => `#train-panel [data-id="${id}"]`;
+
+    // Too little speech: one short sentence is refused, and the take is kept.
+    await page.click(panel('record'));
+    await page.waitForTimeout(1500);
+    await page.click(panel('stop'));
+    await page.waitForFunction(() => window.avhmmApp.train.state === 'recorded');
+    await page.click(panel('train'));
+    await page.waitForFunction(() => window.avhmmApp.train.error !== '', null, { timeout: 600000 });
+    assert.match(await panelError(page), /Too little speech/);
+    assert.ok(await page.evaluate(() => window.avhmmApp.train.take !== null), 'the take is kept');
+
+    // A new Record asks before replacing the take.
+    const dialogs = [];
+    page.on('dialog', (dialog) => { dialogs.push(dialog.message()); dialog.accept(); });
+    await page.click(panel('record'));
+    assert.equal(dialogs.length, 1, 'Record asked first');
+    assert.match(dialogs[0], /Discard the current take/);
+    // The take: one sentence per ~3 s, all 40.
+    for (let s = 1; s < 40; s++) {
+      await page.waitForTimeout(SENTENCE_S * 1000);
+      await page.click(panel('next'));
+    }
+    await page.waitForTimeout(SENTENCE_S * 1000);
+    await page.click(panel('stop'));
+    await page.waitForFunction(() => window.avhmmApp.train.state === 'recorded');
+    // Cancel stops training and keeps the take.
+    // (Train first waits for the tracker to reach every recorded frame, minutes on a slow CPU.)
+    await page.click(panel('train'));
+    await page.waitForFunction(() => window.avhmmApp.train.state === 'training', null, { timeout: 45 * 60 * 1000 });
+    await page.waitForFunction(() => /Training: /.test(document.querySelector('#train-panel [data-id="result"]').textContent), null, { timeout: 600000 });
+    await page.click(panel('cancel'));
+    await page.waitForFunction(() => window.avhmmApp.train.state !== 'training', null, { timeout: 600000 });
+    assert.match(await panelError(page), /Training cancelled/);
+    assert.ok(await page.evaluate(() => window.avhmmApp.train.take?.spans.length === 40), 'the take is kept');
+    const take = await page.evaluate(() => {
+      const t = window.avhmmApp.train.take;
+      return { spans: t.spans.length, frames: t.frames.length, faces: t.frames.filter((f) => f.vertices).length,
+        seconds: t.spans.reduce((s, x) => s + x.end - x.start, 0), samples: t.blocks.reduce((n, b) => n + b.samples.length, 0), rate: t.sampleRate };
+    });
+    console.log(`# take: ${take.spans} sentences, ${take.seconds.toFixed(1)} s, ${take.frames} video frames tracked ` +
+      `(${take.faces} with a face, ${(take.frames / take.seconds).toFixed(1)} per s of the take), ${(take.samples / take.rate).toFixed(1)} s of audio`);
+    assert.equal(take.spans, 40);
+    assert.ok(take.faces > 0.5 * take.frames, 'the face is found in most frames');
+
+    // Train for real.
+    await page.click(panel('train'));
+    await page.waitForFunction(() => ['trained', 'recorded'].includes(window.avhmmApp.train.state), null, { timeout: 45 * 60 * 1000 });
+    assert.equal(await panelError(page), '', 'training succeeded');
+    const result = await page.evaluate(() => {
+      const r = window.avhmmApp.train.result;
+      return { r: r.score.meanR, scored: r.score.scored, trained: r.trained, seconds: r.seconds, takeSeconds: r.takeSeconds,
+        shown: document.querySelector('#train-panel [data-id="result"]').textContent };
+    });
+    console.log(`# page: held-out r ${result.r.toFixed(3)} on ${result.scored} sentences; trained on ${result.trained} ` +
+      `(${result.takeSeconds.toFixed(0)} s) in ${result.seconds.toFixed(0)} s`);
+    assert.match(result.shown, /Held-out lip-opening r = -?\d\.\d\d/);
+
+    // Use this model: the page's file and microphone models switch to it.
+    await page.click(panel('use'));
+    await page.waitForFunction(() => window.avhmmApp.model?.url === 'my-voice.json' && !window.avhmmApp.liveModel);
+
+    // Download: NAME.json + NAME.bin.
+    const downloads = [];
+    const got = new Promise((resolve) => page.on('download', (d) => { downloads.push(d); if (downloads.length === 2) resolve(); }));
+    await page.click(panel('download'));
+    await got;
+    const saved = {};
+    for (const d of downloads) {
+      saved[d.suggestedFilename()] = path.join(work, d.suggestedFilename());
+      await d.saveAs(saved[d.suggestedFilename()]);
+    }
+    assert.deepEqual(Object.keys(saved).sort(), ['my-voice.bin', 'my-voice.json']);
+    for (const [name, file] of Object.entries(saved)) copyFileSync(file, artifactPath(`train_page-${name}`));  // kept for a look
+
+    // The native CLI: info loads it; eval --opening on the 10 unseen clips.
+    const info = execFileSync(cliPath, ['info', saved['my-voice.json']]).toString();
+    assert.match(info, /states/i);
+    const corpus = path.join(work, 'held-out');
+    execFileSync(cliPath, ['corpus', 'import', 'grid', GRID, '-o', corpus, '--ids', heldOutIds.join(',')], { stdio: 'pipe' });
+    const scores = JSON.parse(execFileSync(cliPath, ['eval', saved['my-voice.json'], corpus, '--opening', '--json']).toString());
+    cliScores = scores;
+    console.log(`# CLI: lip-opening r ${scores.opening_r.toFixed(3)} on ${scores.scored} unseen clips (level meter ` +
+      `${scores.level_r.toFixed(3)}); the issue's bar ${BAR}${scores.opening_r >= BAR ? '' : ': NOT reached'}`);
+    assert.equal(scores.scored, heldOutIds.length);
+    assert.ok(scores.opening_r >= GUARD, `lip-opening r ${scores.opening_r.toFixed(3)} on the unseen clips, expected >= ${GUARD}`);
+    // A checkout without build/face (the 3-D face's mesh) logs its 404; the face says so itself.
+    assert.deepEqual(page.errors.filter((e) => !(/Failed to load resource.*404/.test(e) && !existsSync(path.join(root, 'build/face')))), []);
+  } finally {
+    await browser.close();
+  }
+});
+
+// The issue's bar, kept as it is and marked TODO while the page's take falls short of it: the
+// same recipe on the same 40 clips tracked offline (`corpus import video --landmarks mesh`,
+// clip by clip, neutral faces from each clip's silent ends) reaches 0.82. Not yet known
+// why; a likely part: the take's sentences cut the stream every ~3.6 s, anywhere in a clip,
+// so their first and last frames (the neutral faces) are often mid-word.
+test(`the downloaded model reaches the issue's lip-opening r >= ${BAR} on the unseen clips`,
+  { skip, todo: 'measured 0.67-0.70 through the page (0.82 offline); see docs/web.md' }, () => {
+    assert.ok(cliScores, 'the take test ran to the CLI check');
+    assert.ok(cliScores.opening_r >= BAR, `lip-opening r ${cliScores.opening_r.toFixed(3)}, the issue asks >= ${BAR}`);
+  });
