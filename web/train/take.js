@@ -40,8 +40,29 @@ function utteranceOf(avhmm, take, span) {
     id: span.id, sampleRateHz: take.sampleRate, faces, frames: count,
     samples: audioSpan(take.blocks, take.sampleRate, span.start, span.start + count / FRAME_RATE_HZ),
   };
-  if (withFace) utterance.neutralFrames = avhmm.faceMeshNeutralFrames(faces, count, 3);
+  if (withFace) utterance.neutralFrames = quietestFrames(avhmm, utterance, width);
   return { utterance, faceFraction: withFace / count, seconds: count / FRAME_RATE_HZ };
+}
+
+// The neutral face of a sentence: its NEUTRAL_FRAMES quietest frames with a face (lowest
+// c0 of the core's front end at the marks' frame times), the mouth at rest between words.
+// The importer's first and last frames suit clips that start and end in silence; a take's
+// sentences are cut by button presses, which may fall mid-word.
+const NEUTRAL_FRAMES = 6;
+function quietestFrames(avhmm, utterance, width) {
+  const frontEnd = avhmm.createFrontEnd({ sampleRateHz: utterance.sampleRateHz, frameRateHz: FRAME_RATE_HZ, includeC0: true });
+  let frames;
+  try {
+    frames = frontEnd.push(utterance.samples).finish().frames();
+  } finally {
+    frontEnd.dispose();
+  }
+  const candidates = [];
+  for (let t = 0; t < Math.min(utterance.frames, frames.count); t++) {
+    if (Number.isFinite(utterance.faces[t * width])) candidates.push(t);
+  }
+  candidates.sort((a, b) => frames.data[a * frames.dim] - frames.data[b * frames.dim]);  // c0 comes first
+  return candidates.slice(0, NEUTRAL_FRAMES).sort((a, b) => a - b);
 }
 
 /**
