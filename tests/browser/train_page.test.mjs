@@ -5,8 +5,7 @@
 // sentence per ~3 s for the whole take (about 2 minutes), trains in the page, downloads the
 // model and checks it with the native CLI: `avhmm info` loads it, and `avhmm eval --opening`
 // on a corpus of the 10 clips the webcam never showed (`corpus import grid --ids`) must give
-// the issue's lip-opening r >= 0.75 (a TODO test: the take gives 0.67-0.70 so far; the main test
-// guards 0.5). The page's own held-out r is printed beside it.
+// the issue's lip-opening r >= 0.75. The page's own held-out r is printed beside it.
 // Also: camera/microphone absent or denied, too little speech, Record asking before it
 // replaces a take, and Cancel stopping training and keeping the take.
 //
@@ -30,12 +29,10 @@ const skip = needsShared('data/grid_s1/video') ||
 const WEBCAM_CLIPS = 40;
 const FPS = 25;
 const SENTENCE_S = 3;
-const BAR = 0.75;  // the issue's lip-opening r on the unseen clips: not reached yet (the TODO test below)
-// What the take must reach meanwhile: far above a broken chain (wrong marks, clocks or
-// utterance cuts give r near 0); measured 0.67-0.70 (CLI) and 0.74-0.76 (page, held-out
-// sentences) over two runs.
-const GUARD = 0.5;
-let work, site, webcam, microphone, heldOutIds, cliScores;
+// The issue's lip-opening r on the unseen clips. Measured over two runs: 0.780 and 0.807
+// (the page's held-out figure 0.758 and 0.812).
+const BAR = 0.75;
+let work, site, webcam, microphone, heldOutIds;
 
 before(() => {
   if (skip) return;
@@ -187,25 +184,13 @@ test('a take of 40 GRID clips through the fake webcam trains a model that opens 
     const corpus = path.join(work, 'held-out');
     execFileSync(cliPath, ['corpus', 'import', 'grid', GRID, '-o', corpus, '--ids', heldOutIds.join(',')], { stdio: 'pipe' });
     const scores = JSON.parse(execFileSync(cliPath, ['eval', saved['my-voice.json'], corpus, '--opening', '--json']).toString());
-    cliScores = scores;
     console.log(`# CLI: lip-opening r ${scores.opening_r.toFixed(3)} on ${scores.scored} unseen clips (level meter ` +
       `${scores.level_r.toFixed(3)}); the issue's bar ${BAR}${scores.opening_r >= BAR ? '' : ': NOT reached'}`);
     assert.equal(scores.scored, heldOutIds.length);
-    assert.ok(scores.opening_r >= GUARD, `lip-opening r ${scores.opening_r.toFixed(3)} on the unseen clips, expected >= ${GUARD}`);
+    assert.ok(scores.opening_r >= BAR, `lip-opening r ${scores.opening_r.toFixed(3)} on the unseen clips, the issue asks >= ${BAR}`);
     // A checkout without build/face (the 3-D face's mesh) logs its 404; the face says so itself.
     assert.deepEqual(page.errors.filter((e) => !(/Failed to load resource.*404/.test(e) && !existsSync(path.join(root, 'build/face')))), []);
   } finally {
     await browser.close();
   }
 });
-
-// The issue's bar, kept as it is and marked TODO while the page's take falls short of it: the
-// same recipe on the same 40 clips tracked offline (`corpus import video --landmarks mesh`,
-// clip by clip, neutral faces from each clip's silent ends) reaches 0.82. Not yet known
-// why; a likely part: the take's sentences cut the stream every ~3.6 s, anywhere in a clip,
-// so their first and last frames (the neutral faces) are often mid-word.
-test(`the downloaded model reaches the issue's lip-opening r >= ${BAR} on the unseen clips`,
-  { skip, todo: 'measured 0.67-0.70 through the page (0.82 offline); see docs/web.md' }, () => {
-    assert.ok(cliScores, 'the take test ran to the CLI check');
-    assert.ok(cliScores.opening_r >= BAR, `lip-opening r ${cliScores.opening_r.toFixed(3)}, the issue asks >= ${BAR}`);
-  });
