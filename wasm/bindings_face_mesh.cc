@@ -52,17 +52,6 @@ val to_float64_array(const Eigen::MatrixXd& m) {
   return val::global("Float64Array").new_(val(emscripten::typed_memory_view(flat.size(), flat.data())));
 }
 
-// The names trainModel's parse_layout reads (bindings_training.cc).
-const char* head_motion_name(HeadMotion motion) {
-  switch (motion) {
-    case HeadMotion::kNone: return "none";
-    case HeadMotion::kTranslation: return "translation";
-    case HeadMotion::kRigid: return "rigid";
-    case HeadMotion::kSimilarity: return "similarity";
-  }
-  return "none";
-}
-
 val neutral_to_js(const NeutralSpec& spec) {
   val out = val::object();
   switch (spec.method) {

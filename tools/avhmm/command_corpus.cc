@@ -127,7 +127,7 @@ void add_info(CLI::App& corpus) {
       for (const std::string& n : c.marks.names) std::cout << " " << n;
       std::cout << "\n  reference marks:";
       for (const std::string& n : c.reference_marks) std::cout << " " << n;
-      std::cout << " (head motion " << corpus::head_motion_name(c.head_motion) << ")\n";
+      std::cout << " (head motion " << head_motion_name(c.head_motion) << ")\n";
     }
     long frames = 0, missing = 0;
     double seconds = 0, rate = 0;

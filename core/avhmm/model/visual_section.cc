@@ -13,16 +13,6 @@ constexpr char kHead[] = "visual.head";
 constexpr std::int64_t kMaxMarks = 100000;
 constexpr std::int64_t kMaxComponents = 100000;
 
-const char* motion_name(HeadMotion motion) {
-  switch (motion) {
-    case HeadMotion::kNone: return "none";
-    case HeadMotion::kTranslation: return "translation";
-    case HeadMotion::kRigid: return "rigid";
-    case HeadMotion::kSimilarity: return "similarity";
-  }
-  return "none";
-}
-
 Result<HeadReference> read_head(const Json& visual, const BlobReader& blob, std::int64_t num_marks, int dim) {
   Result<const Json*> head_json = model_json::member(visual, kSection, "head");
   if (!head_json.ok()) return head_json.status();
@@ -66,7 +56,7 @@ Json write_visual(const VisualBasis& basis, BlobWriter& blob) {
   s["neutral"] = blob.add_vector(basis.neutral);
   s["components"] = blob.add_matrix(basis.components);
   Json head = Json::object();
-  head["motion"] = motion_name(basis.head.motion);
+  head["motion"] = head_motion_name(basis.head.motion);
   head["marks"] = basis.head.marks;
   // A kNone reference may carry no positions at all; store them as [R, dim] regardless.
   const Eigen::MatrixXd positions = basis.head.positions.size() == 0

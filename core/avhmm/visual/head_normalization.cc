@@ -8,6 +8,16 @@
 
 namespace avhmm {
 
+const char* head_motion_name(HeadMotion motion) {
+  switch (motion) {
+    case HeadMotion::kNone: return "none";
+    case HeadMotion::kTranslation: return "translation";
+    case HeadMotion::kRigid: return "rigid";
+    case HeadMotion::kSimilarity: return "similarity";
+  }
+  return "none";
+}
+
 Result<SimilarityTransform> align_points(const Eigen::Ref<const Eigen::MatrixXd>& source,
                                          const Eigen::Ref<const Eigen::MatrixXd>& target, HeadMotion motion) {
   const Eigen::Index count = source.rows(), dim = source.cols();

@@ -22,6 +22,10 @@ enum class HeadMotion {
   kSimilarity,   // remove a rotation + shift + uniform scale (same counts as kRigid)
 };
 
+// "none" | "translation" | "rigid" | "similarity": the spelling the model, basis and corpus
+// files and the wasm layouts all use.
+const char* head_motion_name(HeadMotion motion);
+
 // How frames are brought into the common head frame. Part of a VisualBasis: the same
 // reference must be used to build the basis and to fit new frames to it.
 struct HeadReference {

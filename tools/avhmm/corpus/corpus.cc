@@ -24,16 +24,6 @@ int CorpusInfo::find_utterance(const std::string& id) const {
   return -1;
 }
 
-const char* head_motion_name(HeadMotion motion) {
-  switch (motion) {
-    case HeadMotion::kNone: return "none";
-    case HeadMotion::kTranslation: return "translation";
-    case HeadMotion::kRigid: return "rigid";
-    case HeadMotion::kSimilarity: return "similarity";
-  }
-  return "none";
-}
-
 Result<HeadMotion> parse_head_motion(const std::string& name) {
   if (name == "none") return HeadMotion::kNone;
   if (name == "translation") return HeadMotion::kTranslation;

@@ -114,7 +114,6 @@ class CorpusWriter {
   bool done_ = false;
 };
 
-const char* head_motion_name(HeadMotion motion);
 Result<HeadMotion> parse_head_motion(const std::string& name);
 
 }  // namespace avhmm::corpus
