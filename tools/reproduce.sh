@@ -8,7 +8,9 @@
 #   - true vs estimated trajectories (Fig. 4); streaming vs batch; stage-2 feedback rules on
 #     held-out voices;
 #   - real voices: GRID-trained models (the paper's configuration, the shipped one, stage 2 on
-#     real speech of many speakers) scored by lip-opening r on EMA voices they never heard.
+#     real speech of many speakers) scored by lip-opening r on EMA voices they never heard;
+#   - the `train --preset` recipes on two splits with both baselines, and the ablation from the
+#     paper's configuration to the shipped one (tools/reproduce_presets.sh).
 # Default: a reduced grid (N ∈ {2,4,8}, M ∈ {1,2,3}, tc = 5; minutes on 2 cores).
 # REPRODUCE_FULL=1: the paper's grid N 3..20, M 2..19, tc 2..5 (2592 trainings: a cluster job,
 # see docs/accuracy.md, "Reproducing the paper").
@@ -136,6 +138,13 @@ if [ -f "$W/grid/corpus.json" ] && [ -f "$W/haskins/corpus.json" ] && [ -f "$W/m
   CLI="$CLI" W="$W" tools/reproduce_latency.sh
 else
   log "accuracy against latency: needs the GRID and EMA corpora, skipped"
+fi
+# --- The train presets, both splits, baselines, and the ablation to the shipped recipe ------
+if [ -f "$W/grid/corpus.json" ] && [ -f "$W/haskins/corpus.json" ] && [ -f "$W/mocha/corpus.json" ]; then
+  log "presets and ablation"
+  CLI="$CLI" W="$W" tools/reproduce_presets.sh
+else
+  log "presets: needs the GRID and EMA corpora, skipped"
 fi
 "$CLI" plot "$W/synth_results.csv" -o "$W/figures_synth" > /dev/null
 

@@ -183,6 +183,60 @@ def real_voices_section(work):
     return out
 
 
+def presets_section(work):
+    """The `train --preset` recipes, both splits, baselines and the cumulative ablation (tools/reproduce_presets.sh)."""
+    rows = read_csv(os.path.join(work, "presets.csv"))
+    if not rows:
+        return ["## Presets", "", "(not run: needs ../shared/data/{grid_s1,haskins_ieee,mocha_timit})", ""]
+    f = lambda r, k: float(r[k])  # noqa: E731
+    presets = [r for r in rows if r["kind"] == "preset"]
+    names = []
+    for r in presets:
+        if r["name"] not in names:
+            names.append(r["name"])
+    table = ["| preset | ACC | AMSE | streaming ACC | MMSE baseline ACC / AMSE | Viterbi baseline ACC / AMSE | EMA voices r | 2nd split ACC / AMSE | meets issue 20's bar |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    shipped = next((r for r in presets if r["name"] == "shipped" and r["split"] == "0"), None)
+    level = None
+    for name in names:
+        a = next((r for r in presets if r["name"] == name and r["split"] == "0"), None)
+        b = next((r for r in presets if r["name"] == name and r["split"] == "2"), None)
+        if not a:
+            continue
+        level = f(a, "ema_level_r")
+        bar = (f(a, "acc") >= 0.78 and f(a, "amse") <= 0.42 and abs(f(a, "acc_streaming") - f(a, "acc")) <= 0.02 and
+               shipped is not None and f(a, "ema_opening_r") >= f(shipped, "ema_opening_r"))
+        second = f"{f(b, 'acc'):.4f} / {f(b, 'amse'):.4f}" if b else ""
+        table.append(f"| `{name}` | {f(a, 'acc'):.4f} | {f(a, 'amse'):.4f} | {f(a, 'acc_streaming'):.4f} | "
+                     f"{f(a, 'acc_mmse'):.4f} / {f(a, 'amse_mmse'):.4f} | {f(a, 'acc_viterbi'):.4f} / {f(a, 'amse_viterbi'):.4f} | "
+                     f"{f(a, 'ema_opening_r'):.3f} | {second} | {'yes' if bar else 'no'} |")
+    flags = ["", "The flags each preset stands for (`avhmm train --list-presets`):", ""]
+    flags += [f"- `{name}`: `{next(r['flags'] for r in presets if r['name'] == name)}`" for name in names]
+    ablation = [r for r in rows if r["kind"] == "ablation"]
+    steps = ["| step (each adds to the rows above) | flags added | ACC | Δ ACC | AMSE | streaming ACC | EMA voices r | Δ EMA r |",
+             "|---|---|---|---|---|---|---|---|"]
+    previous = None
+    for r in ablation:
+        d_acc = f"{f(r, 'acc') - f(previous, 'acc'):+.4f}" if previous else ""
+        d_ema = f"{f(r, 'ema_opening_r') - f(previous, 'ema_opening_r'):+.3f}" if previous else ""
+        steps.append(f"| {r['name']} | `{r['flags']}` | {f(r, 'acc'):.4f} | {d_acc} | {f(r, 'amse'):.4f} | "
+                     f"{f(r, 'acc_streaming'):.4f} | {f(r, 'ema_opening_r'):.3f} | {d_ema} |")
+        previous = r
+    out = ["## Presets: `avhmm train --preset`", "",
+           "Each preset trained on GRID s1 with every 5th utterance held out (from the first: the split of",
+           "every other figure here) and again with the other every-5th split (`--every 5 --offset 2`),",
+           "scored pooled on the held-out utterances: HMMI batch, HMMI streaming (the live engine's",
+           "fixed-lag inversion at the model's own lag), and the MMSE and Viterbi baselines on the same",
+           "model; EMA voices r is the mean lip-opening r over the 5 EMA utterances, batch"
+           + (f" (level meter: {level:.3f})." if level is not None else "."),
+           "Issue 20's bar: ACC ≥ 0.78 and AMSE ≤ 0.42 on the first split, streaming within 0.02 of",
+           "batch, EMA voices r not below the `shipped` preset's (`tools/reproduce_presets.sh`).", ""]
+    out += table + flags + ["", "### Which change bought what",
+                            "", "From the paper's configuration to the shipped recipe, one change at a time (seed 3",
+                            "throughout, first split):", ""] + steps + [""]
+    return out
+
+
 LATENCY_LABELS = {
     "tc5-batch": "tc 5, batch (whole utterance: the reference)", "tc5-L2": "tc 5, streaming L 2",
     "tc3-L2": "tc 3, L 2 (models/default's recipe without its smoothing)", "tc3-L0": "tc 3, L 0",
@@ -298,6 +352,7 @@ def main():
         if os.path.exists(path):
             out.append(f"- `{rule}`: " + open(path).read().strip())
     out += real_voices_section(work)
+    out += presets_section(work)
     out += latency_section(work, fig_dir)
     out += ["", "## Reading these numbers", "",
             "- The synthetic corpus is easy for one voice (its lips are a deterministic function of the",
