@@ -9,9 +9,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 CLI=${CLI:-build/native/tools/avhmm}
 W=${W:-build/reproduce}
-for c in grid haskins mocha; do
-  [ -f "$W/$c/corpus.json" ] || { echo "reproduce_latency: $W/$c is missing (tools/reproduce.sh imports it)" >&2; exit 2; }
-done
+. tools/reproduce_common.sh
+need_corpora reproduce_latency grid haskins mocha
 recipe=(--states 8 --mixtures 2 --c0 --adapt-seconds 2 --kernel portable)
 # name | train --context | extra train flags | eval flags (batch, or streaming at lag L)
 configs=(
@@ -29,13 +28,6 @@ configs=(
 out="$W/latency_tradeoff.csv"
 tmp="$out.tmp"
 echo "config,context,lag,seed,latency_ms,acc,grid_opening_r,ema_opening_r,ema_level_r" > "$tmp"
-field() { /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$@"; }
-ema() {  # mean opening r and level r over the EMA utterances of the two JSON files
-  /usr/bin/python3 -c "
-import json,sys
-u=[x for f in sys.argv[1:] for x in json.load(open(f))['utterances']]
-print('%.6f,%.6f' % (sum(x['opening_r'] for x in u)/len(u), sum(x['level_r'] for x in u)/len(u)))" "$@"
-}
 n=0
 for spec in "${configs[@]}"; do
   IFS='|' read -r name context extra evalargs <<< "$spec"

@@ -12,16 +12,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 CLI=${CLI:-build/native/tools/avhmm}
 W=${W:-build/reproduce}
-for c in grid haskins mocha; do
-  [ -f "$W/$c/corpus.json" ] || { echo "reproduce_presets: $W/$c is missing (tools/reproduce.sh imports it)" >&2; exit 2; }
-done
-field() { /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$@"; }
-ema() {  # mean opening r and level r over the EMA utterances of the two JSON files
-  /usr/bin/python3 -c "
-import json,sys
-u=[x for f in sys.argv[1:] for x in json.load(open(f))['utterances']]
-print('%.6f,%.6f' % (sum(x['opening_r'] for x in u)/len(u), sum(x['level_r'] for x in u)/len(u)))" "$@"
-}
+. tools/reproduce_common.sh
+need_corpora reproduce_presets grid haskins mocha
 # The flags a preset stands for, as `train --list-presets` prints them ("  = FLAGS").
 preset_flags() { "$CLI" train --list-presets | awk -v p="$1" '$0 == p { getline; getline; sub(/^  = /, ""); print; exit }'; }
 
