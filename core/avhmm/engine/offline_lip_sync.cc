@@ -34,7 +34,7 @@ Result<Eigen::MatrixXd> invert_mfcc(const Model& model, const ConditionalModel& 
   }
   auto inverter = StreamingInverter::Create(conditional, options.stream);
   if (!inverter.ok()) return inverter.status();
-  Eigen::MatrixXd out(observations->rows(), conditional.visual_dim);
+  Eigen::MatrixXd out(observations->rows(), conditional.track_dim());
   Eigen::Index taken = 0;
   for (Eigen::Index t = 0; t < observations->rows(); ++t) {
     AVHMM_RETURN_IF_ERROR(inverter->accept(observations->row(t).transpose()));

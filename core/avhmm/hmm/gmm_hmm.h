@@ -36,7 +36,13 @@ struct GmmHmm {
 struct AvHmm {
   GmmHmm hmm;
   int audio_dim = 0;
+  // 0: the visual block is the track o_vt [K]; 1: [o_vt; Δo_vt] [2K]; 2: [o_vt; Δo_vt; ΔΔo_vt]
+  // [3K] (inversion/trajectory.h has the windows). Inversion then estimates the whole track
+  // under that constraint (maximum-likelihood parameter generation).
+  int visual_deltas = 0;
   int visual_dim() const { return hmm.dim() - audio_dim; }
+  // K, the dimension of the estimated track (the visual basis's coefficients).
+  int track_dim() const { return visual_dim() / (1 + visual_deltas); }
 };
 
 }  // namespace avhmm

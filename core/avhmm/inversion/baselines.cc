@@ -24,8 +24,10 @@ Result<Eigen::MatrixXd> viterbi_state_means(const ConditionalModel& model, const
   const Eigen::MatrixXd state_ll = state_log_sum(model, terms.weighted_audio_log_density);
   auto path = viterbi(state_ll, model.initial, model.transition);
   if (!path.ok()) return path.status();
-  Eigen::MatrixXd visual(terms.num_frames(), model.visual_dim);
-  for (Eigen::Index t = 0; t < visual.rows(); ++t) visual.row(t) = model.state_visual_means.row(path->states[t]);
+  // With visual deltas the state means' static block is the track.
+  Eigen::MatrixXd visual(terms.num_frames(), model.track_dim());
+  for (Eigen::Index t = 0; t < visual.rows(); ++t)
+    visual.row(t) = model.state_visual_means.row(path->states[t]).head(model.track_dim());
   return visual;
 }
 

@@ -6,6 +6,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "avhmm/inversion/trajectory.h"
+
 namespace avhmm {
 namespace {
 
@@ -36,12 +38,23 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
   out.num_mixtures = hmm.num_mixtures();
   out.audio_dim = da;
   out.visual_dim = k;
+  out.visual_deltas = av.visual_deltas;
+  if (av.visual_deltas < 0 || av.visual_deltas > kMaxVisualDeltas || k % (1 + av.visual_deltas) != 0) {
+    return Status::Error("inversion: visual_deltas " + std::to_string(av.visual_deltas) + " with " + std::to_string(k) +
+                         " visual dimensions, expected 0.." + std::to_string(kMaxVisualDeltas) +
+                         " dividing them into (1 + visual_deltas) blocks");
+  }
   out.initial = hmm.initial;
   out.transition = hmm.transition;
   out.log_weights = hmm.weights.array().log().matrix();
   out.state_visual_means = Eigen::MatrixXd::Zero(out.num_states, k);
   out.visual_precisions.resize(k, static_cast<Eigen::Index>(hmm.num_components()) * k);
   out.visual_log_normalizers.resize(hmm.num_components());
+  const int track = out.track_dim();
+  if (out.visual_deltas > 0) {
+    out.static_precisions.resize(track, static_cast<Eigen::Index>(hmm.num_components()) * track);
+    out.static_log_normalizers.resize(hmm.num_components());
+  }
   const bool diagonal = hmm.covariance_type == CovarianceType::kDiagonal;
   if (diagonal) {
     out.audio_inverse_variances.resize(hmm.num_components(), da);
@@ -87,6 +100,15 @@ Result<ConditionalModel> make_conditional_model(const AvHmm& av) {
                            " has a joint covariance that is not positive definite (visual residual Σ^v|a)");
     }
     const Eigen::MatrixXd residual_l = residual_llt.matrixL();
+    if (out.visual_deltas > 0) {
+      // The leading block of a positive definite matrix is positive definite, and its
+      // Cholesky factor is the leading block of the whole one's.
+      const Eigen::MatrixXd static_l = residual_l.topLeftCorner(track, track);
+      out.static_log_normalizers[c] = -0.5 * (track * kLog2Pi + 2.0 * static_l.diagonal().array().log().sum());
+      Eigen::LLT<Eigen::MatrixXd> static_llt(residual.topLeftCorner(track, track));
+      out.static_precisions.middleCols(static_cast<Eigen::Index>(c) * track, track) =
+          static_llt.solve(Eigen::MatrixXd::Identity(track, track));
+    }
     out.visual_log_normalizers[c] = -0.5 * (k * kLog2Pi + 2.0 * residual_l.diagonal().array().log().sum());
     out.visual_precisions.middleCols(static_cast<Eigen::Index>(c) * k, k) =
         residual_llt.solve(Eigen::MatrixXd::Identity(k, k));

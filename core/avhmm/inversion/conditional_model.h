@@ -33,7 +33,9 @@ struct ConditionalModel {
   int num_states = 0;
   int num_mixtures = 0;
   int audio_dim = 0;
-  int visual_dim = 0;
+  int visual_dim = 0;              // the observation's visual block, (1 + visual_deltas)·K
+  int visual_deltas = 0;           // AvHmm::visual_deltas
+  int track_dim() const { return visual_dim / (1 + visual_deltas); }  // K, what inversion estimates
   Eigen::VectorXd initial;         // π [N]
   Eigen::MatrixXd transition;      // A [N, N]
   Eigen::MatrixXd log_weights;     // log c [N, M]
@@ -43,6 +45,11 @@ struct ConditionalModel {
   // −½ (K log 2π + log |Σ^v|a|) [N*M].
   Eigen::MatrixXd visual_precisions;
   Eigen::VectorXd visual_log_normalizers;
+  // Models with visual deltas only: the same for the track's block alone, (Σ^v|a_ss)^-1
+  // [K, N*M*K] and its normaliser [N*M] — the density of a frame whose deltas are unknown
+  // (the newest frame of a streaming window, whose successor has not arrived).
+  Eigen::MatrixXd static_precisions;
+  Eigen::VectorXd static_log_normalizers;
   // Diagonal models only: log c + log N(o_a; μ^a, Σ^a) of every component as one quadratic in
   // o_a, −½ Σ_d o_d² / σ_d² + Σ_d o_d μ_d / σ_d² + constant, so that the audio terms of an
   // utterance are two matrix products: 1/σ² and μ/σ² [N*M, Da], the constants [N*M].

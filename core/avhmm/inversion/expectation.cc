@@ -94,7 +94,7 @@ Status log_domain_expectation(const ConditionalModel& model, const Eigen::Vector
 
 Status expectation_step(const ConditionalModel& model, const AudioTerms& terms, int begin, int end,
                         const Eigen::Ref<const Eigen::MatrixXd>& visual, const Eigen::VectorXd& prior,
-                        Expectation& out) {
+                        Expectation& out, bool open_end) {
   assert(begin >= 0 && begin < end && end <= terms.num_frames());
   assert(visual.cols() == 0 || (visual.cols() == end - begin && visual.rows() == model.visual_dim));
   const int width = end - begin;
@@ -105,6 +105,17 @@ Status expectation_step(const ConditionalModel& model, const AudioTerms& terms, 
       add_visual_log_densities<2>(model, terms, begin, visual, out.log_density);
     } else {
       add_visual_log_densities<Eigen::Dynamic>(model, terms, begin, visual, out.log_density);
+    }
+    if (open_end && model.visual_deltas > 0) {
+      const Eigen::Index t = width - 1, k = model.track_dim(), d = model.visual_dim;
+      const auto means = terms.conditional_means.col(begin + t);
+      const auto estimate = visual.col(t).head(k);
+      for (int c = 0; c < model.num_components(); ++c) {
+        const auto precision = model.static_precisions.middleCols(static_cast<Eigen::Index>(c) * k, k);
+        const Eigen::VectorXd residual = estimate - means.segment(static_cast<Eigen::Index>(c) * d, k);
+        out.log_density(c, t) = terms.weighted_audio_log_density(c, begin + t) + model.static_log_normalizers[c] -
+                                0.5 * residual.dot(precision * residual);
+      }
     }
   }
   const int num_components = model.num_components();
@@ -151,6 +162,40 @@ Status maximization_step(const ConditionalModel& model, const AudioTerms& terms,
   assert(visual.rows() == model.visual_dim && visual.cols() == expectation.emission.cols());
   if (model.visual_dim == 2) return precision_weighted_update<2>(model, terms, begin, expectation, visual);
   return precision_weighted_update<Eigen::Dynamic>(model, terms, begin, expectation, visual);
+}
+
+Status trajectory_maximization_step(const ConditionalModel& model, const AudioTerms& terms, int begin,
+                                    const Expectation& e, Eigen::Ref<Eigen::MatrixXd> track, TrajectoryStep& scratch,
+                                    bool open_end) {
+  const int d = model.visual_dim;
+  const Eigen::Index width = e.emission.cols();
+  assert(track.rows() == model.track_dim() && track.cols() == width);
+  scratch.precisions.setZero(d, d * width);
+  scratch.weighted_means.setZero(d, width);
+  for (Eigen::Index t = 0; t < width; ++t) {
+    auto precision = scratch.precisions.middleCols(t * d, d);
+    auto weighted = scratch.weighted_means.col(t);
+    const auto means = terms.conditional_means.col(begin + t);
+    const bool track_only = open_end && t == width - 1;
+    const int k = model.track_dim();
+    for (int c = 0; c < model.num_components(); ++c) {
+      const double r = e.component_posterior(c, static_cast<int>(t), model.num_mixtures);
+      if (r == 0) continue;
+      if (track_only) {  // the deltas' rows stay 0: nothing constrains them
+        const auto phi = model.static_precisions.middleCols(static_cast<Eigen::Index>(c) * k, k);
+        precision.topLeftCorner(k, k) += r * phi;
+        weighted.head(k).noalias() += r * (phi * means.segment(static_cast<Eigen::Index>(c) * d, k));
+        continue;
+      }
+      const auto phi = model.visual_precisions.middleCols(static_cast<Eigen::Index>(c) * d, d);
+      precision += r * phi;
+      weighted.noalias() += r * (phi * means.segment(static_cast<Eigen::Index>(c) * d, d));
+    }
+  }
+  const Status solved =
+      solve_trajectory(scratch.precisions, scratch.weighted_means, model.visual_deltas, track, scratch.solve);
+  if (solved.ok() || begin == 0) return solved;
+  return Status::Error(solved.message() + " (window from frame " + std::to_string(begin) + ")");
 }
 
 void posterior_mean(const ConditionalModel& model, const AudioTerms& terms, int begin, const Expectation& expectation,

@@ -19,6 +19,7 @@
 #include "avhmm/common/result.h"
 #include "avhmm/hmm/forward_backward.h"
 #include "avhmm/inversion/conditional_model.h"
+#include "avhmm/inversion/trajectory.h"
 
 namespace avhmm {
 
@@ -41,18 +42,34 @@ struct Expectation {
 };
 
 // E-step on frames [begin, end) with `prior` the state distribution at `begin`. visual:
-// the window's estimates [K, W], or a 0-column matrix for the audio alone (MMSE posteriors).
+// the window's visual observations [D, W] (with deltas: append_visual_deltas of the track), or a 0-column matrix for the audio alone (MMSE posteriors).
+// open_end (models with visual deltas): the window's last frame has no known successor, so
+// its deltas are unknown and it counts by the density of its track block alone.
 Status expectation_step(const ConditionalModel& model, const AudioTerms& terms, int begin, int end,
                         const Eigen::Ref<const Eigen::MatrixXd>& visual, const Eigen::VectorXd& prior,
-                        Expectation& out);
+                        Expectation& out, bool open_end = false);
 
 // M-step, eq. (7): o'_vt = [Σ_jm γ_t(j,m) Φ^v_jm]^-1 Σ_jm γ_t(j,m) Φ^v_jm E[o_v | o_at, j, m],
 // written into visual [K, W]. Fails, naming the frame, on a singular posterior precision.
 Status maximization_step(const ConditionalModel& model, const AudioTerms& terms, int begin,
                          const Expectation& expectation, Eigen::Ref<Eigen::MatrixXd> visual);
 
+// The M-step of a model with visual deltas (inversion/trajectory.h): the track [K, W] that
+// maximises EM's auxiliary function under o_t = W_t V, by the banded MLPG solve. Fails,
+// naming the frame, on a singular system.
+struct TrajectoryStep {
+  Eigen::MatrixXd precisions;      // P_t [D, D·W]
+  Eigen::MatrixXd weighted_means;  // b_t [D, W]
+  TrajectoryScratch solve;
+};
+// open_end as for expectation_step: the last frame constrains its track block only.
+Status trajectory_maximization_step(const ConditionalModel& model, const AudioTerms& terms, int begin,
+                                    const Expectation& expectation, Eigen::Ref<Eigen::MatrixXd> track,
+                                    TrajectoryStep& scratch, bool open_end = false);
+
 // Σ_jm γ_t(j,m) E[o_v | o_at, j, m] into visual [K, W]: with the audio-only posteriors, the
 // MMSE estimate.
+// `visual` has the observation's D rows.
 void posterior_mean(const ConditionalModel& model, const AudioTerms& terms, int begin, const Expectation& expectation,
                     Eigen::Ref<Eigen::MatrixXd> visual);
 

@@ -47,7 +47,8 @@ Result<InversionResult> invert_batch(const ConditionalModel& model, const AudioT
                                      const InversionOptions& options);
 
 // The per-frame MMSE estimate Σ_jm γ^a_t(j,m) E[o_v | o_at, j, m] with γ^a the posteriors of
-// forward-backward on the audio alone ("audio" initialisation; the MMSE baseline).
+// forward-backward on the audio alone ("audio" initialisation; the MMSE baseline). For a
+// model with visual deltas, the MLPG track under those posteriors instead [T, K].
 // log_likelihood, when given, receives log P(O_a | λ).
 Result<Eigen::MatrixXd> mmse_from_audio(const ConditionalModel& model, const AudioTerms& terms,
                                         double* log_likelihood = nullptr);
@@ -57,7 +58,7 @@ Result<Eigen::MatrixXd> initial_visual_estimate(const ConditionalModel& model, c
                                                 const InversionOptions& options);
 
 // EM on frames [begin, end) of `terms`, with `prior` the state distribution at `begin`
-// (π for a whole utterance), starting from `visual` [end-begin, K], which it updates in
+// (π for a whole utterance), starting from `visual` [end-begin, K] (K the track's), which it updates in
 // place. The building block of batch and streaming inversion.
 Result<InversionResult> invert_window(const ConditionalModel& model, const AudioTerms& terms, int begin, int end,
                                       const Eigen::VectorXd& prior, Eigen::MatrixXd visual,
@@ -67,13 +68,26 @@ Result<InversionResult> invert_window(const ConditionalModel& model, const Audio
 // inversion, once per frame) so that it allocates nothing once the window size settles.
 struct EmScratch {
   Expectation expectation;
-  Eigen::MatrixXd updated;  // [K, W]
+  Eigen::MatrixXd updated;       // [K, W]
+  Eigen::MatrixXd observations;  // [D, W], models with visual deltas: [v_t; Δv_t; …] of the track
+  TrajectoryStep trajectory;
 };
+
+// The E-step on the track [K, W] (estimates of frames [begin, end)): for a model with visual
+// deltas on the observations it implies (scratch.observations), else on the track itself.
+// open_end: as for expectation_step (streaming windows, whose newest frame has no successor yet).
+Status track_expectation_step(const ConditionalModel& model, const AudioTerms& terms, int begin, int end,
+                              const Eigen::Ref<const Eigen::MatrixXd>& track, const Eigen::VectorXd& prior,
+                              EmScratch& scratch, bool open_end = false);
+// The M-step into track [K, W]: eq. (7)/(8) frame by frame, or the MLPG solve with deltas.
+Status track_maximization_step(const ConditionalModel& model, const AudioTerms& terms, int begin, EmScratch& scratch,
+                               Eigen::Ref<Eigen::MatrixXd> track, bool open_end = false);
 
 // invert_window's loop on estimates laid out [K, W] (one frame per column), updated in place.
 // `trace`, when given, receives the log-likelihoods, iterations and convergence (not visual).
+// open_end: the window's last frame is not the utterance's (track_expectation_step).
 Status run_em(const ConditionalModel& model, const AudioTerms& terms, int begin, int end, const Eigen::VectorXd& prior,
               Eigen::Ref<Eigen::MatrixXd> visual, const InversionOptions& options, EmScratch& scratch,
-              InversionResult* trace = nullptr);
+              InversionResult* trace = nullptr, bool open_end = false);
 
 }  // namespace avhmm

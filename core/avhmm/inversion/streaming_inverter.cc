@@ -23,7 +23,7 @@ Result<StreamingInverter> StreamingInverter::Create(ConditionalModel model, cons
   const Eigen::Index components = inverter.model_.num_components();
   inverter.window_terms_.weighted_audio_log_density.resize(components, 0);
   inverter.window_terms_.conditional_means.resize(components * inverter.model_.visual_dim, 0);
-  inverter.window_visual_.resize(inverter.model_.visual_dim, 0);
+  inverter.window_visual_.resize(inverter.model_.track_dim(), 0);
   inverter.window_audio_.resize(inverter.model_.audio_dim, 0);
   inverter.reset();
   return inverter;
@@ -60,11 +60,14 @@ Status StreamingInverter::accept(const Eigen::Ref<const Eigen::VectorXd>& audio_
   if (!start.ok()) {
     return Status::Error(start.message() + " (streaming frame " + std::to_string(frames_accepted_) + ")");
   }
-  posterior_mean(model_, window_terms_, window_size_, frame_expectation_, window_visual_.col(window_size_));
+  // With visual deltas, the static block of the observation's MMSE estimate.
+  frame_observation_.resize(model_.visual_dim);
+  posterior_mean(model_, window_terms_, window_size_, frame_expectation_, frame_observation_);
+  window_visual_.col(window_size_) = frame_observation_.head(model_.track_dim());
   ++window_size_;
   ++frames_accepted_;
   const int decidable = frames_accepted_ - 1 - options_.lag_frames;
-  if (decidable >= frames_emitted_) return decide(decidable);
+  if (decidable >= frames_emitted_) return decide(decidable, /*open_end=*/true);
   return Status::Ok();
 }
 
@@ -81,19 +84,19 @@ Status StreamingInverter::finish() {
     frames_emitted_ = frames_accepted_;
     return Status::Ok();
   }
-  return decide(frames_accepted_ - 1);
+  return decide(frames_accepted_ - 1, /*open_end=*/false);
 }
 
-Status StreamingInverter::decide(int through_frame) {
+Status StreamingInverter::decide(int through_frame, bool open_end) {
   // Keep at most H decided frames before the first undecided one.
   while (window_start_ < frames_emitted_ - options_.history_frames) drop_oldest();
   AVHMM_RETURN_IF_ERROR(run_em(model_, window_terms_, 0, window_size_, prior_, window_visual_.leftCols(window_size_),
-                               options_.em, em_scratch_));
+                               options_.em, em_scratch_, nullptr, open_end));
   const double sigma = options_.em.smoothing_sigma_frames;
   for (int t = frames_emitted_; t <= through_frame; ++t) {
     if (sigma > 0) {
       // The window's frames after t + L are not known yet when t is due (visual_smoothing.h).
-      Eigen::VectorXd smoothed(model_.visual_dim);
+      Eigen::VectorXd smoothed(model_.track_dim());
       smooth_frame(window_visual_.leftCols(window_size_), t - window_start_, sigma, options_.lag_frames, smoothed);
       ready_.push_back(std::move(smoothed));
     } else {
@@ -108,8 +111,17 @@ void StreamingInverter::drop_oldest() {
   // Forward step on the dropped frame's final estimate: prior' ∝ (prior ∘ b(o_s))ᵀ A. The
   // one-frame E-step's posterior is prior ∘ b(o_s), normalised; a frame impossible under
   // the prior (it cannot be: it was decided) would leave the prior as it is.
-  const bool filtered =
-      expectation_step(model_, window_terms_, 0, 1, window_visual_.leftCols(1), prior_, frame_expectation_).ok();
+  // With visual deltas the frame's observation needs its successor: Δ of the window's first two.
+  bool filtered;
+  if (model_.visual_deltas == 0) {
+    filtered = expectation_step(model_, window_terms_, 0, 1, window_visual_.leftCols(1), prior_, frame_expectation_).ok();
+  } else {
+    const int frames = std::min(window_size_, 2);
+    em_scratch_.observations.resize(model_.visual_dim, frames);
+    append_visual_deltas(window_visual_.leftCols(frames), model_.visual_deltas, em_scratch_.observations);
+    filtered = expectation_step(model_, window_terms_, 0, 1, em_scratch_.observations.leftCols(1), prior_,
+                                frame_expectation_).ok();
+  }
   if (filtered) prior_ = model_.transition.transpose() * frame_expectation_.recursions.state_posteriors.col(0);
   else prior_ = model_.transition.transpose() * prior_;
   drop_first_column(window_terms_.weighted_audio_log_density, window_size_);

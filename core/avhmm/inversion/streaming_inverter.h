@@ -7,6 +7,10 @@
 // the state prior at s by the forward recursion on their final estimates, so the window
 // always sees the whole past through that prior.
 //
+// A model with visual deltas runs MLPG over the window (inversion/trajectory.h). Its newest
+// frame's successor has not arrived, so that frame's deltas are unknown: it counts by the
+// density of its track block alone (open end), not by deltas the window's edge would fake.
+//
 // With L ≥ the utterance length nothing is decided before finish(), which then runs batch
 // inversion (compute_audio_terms and invert_batch, same options) on the audio frames it
 // kept: the result equals the batch one bit for bit.
@@ -64,7 +68,9 @@ class StreamingInverter {
  private:
   StreamingInverter(ConditionalModel model, const StreamingInversionOptions& options)
       : model_(std::move(model)), options_(options) {}
-  Status decide(int through_frame);  // EM over the window, then emit frames up to through_frame
+  // EM over the window, then emit frames up to through_frame; open_end unless the window
+  // ends the utterance (finish).
+  Status decide(int through_frame, bool open_end);
   void drop_oldest();                // fold the window's first frame into the prior
   void reserve_frame();              // room for one more window frame
 
@@ -74,7 +80,7 @@ class StreamingInverter {
   // these buffers; they grow to H + L + 2 columns and are then reused.
   Eigen::MatrixXd window_audio_;   // the stacked audio frames o_at [Da, capacity]
   AudioTerms window_terms_;        // [N*M, capacity] and [N*M*K, capacity]
-  Eigen::MatrixXd window_visual_;  // current estimates [K, capacity]
+  Eigen::MatrixXd window_visual_;  // current estimates of the track [K, capacity]
   int window_size_ = 0;
   Eigen::VectorXd prior_;          // state distribution at window_start_
   int window_start_ = 0;
@@ -83,6 +89,7 @@ class StreamingInverter {
   std::deque<Eigen::VectorXd> ready_;
   EmScratch em_scratch_;
   Expectation frame_expectation_;  // one-frame E-steps: warm starts and dropped frames
+  Eigen::VectorXd frame_observation_;  // a warm start's MMSE observation [D]
 };
 
 }  // namespace avhmm
