@@ -5,6 +5,7 @@
 #include <string>
 
 #include "avhmm/hmm/gaussian.h"
+#include "avhmm/inversion/trajectory.h"
 #include "avhmm/model/json_fields.h"
 #include "avhmm/model/sections.h"
 
@@ -35,6 +36,10 @@ Status validate_hmm(const AvHmm& av) {
   if (av.audio_dim < 1 || av.audio_dim >= d)
     return Status::Error("hmm.audio_dim is " + std::to_string(av.audio_dim) + ", expected 1 .. D-1 = " +
                          std::to_string(d - 1) + " (the rest of D = " + std::to_string(d) + " is visual)");
+  if (av.visual_deltas < 0 || av.visual_deltas > kMaxVisualDeltas || av.visual_dim() % (1 + av.visual_deltas) != 0)
+    return Status::Error("hmm.visual_deltas is " + std::to_string(av.visual_deltas) + ", expected 0.." +
+                         std::to_string(kMaxVisualDeltas) + " with hmm.visual_dim " + std::to_string(av.visual_dim()) +
+                         " a multiple of 1 + visual_deltas");
   return Status::Ok();
 }
 
@@ -47,6 +52,8 @@ Json write_hmm(const AvHmm& av, BlobWriter& blob) {
   s["dim"] = hmm.dim();
   s["audio_dim"] = av.audio_dim;
   s["visual_dim"] = av.visual_dim();
+  // Written only when used, so a model without deltas is the version-1 file it always was.
+  if (av.visual_deltas > 0) s["visual_deltas"] = av.visual_deltas;
   s["initial"] = blob.add_vector(hmm.initial);
   s["transition"] = blob.add_matrix(hmm.transition);
   s["weights"] = blob.add_matrix(hmm.weights);
@@ -79,6 +86,14 @@ Result<AvHmm> read_hmm(const Json& section, const BlobReader& blob) {
 
   AvHmm av;
   av.audio_dim = static_cast<int>(*audio_dim);
+  if (section.contains("visual_deltas")) {
+    Result<std::int64_t> deltas = read_int(section, kSection, "visual_deltas", 0, kMaxVisualDeltas);
+    if (!deltas.ok()) return deltas.status();
+    if (*visual_dim % (1 + *deltas) != 0)
+      return Status::Error("hmm.visual_dim " + std::to_string(*visual_dim) + " is not a multiple of 1 + hmm.visual_deltas = " +
+                           std::to_string(1 + *deltas) + " (the track and its deltas)");
+    av.visual_deltas = static_cast<int>(*deltas);
+  }
   GmmHmm& hmm = av.hmm;
   hmm.covariance_type = *type == "full" ? CovarianceType::kFull : CovarianceType::kDiagonal;
   const std::int64_t k = *n * *m;

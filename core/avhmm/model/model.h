@@ -75,8 +75,14 @@ struct SerializedModel {
   std::string blob;
 };
 
-// The format version this build writes and the only one it reads.
-inline constexpr int kModelFormatVersion = 1;
+// The format versions this build reads, kOldestModelFormatVersion .. kModelFormatVersion.
+// Version 2 adds hmm.visual_deltas (a visual block [o_v; Δo_v …], a changed meaning of
+// hmm.visual_dim); a model without deltas is still written as version 1, byte for byte the
+// file it was, so builds that read only version 1 keep loading it.
+inline constexpr int kModelFormatVersion = 2;
+inline constexpr int kOldestModelFormatVersion = 1;
+// The version serialize_model writes for `model`: the oldest that can hold it.
+int model_format_version(const Model& model);
 
 // Parses and validates a model file. The error names the field and what was expected,
 // e.g. "hmm.transition row 2 sums to 0.93, expected 1" or

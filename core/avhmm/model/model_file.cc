@@ -13,7 +13,8 @@ using model_json::Json;
 constexpr char kFormatName[] = "avhmm-model";
 constexpr char kDtype[] = "<f8";
 
-Status read_header(const Json& doc, std::size_t blob_size) {
+// Returns format.version.
+Result<std::int64_t> read_header(const Json& doc, std::size_t blob_size) {
   Result<const Json*> format = model_json::member(doc, "", "format");
   if (!format.ok()) return format.status();
   Result<std::string> name = model_json::read_string(**format, "format", "name");
@@ -22,9 +23,9 @@ Status read_header(const Json& doc, std::size_t blob_size) {
     return Status::Error("format.name is \"" + *name + "\", expected \"" + kFormatName + "\" (not an avhmm model)");
   Result<std::int64_t> version = model_json::read_int(**format, "format", "version", 0, 1 << 30);
   if (!version.ok()) return version.status();
-  if (*version != kModelFormatVersion)
-    return Status::Error("format.version " + std::to_string(*version) + " is not supported (this build reads version " +
-                         std::to_string(kModelFormatVersion) + ")");
+  if (*version < kOldestModelFormatVersion || *version > kModelFormatVersion)
+    return Status::Error("format.version " + std::to_string(*version) + " is not supported (this build reads versions " +
+                         std::to_string(kOldestModelFormatVersion) + " to " + std::to_string(kModelFormatVersion) + ")");
 
   Result<const Json*> blob = model_json::member(doc, "", "blob");
   if (!blob.ok()) return blob.status();
@@ -36,7 +37,7 @@ Status read_header(const Json& doc, std::size_t blob_size) {
   if (static_cast<std::uint64_t>(*length) != blob_size)
     return Status::Error("blob is " + std::to_string(blob_size) + " bytes, blob.byte_length says " +
                          std::to_string(*length) + " (truncated or wrong blob file?)");
-  return Status::Ok();
+  return *version;
 }
 
 }  // namespace
@@ -59,7 +60,7 @@ Result<SerializedModel> serialize_model(const Model& model) {
   AVHMM_RETURN_IF_ERROR(validate_model(model));
   model_blob::BlobWriter blob;
   Json doc = Json::object();
-  doc["format"] = {{"name", kFormatName}, {"version", kModelFormatVersion}};
+  doc["format"] = {{"name", kFormatName}, {"version", model_format_version(model)}};
   doc["frontend"] = model_sections::write_frontend(model, blob);
   doc["visual"] = model_sections::write_visual(model.basis, blob);
   if (model.fap) doc["fap_mapping"] = model_sections::write_fap(*model.fap);
@@ -74,11 +75,14 @@ Result<SerializedModel> serialize_model(const Model& model) {
   return out;
 }
 
+int model_format_version(const Model& model) { return model.av.visual_deltas > 0 ? 2 : 1; }
+
 Result<Model> load_model(std::string_view json, std::string_view blob_bytes) {
   const Json doc = Json::parse(json.begin(), json.end(), nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) return Status::Error("the model JSON does not parse (not a JSON document)");
   AVHMM_RETURN_IF_ERROR(model_json::expect_object(doc, "the model document"));
-  AVHMM_RETURN_IF_ERROR(read_header(doc, blob_bytes.size()));
+  const Result<std::int64_t> version = read_header(doc, blob_bytes.size());
+  if (!version.ok()) return version.status();
   const model_blob::BlobReader blob(blob_bytes);
 
   Model model;
@@ -104,6 +108,9 @@ Result<Model> load_model(std::string_view json, std::string_view blob_bytes) {
   Result<AvHmm> av = model_sections::read_hmm(**hmm_json, blob);
   if (!av.ok()) return av.status();
   model.av = std::move(*av);
+  if (model.av.visual_deltas > 0 && *version < 2)
+    return Status::Error("hmm.visual_deltas is " + std::to_string(model.av.visual_deltas) +
+                         " in a format.version " + std::to_string(*version) + " file, expected format.version 2");
 
   if (const auto inversion = doc.find("inversion"); inversion != doc.end()) {
     Result<InversionDefaults> defaults = model_sections::read_inversion(*inversion);

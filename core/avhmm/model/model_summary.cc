@@ -14,13 +14,14 @@ nlohmann::json model_summary(const Model& model) {
   const Json frontend = model_sections::write_frontend(model, scratch);
   const GmmHmm& hmm = model.av.hmm;
   Json s = Json::object();
-  s["format_version"] = kModelFormatVersion;
+  s["format_version"] = model_format_version(model);
   s["states"] = hmm.num_states();
   s["mixtures"] = hmm.num_mixtures();
   s["covariance"] = hmm.covariance_type == CovarianceType::kFull ? "full" : "diagonal";
   s["dim"] = hmm.dim();
   s["audio_dim"] = model.av.audio_dim;
   s["visual_dim"] = model.av.visual_dim();
+  s["visual_deltas"] = model.av.visual_deltas;
   s["context"] = frontend["context"];  // tc, or {"past", "future"}, as in the file
   s["context_past"] = model.context.past;
   s["context_future"] = model.context.future;

@@ -102,7 +102,12 @@ Result<VisualBasis> read_visual(const Json& section, const BlobReader& blob) {
 Status validate_visual(const Model& model) {
   const Status basis = validate_visual_basis(model.basis);
   if (!basis.ok()) return Status::Error("visual: " + basis.message());
-  if (model.basis.num_components() != model.av.visual_dim())
+  if (model.av.visual_deltas > 0 && model.basis.num_components() != model.av.track_dim())
+    return Status::Error("visual.num_components is " + std::to_string(model.basis.num_components()) +
+                         " but hmm.visual_dim is " + std::to_string(model.av.visual_dim()) + " with visual_deltas " +
+                         std::to_string(model.av.visual_deltas) +
+                         " (the HMM's visual block must be the basis coefficients and their deltas)");
+  if (model.basis.num_components() != model.av.track_dim())
     return Status::Error("visual.num_components is " + std::to_string(model.basis.num_components()) +
                          " but hmm.visual_dim is " + std::to_string(model.av.visual_dim()) +
                          " (the HMM's visual block must be the basis coefficients)");

@@ -48,6 +48,7 @@ void expect_bit_equal(const Model& a, const Model& b) {
   EXPECT_EQ(a.basis.head.marks, b.basis.head.marks);
   EXPECT_TRUE(bit_equal(a.basis.head.positions, b.basis.head.positions));
   EXPECT_EQ(a.av.audio_dim, b.av.audio_dim);
+  EXPECT_EQ(a.av.visual_deltas, b.av.visual_deltas);
   EXPECT_EQ(a.av.hmm.covariance_type, b.av.hmm.covariance_type);
   EXPECT_TRUE(bit_equal(a.av.hmm.initial, b.av.hmm.initial));
   EXPECT_TRUE(bit_equal(a.av.hmm.transition, b.av.hmm.transition));
@@ -227,6 +228,40 @@ TEST_P(RoundTrip, BlobSizeIsExactlyTheArrays) {
   EXPECT_EQ(file->blob.size(), 8u * (hmm + frontend + visual));
 }
 
+// The model with its HMM's visual block doubled to [o_v; Δo_v] (K = the basis's).
+Model with_visual_deltas(Model model) {
+  GmmHmm& hmm = model.av.hmm;
+  const int d = hmm.dim(), k = model.basis.num_components();
+  Eigen::MatrixXd means(hmm.means.rows(), d + k);
+  means << hmm.means, 0.5 * hmm.means.rightCols(k);
+  hmm.means = means;
+  for (Eigen::MatrixXd& c : hmm.covariances) {
+    Eigen::MatrixXd grown = Eigen::MatrixXd::Zero(d + k, d + k);
+    grown.topLeftCorner(d, d) = c;
+    grown.bottomRightCorner(k, k) = 0.25 * Eigen::MatrixXd::Identity(k, k);
+    c = grown;
+  }
+  model.av.visual_deltas = 1;
+  return model;
+}
+
+TEST_P(RoundTrip, VisualDeltasAreVersionTwoAndModelsWithoutStayVersionOne) {
+  const Model plain = test::random_model(GetParam(), 3, 2, 3, 1, 2, 13);
+  const Model model = with_visual_deltas(plain);
+  expect_round_trip(model);
+  const Result<SerializedModel> file = serialize_model(model);
+  ASSERT_TRUE(file.ok()) << file.message();
+  const Json doc = Json::parse(file->json);
+  EXPECT_EQ(doc["format"]["version"], 2);
+  EXPECT_EQ(doc["hmm"]["visual_deltas"], 1);
+  EXPECT_EQ(doc["hmm"]["visual_dim"], 4);
+  const Result<SerializedModel> old = serialize_model(plain);
+  ASSERT_TRUE(old.ok());
+  const Json old_doc = Json::parse(old->json);
+  EXPECT_EQ(old_doc["format"]["version"], 1);
+  EXPECT_FALSE(old_doc["hmm"].contains("visual_deltas"));
+}
+
 INSTANTIATE_TEST_SUITE_P(Covariance, RoundTrip, ::testing::Values(CovarianceType::kFull, CovarianceType::kDiagonal),
                          [](const auto& info) { return info.param == CovarianceType::kFull ? "Full" : "Diagonal"; });
 
@@ -293,8 +328,19 @@ TEST_F(Rejects, NonPositiveDefiniteCovariance) {
 
 TEST_F(Rejects, UnknownVersion) {
   Json doc = doc_;
-  doc["format"]["version"] = 2;
-  EXPECT_EQ(load_error(doc, blob_), "format.version 2 is not supported (this build reads version 1)");
+  doc["format"]["version"] = 3;
+  EXPECT_EQ(load_error(doc, blob_), "format.version 3 is not supported (this build reads versions 1 to 2)");
+  doc["format"]["version"] = 0;
+  EXPECT_EQ(load_error(doc, blob_), "format.version 0 is not supported (this build reads versions 1 to 2)");
+}
+
+TEST_F(Rejects, VisualDeltasInAVersionOneFile) {
+  Json doc = doc_;
+  doc["hmm"]["visual_deltas"] = 1;  // K = 2 splits into a 1-dimensional track and its Δ
+  EXPECT_EQ(load_error(doc, blob_), "hmm.visual_deltas is 1 in a format.version 1 file, expected format.version 2");
+  doc["hmm"]["visual_deltas"] = 2;  // 2 is not a multiple of 3
+  EXPECT_EQ(load_error(doc, blob_),
+            "hmm.visual_dim 2 is not a multiple of 1 + hmm.visual_deltas = 3 (the track and its deltas)");
 }
 
 TEST_F(Rejects, RowsNotSummingToOne) {
