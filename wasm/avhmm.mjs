@@ -296,7 +296,7 @@ export async function loadAvhmm(options = {}) {
      *   (in wasm auto is portable too; native --kernel portable and wasm then agree to ~1e-14,
      *   not bit for bit, as their libm differ), c0 false, numCeps 11, window 0, highFreq 5512.5,
      *   frameRate 0 (the layout's), adaptSeconds 0, adaptPriorSeconds,
-     *   adaptMeanOnly, audioDims 0, augmentWarp [], streamingLag, streamingHistory,
+     *   adaptMeanOnly, audioDims 0, visualDeltas 0, augmentWarp [], streamingLag, streamingHistory,
      *   streamingIterations, smoothing 0, notice ''; and date (provenance, default: now).
      *   An unknown option throws.
      * onProgress({stage: 'features'|'basis'|'baum-welch', done, total}): return false to

@@ -88,7 +88,9 @@ val model_info(const Model& m) {
   out.set("latencyMs", 1000 * streaming_latency_seconds(m, lag));
   out.set("smoothingSigmaFrames", m.inversion.smoothing_sigma_frames);
   out.set("audioDim", m.av.audio_dim);
-  out.set("visualDim", m.av.visual_dim());
+  // K, the track the engine emits; the HMM's visual block is (1 + visualDeltas)·K.
+  out.set("visualDim", m.av.track_dim());
+  out.set("visualDeltas", m.av.visual_deltas);
   out.set("frameRateHz", m.mfcc.frame_rate_hz);
   out.set("hasFaps", m.fap.has_value());
   out.set("corpus", m.provenance.corpus);

@@ -236,6 +236,7 @@ Result<TrainingOptions> parse_options(const val& js) {
     else if (key == "mixtures") s = f.integer(k, &o.hmm.mixtures);
     else if (key == "components") s = f.integer(k, &o.components);
     else if (key == "audioDims") s = f.integer(k, &o.hmm.audio_dims);
+    else if (key == "visualDeltas") s = f.integer(k, &o.hmm.visual_deltas);
     else if (key == "numCeps") s = f.integer(k, &o.mfcc.num_ceps);
     else if (key == "c0") s = f.boolean(k, &o.mfcc.include_c0);
     else if (key == "window") s = f.number(k, &o.mfcc.window_length_s);

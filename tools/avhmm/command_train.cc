@@ -92,6 +92,11 @@ void add_train_command(CLI::App& app) {
                       "PCA of the stacked audio frames to this many dimensions (0 = none, the paper)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  command->add_option("--visual-deltas", flags->configuration.visual_deltas,
+                      "Dynamics in the AV-HMM's visual stream: 1 = [o_v; Δo_v], 2 = also ΔΔo_v; inversion then "
+                      "estimates the whole track under that constraint (MLPG). 0 = none, the paper")
+      ->check(CLI::Range(0, 2))
+      ->capture_default_str();
   command->add_option("--num-ceps", flags->mfcc.num_ceps, "Cepstra c1..cN per frame")->capture_default_str();
   command->add_flag("--c0", flags->mfcc.include_c0, "Also c0 (the frame's log energy), first");
   command->add_option("--window", flags->mfcc.window_length_s, "MFCC analysis window in s (0 = two frame hops)")

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "avhmm/inversion/trajectory.h"
 #include "avhmm/inversion/visual_smoothing.h"
 
 namespace avhmm {
@@ -23,6 +24,8 @@ Status validate_training_options(const TrainingOptions& o) {
   if (o.hmm.states < 1) return bad("states " + std::to_string(o.hmm.states) + ", expected at least 1");
   if (o.hmm.mixtures < 1) return bad("mixtures " + std::to_string(o.hmm.mixtures) + ", expected at least 1");
   if (o.hmm.audio_dims < 0) return bad("audioDims " + std::to_string(o.hmm.audio_dims) + ", expected 0 or more");
+  if (o.hmm.visual_deltas < 0 || o.hmm.visual_deltas > kMaxVisualDeltas)
+    return bad("visualDeltas " + std::to_string(o.hmm.visual_deltas) + ", expected 0.." + std::to_string(kMaxVisualDeltas));
   if (o.components < 0) return bad("components " + std::to_string(o.components) + ", expected 0 (by variance) or more");
   if (!(o.frame_rate_hz >= 0) || !std::isfinite(o.frame_rate_hz))
     return bad("frameRateHz " + std::to_string(o.frame_rate_hz) + ", expected 0 (the corpus's) or a positive rate");

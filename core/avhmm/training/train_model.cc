@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "avhmm/hmm/initialize.h"
+#include "avhmm/inversion/trajectory.h"
 #include "avhmm/pipeline/audio_features.h"
 #include "avhmm/version.h"
 
@@ -104,7 +105,18 @@ Result<Model> train_model(const PreparedTraining& prepared, const HmmConfigurati
   }
   std::vector<std::string> ids;
   for (const UtteranceFeatures& u : prepared.corpus.utterances) ids.push_back(u.id);
-  auto sequences = joint_sequences(*audio, prepared.visual, ids);
+  std::vector<Eigen::MatrixXd> with_deltas;
+  if (configuration.visual_deltas > 0) {
+    if (configuration.visual_deltas > kMaxVisualDeltas)
+      return Status::Error("visual deltas " + std::to_string(configuration.visual_deltas) + ", expected 0.." +
+                           std::to_string(kMaxVisualDeltas));
+    for (const Eigen::MatrixXd& v : prepared.visual) {
+      Eigen::MatrixXd observations((1 + configuration.visual_deltas) * v.cols(), v.rows());
+      append_visual_deltas(v.transpose(), configuration.visual_deltas, observations);
+      with_deltas.push_back(observations.transpose());
+    }
+  }
+  auto sequences = joint_sequences(*audio, configuration.visual_deltas > 0 ? with_deltas : prepared.visual, ids);
   if (!sequences.ok()) return sequences.status();
   auto hmm = initialize_model(*sequences, configuration.states, configuration.mixtures, configuration.covariance,
                               configuration.seed);
@@ -122,6 +134,7 @@ Result<Model> train_model(const PreparedTraining& prepared, const HmmConfigurati
   model.fap = prepared.fap;
   model.av.hmm = std::move(hmm).value();
   model.av.audio_dim = static_cast<int>(audio->front().cols());
+  model.av.visual_deltas = configuration.visual_deltas;
   model.provenance.corpus = corpus_name;
   model.provenance.seed = configuration.seed;
   model.provenance.iterations = static_cast<int>(trained->iterations.size());

@@ -41,6 +41,7 @@ struct HmmConfiguration {
   CovarianceType covariance = CovarianceType::kFull;
   ContextWindow context = ContextWindow::symmetric(5);
   std::uint64_t seed = 1;
+  int visual_deltas = 0;  // 1: the AV-HMM sees [o_vt; Δo_vt], 2: also ΔΔo_vt (AvHmm::visual_deltas)
   int audio_dims = 0;  // > 0: PCA of the stacked audio to this many dimensions (frontend/feature_projection.h)
 };
 
