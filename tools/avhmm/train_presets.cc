@@ -11,6 +11,18 @@ const std::vector<TrainPreset>& train_presets() {
       {"--components", "2"},    {"--c0", ""},             {"--adapt-seconds", "2"},      {"--smoothing", "1"},
       {"--augment-warp", "0.9,1.1"}, {"--seed", "3"},     {"--iterations", "20"},        {"--kernel", "portable"},
   };
+  // issue 20's bar (docs/accuracy.md): shipped with Δo_v in the AV-HMM, N=10 M=3; seed 2 of
+  // three, chosen by EMA r as shipped's seed 3 was (ACC >= 0.78 on all three seeds).
+  static const std::vector<TrainPresetFlag> best = [] {
+    std::vector<TrainPresetFlag> flags = shipped;
+    for (TrainPresetFlag& flag : flags) {
+      if (flag.name == "--states") flag.value = "10";
+      if (flag.name == "--mixtures") flag.value = "3";
+      if (flag.name == "--seed") flag.value = "2";
+    }
+    flags.push_back({"--visual-deltas", "1"});
+    return flags;
+  }();
   static const std::vector<TrainPreset> presets = {
       {"paper-full",
        "the paper's full-covariance configuration: N=4 M=2 full, tc=5, K=2, global MFCC normalisation "
@@ -27,9 +39,10 @@ const std::vector<TrainPreset>& train_presets() {
        "warped copies 0.9/1.1, seed 3 (GRID s1 held out: ACC 0.7655; EMA voices r 0.598)",
        shipped},
       {"best",
-       "the best measured recipe (docs/accuracy.md, \"Presets and ablation\"): the shipped one, as no variant "
-       "measured reaches ACC 0.78 with AMSE <= 0.42 and EMA voices r >= 0.598",
-       shipped},
+       "the best measured recipe (docs/accuracy.md, \"Presets and ablation\"): the shipped one with visual "
+       "dynamics [o_v; delta o_v] and trajectory (MLPG) inversion, N=10 M=3, seed 2 (GRID s1 held out: ACC 0.7814, "
+       "AMSE 0.391; 2nd split ACC 0.8014; EMA voices r 0.614)",
+       best},
   };
   return presets;
 }
