@@ -250,7 +250,7 @@ export async function loadAvhmm(options = {}) {
       }
       return new LipSyncEngine(raw, handle, names);
     },
-    /** What a model file is: {numStates, numMixtures, covariance, context, visualDim, frameRateHz, hasFaps, corpus, …}. */
+    /** What a model file is: {numStates, numMixtures, covariance, context, visualDim (K of the track), visualDeltas, frameRateHz, hasFaps, corpus, …}. */
     engineModelInfo: (model) => unwrap(raw.engineModelInfo(...modelParts(model))),
     /** Batch HMM inversion of a whole signal (`avhmm invert`) → frames as the engine gives them. */
     invertBatch: (model, samples, sampleRateHz, options = {}) => {

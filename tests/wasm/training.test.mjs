@@ -138,6 +138,29 @@ test('a toy corpus trains without ../shared', () => {
   avhmm.loadModel(trained.json, trained.blob);
 });
 
+test('visualDeltas: a model with Δo_v is format version 2 and the engine still emits the K-dimensional track', () => {
+  const trained = avhmm.trainModel(toyCorpus(), { ...toyOptions, visualDeltas: 1 });
+  const doc = JSON.parse(trained.json);
+  assert.equal(doc.format.version, 2);
+  assert.equal(doc.hmm.visual_deltas, 1);
+  assert.equal(doc.hmm.visual_dim, 2 * doc.visual.num_components);
+  const info = avhmm.engineModelInfo(trained);
+  assert.equal(info.visualDim, doc.visual.num_components);
+  assert.equal(info.visualDeltas, 1);
+  const { samples, sampleRateHz } = toyCorpus(1).utterances[0];
+  const batch = avhmm.invertBatch(trained, samples, sampleRateHz);
+  const engine = avhmm.createLipSyncEngine(trained, sampleRateHz);
+  const live = [...engine.push(samples), ...engine.finish()];
+  engine.dispose();
+  assert.equal(live.length, batch.length);
+  for (const frame of [...batch, ...live]) {
+    assert.equal(frame.visual.length, info.visualDim);
+    assert.ok(frame.visual.every(Number.isFinite));
+  }
+  // Without the option the file is the version-1 one it always was.
+  assert.equal(JSON.parse(avhmm.trainModel(toyCorpus(), toyOptions).json).format.version, 1);
+});
+
 test('a progress callback returning false cancels, and says so', () => {
   for (const stopAt of ['features', 'basis', 'baum-welch']) {
     let after = 0, stopped = false;
