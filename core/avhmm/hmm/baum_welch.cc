@@ -5,6 +5,7 @@
 #include <string>
 
 #include "avhmm/common/log_math.h"
+#include "avhmm/hmm/diagonal_kernels.h"
 #include "avhmm/hmm/forward_backward.h"
 #include "avhmm/hmm/gaussian.h"
 #include "avhmm/hmm/reestimate.h"
@@ -38,12 +39,13 @@ struct SequenceResult {
   double log_likelihood = 0;
   Eigen::VectorXd first_posterior;   // γ_0 [N]
   Eigen::MatrixXd transition_counts; // Σ_t ξ_t [N, N]
+  long pruned = 0;                   // (frame, component) densities left at -Inf
 };
 
 // The training data stacked once: centred frames [T, D] and where each sequence starts.
 struct StackedData {
   Eigen::MatrixXd centered;
-  Eigen::MatrixXd moments;     // diagonal models: [X - c, (X - c)²] [T, 2D]
+  Eigen::MatrixXd moments;     // diagonal models: [X - c, (X - c)²]ᵀ [2D, T], a frame per column
   Eigen::MatrixXd transposed;  // full models: (X - c)ᵀ [D, T], a frame per contiguous column
   Eigen::VectorXd center, global_variance;
   std::vector<Eigen::Index> offsets;  // size S + 1
@@ -61,8 +63,8 @@ StackedData stack(const std::vector<Eigen::MatrixXd>& sequences, CovarianceType 
   data.centered.rowwise() -= data.center.transpose();
   data.global_variance = data.centered.colwise().squaredNorm().transpose() / double(data.centered.rows());
   if (type == CovarianceType::kDiagonal) {
-    data.moments.resize(data.centered.rows(), 2 * D);
-    data.moments << data.centered, data.centered.cwiseAbs2();
+    data.moments.resize(2 * D, data.centered.rows());
+    data.moments << data.centered.transpose(), data.centered.cwiseAbs2().transpose();
   } else {
     data.transposed = data.centered.transpose();
   }
@@ -87,7 +89,8 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
 
   run_parallel(options.parallel_for, S, [&](int s) {
     SequenceResult& r = results[s];
-    const Eigen::MatrixXd log_densities = component_log_densities(*cache, sequences[s]);
+    const Eigen::MatrixXd log_densities =
+        pruned_component_log_densities(model, *cache, sequences[s], options.density_beam, &r.pruned);
     const Eigen::MatrixXd log_b = state_log_likelihoods(model, log_densities);
     auto fb = run_forward_backward(options.forward_backward, log_b, model);
     if (!fb.ok()) {
@@ -117,6 +120,7 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
     log_likelihood += results[s].log_likelihood;
     stats->initial += results[s].first_posterior;
     stats->transitions += results[s].transition_counts;
+    timing->pruned_densities += results[s].pruned;
   }
   stats->num_sequences = S;
   stats->center = data.center;
@@ -160,18 +164,18 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
     });
     for (long u : used) timing->statistics_frames += u;
   } else {
-    // [Σ γ x, Σ γ x²] = γᵀ [X, X²]: one [K, T] × [T, 2D] product, split over column blocks.
-    stats->occupancy = posteriors.colwise().sum().transpose();
-    Eigen::MatrixXd moments(K, 2 * D);
-    constexpr Eigen::Index kColumns = 64;
-    const int blocks = static_cast<int>((2 * D + kColumns - 1) / kColumns);
-    run_parallel(options.parallel_for, blocks, [&](int b) {
-      const Eigen::Index c0 = b * kColumns, n = std::min(kColumns, 2 * D - c0);
-      moments.middleCols(c0, n).noalias() = posteriors.transpose() * data.moments.middleCols(c0, n);
+    // [Σ γ x, Σ γ x²] over the frames whose γ_t(k) is at least min_posterior, component by
+    // component: nearly hard posteriors leave few frames per component (diagonal_kernels.h).
+    Eigen::MatrixXd moments(2 * D, K);
+    std::vector<long> used(K, 0);
+    run_parallel(options.parallel_for, K, [&](int k) {
+      moments.col(k).setZero();
+      stats->occupancy[k] = accumulate_posterior_moments(posteriors.col(k), data.moments, options.min_posterior,
+                                                         moments.col(k), &used[k], options.kernel);
     });
-    timing->statistics_frames = static_cast<long>(K) * T;
-    stats->first = moments.leftCols(D);
-    stats->second_diagonal = moments.rightCols(D);
+    for (long u : used) timing->statistics_frames += u;
+    stats->first = moments.topRows(D).transpose();
+    stats->second_diagonal = moments.bottomRows(D).transpose();
   }
   timing->accumulation_seconds = std::chrono::duration<double>(Clock::now() - accumulation_start).count();
   return log_likelihood;

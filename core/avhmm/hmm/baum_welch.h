@@ -47,6 +47,7 @@ struct IterationReport {
   double accumulation_seconds = 0;  //           sufficient statistics (Σ γ o, Σ γ o oᵀ)
   double maximization_seconds = 0;  //           M-step
   long statistics_frames = 0;       // Σ_k frames accumulated into component k (after min_posterior)
+  long pruned_densities = 0;        // (frame, component) pairs the E-step pruned (density_beam)
   int floored_variances = 0;      // variances (diagonal entries) raised to the floor
   int repaired_covariances = 0;   // full Σ not positive definite after ridge: diagonal raised
   int floored_weights = 0;        // mixture weights raised to weight_floor
@@ -90,13 +91,22 @@ struct BaumWelchOptions {
   // a state whose total occupancy is below it keeps its previous parameters.
   double min_mixture_occupancy = 1.0;
   DeadMixturePolicy dead_mixtures = DeadMixturePolicy::kReseed;
-  // Full covariances: frames with γ_t(j,m) below this are left out of (j,m)'s statistics
-  // (occupancy and moments alike). Changes the estimates by ~T·min_posterior relative, and
-  // makes the accumulation several times cheaper where posteriors are nearly hard. 0 = exact.
+  // Frames with γ_t(j,m) below this are left out of (j,m)'s statistics (occupancy and
+  // moments alike; full and diagonal covariances). Changes the estimates by at most
+  // T·min_posterior relative to an occupancy of one frame, and makes the accumulation several
+  // times cheaper where posteriors are nearly hard. 0 = exact.
   double min_posterior = 1e-10;
+  // Full covariances: the E-step skips, frame tile by frame tile, a component whose
+  // log-likelihood its distance kernel has bounded to more than density_beam nats (plus
+  // the transitions' log R across states) below the frame's best: its posterior is then
+  // < e^-density_beam, and P(O | λ) and every statistic change by less than that times the
+  // pairs skipped (gaussian.h, pruned_component_log_densities, has the bound). 100 nats:
+  // e^-100 ≈ 4e-44, invisible in double. +Inf computes every density.
+  double density_beam = 100;
   ForwardBackwardKind forward_backward = ForwardBackwardKind::kScaled;
-  // Full covariances: the distance kernel (gaussian_projection.h). kPortable gives the same
-  // model bits on every CPU; the default, the fastest this CPU has, differs from it by rounding.
+  // The density and accumulation kernels (gaussian_projection.h, diagonal_kernels.h).
+  // kPortable gives the same model bits on every CPU; the default, the fastest this CPU
+  // has, differs from it by rounding.
   ProjectionKernel kernel = fastest_projection_kernel();
   UpdateFlags update;
   ParallelFor parallel_for;                              // empty: serial

@@ -1,6 +1,9 @@
 #include "avhmm/hmm/gaussian.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numeric>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -45,6 +48,7 @@ Result<GaussianCache> make_gaussian_cache(const GmmHmm& model, ProjectionKernel 
     return Status::Error("gaussian cache: " + std::to_string(model.covariances.size()) +
                          " covariances, expected N*M = " + std::to_string(K));
   cache.log_determinants.resize(K);
+  cache.kernel = kernel;
   if (model.covariance_type == CovarianceType::kDiagonal) {
     cache.inverse_variances.resize(K, D);
     for (int k = 0; k < K; ++k) {
@@ -56,8 +60,8 @@ Result<GaussianCache> make_gaussian_cache(const GmmHmm& model, ProjectionKernel 
       cache.inverse_variances.row(k) = var.cwiseInverse().transpose();
       cache.log_determinants[k] = var.array().log().sum();
     }
+    cache.diagonal = make_diagonal_density_weights(cache.means, cache.inverse_variances, cache.log_determinants);
   } else {
-    cache.kernel = kernel;
     cache.projections.reserve(K);
     for (int k = 0; k < K; ++k) {
       Eigen::LLT<Eigen::MatrixXd> llt(model.covariances[k]);
@@ -77,15 +81,7 @@ Eigen::MatrixXd component_log_densities(const GaussianCache& cache,
   const Eigen::Index T = X.rows(), D = X.cols(), K = cache.num_components();
   Eigen::MatrixXd out(T, K);
   if (cache.covariance_type == CovarianceType::kDiagonal) {
-    // Σ_d (x-μ)²/σ² = x²·(1/σ²) - 2 x·(μ/σ²) + μ²·(1/σ²), all components at once.
-    const Eigen::MatrixXd& iv = cache.inverse_variances;
-    const Eigen::MatrixXd mu_iv = cache.means.cwiseProduct(iv);
-    const Eigen::VectorXd constant = (cache.means.cwiseProduct(mu_iv).rowwise().sum() +
-                                      cache.log_determinants).array() + D * kLog2Pi;
-    out.noalias() = X.cwiseAbs2() * iv.transpose();
-    out.noalias() -= 2.0 * X * mu_iv.transpose();
-    out.rowwise() += constant.transpose();
-    out *= -0.5;
+    diagonal_log_densities(cache.diagonal, X, out, cache.kernel);
     return out;
   }
   Eigen::VectorXd distances(T);
@@ -95,6 +91,71 @@ Eigen::MatrixXd component_log_densities(const GaussianCache& cache,
     project_frames(cache.projections[k], X, distances, no_extra, cache.kernel);  // ‖L⁻¹(o - μ)‖²
     out.col(k) = -0.5 * (distances.array() + constant);
   }
+  return out;
+}
+
+Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const GaussianCache& cache,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& X, double beam,
+                                               long* pruned) {
+  if (pruned != nullptr) *pruned = 0;
+  if (cache.covariance_type != CovarianceType::kFull || !(beam < std::numeric_limits<double>::infinity()))
+    return component_log_densities(cache, X);
+  assert(X.cols() == cache.dim());
+  const Eigen::Index T = X.rows(), D = X.cols();
+  const int K = cache.num_components(), N = model.num_states(), M = model.num_mixtures();
+  const double a_min = std::min(model.transition.minCoeff(), model.initial.minCoeff());
+  const double log_ratio =
+      a_min > 0 ? -std::log(model.transition.minCoeff()) - std::log(a_min) : std::numeric_limits<double>::infinity();
+  const double cross_beam = beam + log_ratio;
+  Eigen::VectorXd log_weight(K), constant(K);
+  for (int k = 0; k < K; ++k) {
+    log_weight[k] = std::log(model.weights(k / M, k % M));
+    constant[k] = D * kLog2Pi + cache.log_determinants[k];
+  }
+  const int tile = projection_tile_frames(cache.kernel);
+  Eigen::MatrixXd out(T, K);
+  std::vector<int> order(K);
+  std::iota(order.begin(), order.end(), 0);
+  // Best computed ℓ of the tile per frame: of any state, and per state [tile × N].
+  std::vector<double> best(tile), state_best(static_cast<size_t>(tile) * N), limits(tile), distances(tile);
+  std::vector<double> last_best(K, 0.0), scratch;
+  long count = 0;
+  for (Eigen::Index t0 = 0; t0 < T; t0 += tile) {
+    const int n = static_cast<int>(std::min<Eigen::Index>(tile, T - t0));
+    std::fill(best.begin(), best.end(), kLogZero);
+    std::fill(state_best.begin(), state_best.end(), kLogZero);
+    for (int k : order) {
+      const int j = k / M;
+      double* column = out.col(k).data() + t0;
+      if (log_weight[k] == kLogZero) {  // contributes nothing, exactly
+        std::fill(column, column + n, kLogZero);
+        count += n;
+        continue;
+      }
+      // ℓ_k < threshold ⟺ ‖L⁻¹(o − μ)‖² > 2 (log c_k − threshold) − constant_k.
+      for (int f = 0; f < n; ++f) {
+        const double threshold = std::max(state_best[f * N + j] - beam, best[f] - cross_beam);
+        limits[f] = threshold == kLogZero ? std::numeric_limits<double>::infinity()
+                                          : 2 * (log_weight[k] - threshold) - constant[k];
+      }
+      if (!project_tile_bounded(cache.projections[k], X, t0, n, limits.data(), distances.data(), cache.kernel,
+                                &scratch)) {
+        std::fill(column, column + n, kLogZero);
+        count += n;
+        continue;
+      }
+      for (int f = 0; f < n; ++f) {
+        column[f] = -0.5 * (distances[f] + constant[k]);
+        const double l = column[f] + log_weight[k];
+        best[f] = std::max(best[f], l);
+        state_best[f * N + j] = std::max(state_best[f * N + j], l);
+      }
+    }
+    // The next tile computes first what this one's last frame favoured (frames ~10 ms apart).
+    for (int k = 0; k < K; ++k) last_best[k] = out(t0 + n - 1, k) + log_weight[k];
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return last_best[a] > last_best[b]; });
+  }
+  if (pruned != nullptr) *pruned = count;
   return out;
 }
 

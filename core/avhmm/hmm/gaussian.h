@@ -5,8 +5,8 @@
 //
 // Full covariances: ‖L⁻¹(o - μ)‖² per component over all frames by the kernel of
 // gaussian_projection.h (L⁻¹ from a triangular solve once per model update). Diagonal: the
-// quadratic form expanded as o²·(1/σ²) - 2 o·(μ/σ²) + μ²·(1/σ²), i.e. two matrix products
-// over all components at once.
+// quadratic form expanded as o²·(1/σ²) - 2 o·(μ/σ²) + μ²·(1/σ²), i.e. one [o², o] × [a; b]
+// product over all components at once (diagonal_kernels.h).
 #pragma once
 
 #include <vector>
@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "avhmm/common/result.h"
+#include "avhmm/hmm/diagonal_kernels.h"
 #include "avhmm/hmm/gaussian_projection.h"
 #include "avhmm/hmm/gmm_hmm.h"
 
@@ -24,8 +25,9 @@ struct GaussianCache {
   CovarianceType covariance_type = CovarianceType::kFull;
   Eigen::MatrixXd means;                  // μ [N*M, D] (copied from the model)
   std::vector<GaussianProjection> projections;  // full: L⁻¹ (Σ = L Lᵀ) and μ [N*M]; diagonal: empty
-  ProjectionKernel kernel = ProjectionKernel::kPortable;  // full: which kernel computes the distances
+  ProjectionKernel kernel = ProjectionKernel::kPortable;  // which kernel computes the densities
   Eigen::MatrixXd inverse_variances;      // diagonal: 1/σ² [N*M, D]; full: empty
+  DiagonalDensityWeights diagonal;        // diagonal: the density kernel's [a; b] and constants
   Eigen::VectorXd log_determinants;       // log|Σ_jm| [N*M]
 
   int num_components() const { return static_cast<int>(means.rows()); }
@@ -42,6 +44,30 @@ Result<GaussianCache> make_gaussian_cache(const GmmHmm& model,
 // X: frames [T, D] with D = cache.dim().
 Eigen::MatrixXd component_log_densities(const GaussianCache& cache,
                                         const Eigen::Ref<const Eigen::MatrixXd>& X);
+
+// component_log_densities for Baum-Welch's E-step, full covariances, with components
+// pruned where they cannot matter: -Inf instead of log N(o_t; μ_k, Σ_k) where the forward
+// bound of the kernel (project_tile_bounded: a partial sum of ‖L⁻¹(o − μ)‖² is a lower bound
+// of it) puts the weighted log-likelihood ℓ_k(t) = log c_k + log N_k(o_t) more than
+//   beam              below the best component computed so far of k's own state, or
+//   beam + log R      below the best computed component of any state,
+// with log R = −log a_min − log min(a_min, π_min) (a_min, π_min: the smallest transition
+// and initial probabilities; log R = +Inf, no cross-state pruning, when one is 0). Why
+// that is safe: γ_t(j,m) = p_t(j) c_jm N_jm(o_t) β_t(j) / P with p_t the predicted state
+// probabilities (π at t = 0); against the best component (j*, m*) of the frame,
+// p_t(j)/p_t(j*) ≤ max_i a_ij / min_i a_ij* and β_t(j)/β_t(j*) ≤ max_k a_jk / min_k a_j*k,
+// so γ_t(j,m) ≤ R · exp(ℓ_jm − ℓ_j*m*) ≤ e^-beam (within the state: γ_t(j,m) ≤ γ_t(j) ·
+// c_jm N_jm / b_j). Dropping those terms changes P(O | λ), every posterior and every
+// statistic by at most (pruned pairs) · e^-beam relative: with beam = 100, e^-100 ≈ 4e-44,
+// 1e6 pairs give 4e-38, far below double rounding. Components are computed per tile of
+// frames, the previous tile's best first; zero-weight components are always -Inf. Which
+// components are pruned depends on the tile (8 frames AVX2, 4 portable), so kernels differ
+// in those -Inf entries, never in a density above the beam. beam = +Inf: no pruning
+// (= component_log_densities). Diagonal models are not pruned. *pruned (may be null) gets
+// the number of (frame, component) pairs left at -Inf.
+Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const GaussianCache& cache,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& X, double beam,
+                                               long* pruned);
 
 // log b_j(o_t) = log Σ_m c_jm N(o_t; μ_jm, Σ_jm) [T, N] from component_log_densities
 // [T, N*M]. A zero weight contributes nothing (log 0 = -Inf).

@@ -17,6 +17,8 @@ namespace {
 
 // Rows of [L⁻¹; A] per block: each block's four accumulators share the loads of x_j.
 constexpr int kRowBlock = 4;
+// Frames per tile of the portable kernel (the AVX2 one has 8).
+constexpr int kPortableTile = 4;
 
 // Raw views of the arguments, so that the AVX2 kernel below touches nothing but memory and
 // intrinsics: an out-of-line helper compiled for AVX2 could otherwise be picked by the
@@ -37,8 +39,11 @@ struct Views {
 // F frames from t0: the centred frames (j-major, F per j) then each block of rows. Row i
 // accumulates w_ij x_j over j ascending (w_ij = 0 above the diagonal adds +0 exactly, the
 // inputs being finite); the distance accumulates the squares of rows 0..D-1 in order.
+// limits (nullptr: none): after each block of distance rows, gives up (returns false,
+// distances unwritten) once every frame's partial sum exceeds its limit. The check reads
+// the sums and changes no arithmetic, so a tile it lets through has the unbounded bits.
 template <int F>
-void project_frames_portable(const Views& v, Eigen::Index t0, double* centred) {
+bool project_frames_portable(const Views& v, Eigen::Index t0, double* centred, const double* limits) {
   for (int j = 0; j < v.dim; ++j) {
     const double* in = v.frames + j * v.frames_stride + t0;
     for (int f = 0; f < F; ++f) centred[j * F + f] = in[f] - v.mean[j];
@@ -63,23 +68,31 @@ void project_frames_portable(const Views& v, Eigen::Index t0, double* centred) {
         for (int f = 0; f < F; ++f) v.extra[(t0 + f) * v.extra_stride + (i - v.dim)] = acc[r][f];
       }
     }
+    if (limits != nullptr && i0 < v.dim) {
+      bool all_beyond = true;
+      for (int f = 0; f < F; ++f) all_beyond &= distance[f] > limits[f];
+      if (all_beyond) return false;
+    }
   }
   for (int f = 0; f < F; ++f) v.distances[t0 + f] = distance[f];
+  return true;
 }
 
 void project_portable(const Views& v, Eigen::Index num_frames) {
-  constexpr int kTile = 4;
+  constexpr int kTile = kPortableTile;
   std::vector<double> centred(static_cast<size_t>(v.dim) * (num_frames >= kTile ? kTile : 1));
   Eigen::Index t = 0;
-  for (; t + kTile <= num_frames; t += kTile) project_frames_portable<kTile>(v, t, centred.data());
-  for (; t < num_frames; ++t) project_frames_portable<1>(v, t, centred.data());
+  for (; t + kTile <= num_frames; t += kTile) project_frames_portable<kTile>(v, t, centred.data(), nullptr);
+  for (; t < num_frames; ++t) project_frames_portable<1>(v, t, centred.data(), nullptr);
 }
 
 #if AVHMM_AVX2_KERNEL
 
 // Eight frames (two registers) against four rows: eight independent FMA chains, as many
 // as the FMA units' latency × throughput needs.
-__attribute__((target("avx2,fma"))) void project_tile_avx2(const Views& v, Eigen::Index t0, double* centred) {
+// limits: as in project_frames_portable.
+__attribute__((target("avx2,fma"))) bool project_tile_avx2(const Views& v, Eigen::Index t0, double* centred,
+                                                           const double* limits) {
   for (int j = 0; j < v.dim; ++j) {
     const double* in = v.frames + j * v.frames_stride + t0;
     const __m256d mean = _mm256_set1_pd(v.mean[j]);
@@ -115,9 +128,15 @@ __attribute__((target("avx2,fma"))) void project_tile_avx2(const Views& v, Eigen
         for (int f = 0; f < 8; ++f) v.extra[(t0 + f) * v.extra_stride + (i - v.dim)] = out[f];
       }
     }
+    if (limits != nullptr && i0 < v.dim) {
+      const __m256d beyond = _mm256_and_pd(_mm256_cmp_pd(distance0, _mm256_loadu_pd(limits), _CMP_GT_OQ),
+                                           _mm256_cmp_pd(distance1, _mm256_loadu_pd(limits + 4), _CMP_GT_OQ));
+      if (_mm256_movemask_pd(beyond) == 0xF) return false;
+    }
   }
   _mm256_storeu_pd(v.distances + t0, distance0);
   _mm256_storeu_pd(v.distances + t0 + 4, distance1);
+  return true;
 }
 
 // One frame: the four rows of a block in one register, the same FMAs as a tile's lanes.
@@ -145,14 +164,20 @@ __attribute__((target("avx2,fma"))) void project_frame_avx2(const Views& v, Eige
   v.distances[t] = distance;
 }
 
+// The centred tile in `buffer`, 32-byte aligned for the aligned loads.
+double* aligned_tile(int dim, std::vector<double>* buffer) {
+  buffer->resize(static_cast<size_t>(dim) * 8 + 4);
+  double* centred = buffer->data();
+  while (reinterpret_cast<std::uintptr_t>(centred) % 32 != 0) ++centred;
+  return centred;
+}
+
 void project_avx2(const Views& v, Eigen::Index num_frames) {
   Eigen::Index t = 0;
   if (num_frames >= 8) {  // streaming's one-frame calls need no tile
-    // The centred tile, 32-byte aligned for the aligned loads.
-    std::vector<double> buffer(static_cast<size_t>(v.dim) * 8 + 4);
-    double* centred = buffer.data();
-    while (reinterpret_cast<std::uintptr_t>(centred) % 32 != 0) ++centred;
-    for (; t + 8 <= num_frames; t += 8) project_tile_avx2(v, t, centred);
+    std::vector<double> buffer;
+    double* centred = aligned_tile(v.dim, &buffer);
+    for (; t + 8 <= num_frames; t += 8) project_tile_avx2(v, t, centred, nullptr);
   }
   for (; t < num_frames; ++t) project_frame_avx2(v, t);
 }
@@ -225,6 +250,38 @@ void project_frames(const GaussianProjection& projection, const Eigen::Ref<const
 #endif
   (void)kernel;
   project_portable(views, frames.rows());
+}
+
+}  // namespace avhmm
+
+namespace avhmm {
+
+int projection_tile_frames(ProjectionKernel kernel) {
+  return kernel == ProjectionKernel::kAvx2Fma ? 8 : kPortableTile;
+}
+
+bool project_tile_bounded(const GaussianProjection& projection, const Eigen::Ref<const Eigen::MatrixXd>& frames,
+                          Eigen::Index t0, int count, const double* limits, double* distances,
+                          ProjectionKernel kernel, std::vector<double>* scratch) {
+  assert(projection.extra_rows == 0 && frames.cols() == projection.dim);
+  assert(count >= 1 && count <= projection_tile_frames(kernel) && t0 + count <= frames.rows());
+  assert(projection_kernel_supported(kernel));
+  // The views start at frame t0, so that distances[f] is frame t0 + f's.
+  const Views v{projection.rows.data(), projection.rows.rows(), projection.dim, 0, projection.mean.data(),
+                frames.data() + t0, frames.outerStride(), distances, nullptr, 0};
+  const bool whole = count == projection_tile_frames(kernel);
+#if AVHMM_AVX2_KERNEL
+  if (kernel == ProjectionKernel::kAvx2Fma) {
+    if (whole) return project_tile_avx2(v, 0, aligned_tile(v.dim, scratch), limits);
+    for (int t = 0; t < count; ++t) project_frame_avx2(v, t);
+    return true;
+  }
+#endif
+  (void)kernel;
+  scratch->resize(static_cast<size_t>(v.dim) * kPortableTile);
+  if (whole) return project_frames_portable<kPortableTile>(v, 0, scratch->data(), limits);
+  for (int t = 0; t < count; ++t) project_frames_portable<1>(v, t, scratch->data(), nullptr);
+  return true;
 }
 
 }  // namespace avhmm

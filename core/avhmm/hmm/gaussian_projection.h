@@ -50,4 +50,20 @@ void project_frames(const GaussianProjection& projection, const Eigen::Ref<const
                     Eigen::Ref<Eigen::VectorXd> squared_distances, Eigen::Ref<Eigen::MatrixXd> extra,
                     ProjectionKernel kernel);
 
+// Frames per tile of project_tile_bounded: 8 (kAvx2Fma) or 4 (kPortable).
+int projection_tile_frames(ProjectionKernel kernel);
+
+// For pruning (gaussian.h, pruned_component_log_densities): the squared distances of frames
+// t0 … t0+count-1 of `frames` [T, D] into distances[0 … count-1], count ≤
+// projection_tile_frames(kernel), the same bits as project_frames gives them, unless it
+// gives up: after each block of 4 rows of L⁻¹ it compares every frame's partial sum
+// Σ_{i<r} z_i² (z = L⁻¹(o − μ)) with limits[f]; when all exceed their limit it returns false
+// and writes nothing. The partial sums only grow (each term is ≥ 0 and rounding to nearest
+// keeps a + b ≥ a), so false means every frame's distance > its limit. A NaN or +Inf limit
+// never gives up; a short tile (count < projection_tile_frames) is computed in full.
+// No A rows (extra_rows = 0). scratch: the caller's buffer, reused between calls.
+bool project_tile_bounded(const GaussianProjection& projection, const Eigen::Ref<const Eigen::MatrixXd>& frames,
+                          Eigen::Index t0, int count, const double* limits, double* distances,
+                          ProjectionKernel kernel, std::vector<double>* scratch);
+
 }  // namespace avhmm

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -92,6 +94,44 @@ TEST_P(GaussianProjectionTest, AFrameAloneEqualsTheSameFrameInABatchBitForBit) {
       project_frames(projection, frame, one_distance, one_extra, kernel);
       EXPECT_EQ(one_distance[0], distances[t]) << projection_kernel_name(kernel) << " frame " << t;
       EXPECT_EQ(one_extra.col(0), extra.col(t)) << projection_kernel_name(kernel) << " frame " << t;
+    }
+  }
+}
+
+// The bounded tile of the E-step's pruning: the same bits as project_frames when it goes
+// on, and it gives up only when every frame of the tile is beyond its limit.
+TEST_P(GaussianProjectionTest, BoundedTileGivesUpOnlyBeyondEveryLimitElseTheSameBits) {
+  const Case c = GetParam();
+  Random rng(11 + c.dim);
+  const Gaussian g = random_gaussian(rng, c);
+  const GaussianProjection projection = make_gaussian_projection(g.cholesky, g.mean);
+  const int num_frames = 21;
+  const Eigen::MatrixXd frames = random_matrix(rng, num_frames, c.dim) * 2.0;
+  std::vector<double> scratch;
+  for (ProjectionKernel kernel : supported_projection_kernels()) {
+    SCOPED_TRACE(projection_kernel_name(kernel));
+    Eigen::VectorXd expected(num_frames);
+    Eigen::MatrixXd no_extra(0, num_frames);
+    project_frames(projection, frames, expected, no_extra, kernel);
+    const int tile = projection_tile_frames(kernel);
+    for (int t0 = 0; t0 < num_frames; t0 += tile) {
+      const int n = std::min(tile, num_frames - t0);
+      std::vector<double> limits(n), got(n);
+      const auto run = [&] { return project_tile_bounded(projection, frames, t0, n, limits.data(), got.data(), kernel, &scratch); };
+      // At their own distance (strictly greater is needed) or unbounded: never gives up.
+      for (int f = 0; f < n; ++f) limits[f] = expected[t0 + f];
+      ASSERT_TRUE(run()) << "t0 " << t0;
+      for (int f = 0; f < n; ++f) EXPECT_EQ(got[f], expected[t0 + f]) << "frame " << t0 + f;
+      std::fill(limits.begin(), limits.end(), std::numeric_limits<double>::infinity());
+      ASSERT_TRUE(run());
+      for (int f = 0; f < n; ++f) EXPECT_EQ(got[f], expected[t0 + f]) << "frame " << t0 + f;
+      // Below every distance: a whole tile gives up (a short one is computed in full).
+      for (int f = 0; f < n; ++f) limits[f] = 0.5 * expected[t0 + f];
+      EXPECT_EQ(run(), n < tile) << "t0 " << t0;
+      // One frame within its limit keeps the tile.
+      limits[n - 1] = expected[t0 + n - 1];
+      ASSERT_TRUE(run());
+      for (int f = 0; f < n; ++f) EXPECT_EQ(got[f], expected[t0 + f]) << "frame " << t0 + f;
     }
   }
 }

@@ -4,10 +4,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
+
+#include "avhmm/common/log_math.h"
+#include "avhmm/hmm/forward_backward.h"
 
 namespace avhmm {
 namespace {
@@ -76,6 +82,85 @@ INSTANTIATE_TEST_SUITE_P(FullAndDiagonal, GaussianTyped,
                          [](const auto& info) {
                            return info.param == CovarianceType::kFull ? "Full" : "Diagonal";
                          });
+
+// Frames drawn from the model's components, whose means are `spread` apart per dimension.
+Eigen::MatrixXd frames_from(const GmmHmm& model, int T, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g;
+  Eigen::MatrixXd X(T, model.dim());
+  for (int t = 0; t < T; ++t) {
+    const int k = (t / 7) % model.num_components();  // runs of 7 frames per component
+    const Eigen::MatrixXd L = model.covariances[k].llt().matrixL();
+    Eigen::VectorXd z(model.dim());
+    for (auto& v : z) v = g(rng);
+    X.row(t) = (model.means.row(k).transpose() + L * z).transpose();
+  }
+  return X;
+}
+
+// Pruning leaves every density it computes as component_log_densities has it (same
+// kernel, same bits), and -Inf only where the weighted log-likelihood is more than the
+// beam below its state's best or beam + log R below the frame's best; the state
+// posteriors and log P(O | λ) then agree to rounding.
+TEST(PrunedDensities, PruneOnlyBeyondTheBeamAndKeepPosteriorsAndLikelihood) {
+  GmmHmm model = random_model(3, 2, 12, CovarianceType::kFull, 8);
+  model.means *= 3.0;  // components hundreds of nats apart
+  const Eigen::MatrixXd X = frames_from(model, 90, 9);
+  const double beam = 100, log_ratio = 2 * std::log(3.0);  // uniform transitions: a_min = π_min = 1/3
+  for (ProjectionKernel kernel : supported_projection_kernels()) {
+    SCOPED_TRACE(projection_kernel_name(kernel));
+    auto cache = make_gaussian_cache(model, kernel);
+    ASSERT_TRUE(cache.ok()) << cache.message();
+    const Eigen::MatrixXd exact = component_log_densities(*cache, X);
+    long pruned = -1;
+    const Eigen::MatrixXd got = pruned_component_log_densities(model, *cache, X, beam, &pruned);
+    EXPECT_GT(pruned, X.rows() / 2) << "the data should let it prune";
+    long minus_inf = 0;
+    for (Eigen::Index t = 0; t < X.rows(); ++t) {
+      Eigen::VectorXd l(6);
+      for (int k = 0; k < 6; ++k) l[k] = exact(t, k) + std::log(model.weights(k / 2, k % 2));
+      for (int k = 0; k < 6; ++k) {
+        if (got(t, k) != kLogZero) {
+          EXPECT_EQ(got(t, k), exact(t, k)) << "t=" << t << " k=" << k;
+          continue;
+        }
+        ++minus_inf;
+        const int j = k / 2;
+        const double state_best = std::max(l[2 * j], l[2 * j + 1]);
+        EXPECT_TRUE(l[k] < state_best - beam || l[k] < l.maxCoeff() - beam - log_ratio)
+            << "t=" << t << " k=" << k << " pruned at " << l.maxCoeff() - l[k] << " nats below the best";
+      }
+    }
+    EXPECT_EQ(minus_inf, pruned);
+    const auto a = forward_backward_scaled(state_log_likelihoods(model, exact), model.initial, model.transition);
+    const auto b = forward_backward_scaled(state_log_likelihoods(model, got), model.initial, model.transition);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_NEAR(b->log_likelihood, a->log_likelihood, 1e-12 * std::abs(a->log_likelihood));
+    EXPECT_LT((b->state_posteriors - a->state_posteriors).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+// Where no bound applies it must not prune: one mixture per state (no sibling to compare
+// with) and a zero transition (log R = +Inf), or an infinite beam.
+TEST(PrunedDensities, NothingPrunedWithoutABound) {
+  GmmHmm model = random_model(3, 1, 12, CovarianceType::kFull, 10);
+  model.means *= 3.0;
+  model.transition << 0.5, 0.5, 0, 0, 0.5, 0.5, 0.5, 0, 0.5;
+  const Eigen::MatrixXd X = frames_from(model, 40, 11);
+  auto cache = make_gaussian_cache(model);
+  ASSERT_TRUE(cache.ok());
+  const Eigen::MatrixXd exact = component_log_densities(*cache, X);
+  long pruned = -1;
+  EXPECT_EQ(pruned_component_log_densities(model, *cache, X, 100, &pruned), exact);
+  EXPECT_EQ(pruned, 0);
+  GmmHmm two = random_model(3, 2, 12, CovarianceType::kFull, 12);
+  two.means *= 3.0;
+  auto two_cache = make_gaussian_cache(two);
+  ASSERT_TRUE(two_cache.ok());
+  EXPECT_EQ(pruned_component_log_densities(two, *two_cache, X, std::numeric_limits<double>::infinity(), &pruned),
+            component_log_densities(*two_cache, X));
+  EXPECT_EQ(pruned, 0);
+}
 
 TEST(Gaussian, NonPositiveDefiniteCovarianceIsReported) {
   GmmHmm model = random_model(2, 2, 3, CovarianceType::kFull, 3);
