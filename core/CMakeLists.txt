@@ -5,11 +5,12 @@ add_library(avhmm::core ALIAS avhmm_core)
 target_include_directories(avhmm_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
 target_link_libraries(avhmm_core PUBLIC avhmm_eigen avhmm_json)
 target_compile_options(avhmm_core PRIVATE -fno-exceptions -Wall -Wextra -Wpedantic)
-# The Gaussian-projection and diagonal kernels promise one rounding sequence (gaussian_projection.h): no
+# The Gaussian-projection, diagonal and outer-product kernels promise one rounding sequence (gaussian_projection.h): no
 # contraction of a*b+c into FMA behind their back. In wasm it also keeps clang from
 # pipelining the products a loop iteration ahead, which made V8 spill: 2.5x slower.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/avhmm/hmm/gaussian_projection.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/avhmm/hmm/diagonal_kernels.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  ${CMAKE_CURRENT_SOURCE_DIR}/avhmm/hmm/diagonal_kernels.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/avhmm/hmm/outer_product_kernel.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 if(EMSCRIPTEN)
   target_compile_options(avhmm_core PUBLIC -msimd128)
 endif()

@@ -92,10 +92,12 @@ int main(int argc, char** argv) {
   std::printf("final   LL=%.6f LL/frame=%.6f\n", report->final_log_likelihood, report->final_log_likelihood / T);
 
   double total = 0, acc = 0, e = 0, frames = 0, pruned = 0;
+  int uncertified = 0;
   for (const auto& it : report->iterations) {
     total += it.seconds, acc += it.accumulation_seconds, e += it.expectation_seconds;
     frames += it.statistics_frames;
     pruned += it.pruned_densities;
+    uncertified += it.uncertified_sequences;
   }
   const double n_it = std::max<size_t>(1, report->iterations.size());
   const double gemm = gemm_gflops(1024);
@@ -108,8 +110,9 @@ int main(int argc, char** argv) {
     std::printf("accumulation used %.1f %% of the frame-component pairs (min_posterior %.0e)\n",
                 100.0 * frames / n_it / (double(K) * T), options.min_posterior);
   if (full)
-    std::printf("E-step pruned %.1f %% of the frame-component densities (density_beam %g)\n",
-                100.0 * pruned / n_it / (double(K) * T), options.density_beam);
+    std::printf("E-step pruned %.1f %% of the frame-component densities (density_beam %g), "
+                "%d sequence-iterations not certified and done in full\n",
+                100.0 * pruned / n_it / (double(K) * T), options.density_beam, uncertified);
   std::printf("GEMM 1024^3: %.2f GFLOP/s (Eigen, this build, one core)\n", gemm);
   std::printf("accumulation: %.4f s/iter, %.2f GFLOP/s = %.0f %% of GEMM; E-step %.4f s/iter\n", acc / n_it,
               acc_gflops, 100.0 * acc_gflops / gemm, e / n_it);

@@ -2,18 +2,21 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "avhmm/common/log_math.h"
 #include "avhmm/hmm/diagonal_kernels.h"
 #include "avhmm/hmm/forward_backward.h"
 #include "avhmm/hmm/gaussian.h"
+#include "avhmm/hmm/outer_product_kernel.h"
 #include "avhmm/hmm/reestimate.h"
 
 namespace avhmm {
 namespace {
 
-constexpr Eigen::Index kAccumulationBlock = 4096;  // frames per rank-k update (cache-sized)
+constexpr double kNoPruning = std::numeric_limits<double>::infinity();
+constexpr Eigen::Index kAccumulationBlock = 128;  // frames per rank-n update: W [~128, 128] stays in L2
 
 void run_parallel(const ParallelFor& parallel_for, int count, const std::function<void(int)>& body) {
   if (parallel_for) {
@@ -40,6 +43,7 @@ struct SequenceResult {
   Eigen::VectorXd first_posterior;   // γ_0 [N]
   Eigen::MatrixXd transition_counts; // Σ_t ξ_t [N, N]
   long pruned = 0;                   // (frame, component) densities left at -Inf
+  int unpruned = 0;                  // 1: the pruning was not certified, done again in full
 };
 
 // The training data stacked once: centred frames [T, D] and where each sequence starts.
@@ -89,10 +93,25 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
 
   run_parallel(options.parallel_for, S, [&](int s) {
     SequenceResult& r = results[s];
-    const Eigen::MatrixXd log_densities =
-        pruned_component_log_densities(model, *cache, sequences[s], options.density_beam, &r.pruned);
-    const Eigen::MatrixXd log_b = state_log_likelihoods(model, log_densities);
-    auto fb = run_forward_backward(options.forward_backward, log_b, model);
+    // Pruned densities are certified by the scaled forward-backward (gaussian.h); where it
+    // cannot certify them (or is not the one asked for), the sequence is done again in full.
+    const double beam =
+        options.forward_backward == ForwardBackwardKind::kScaled ? options.density_beam : kNoPruning;
+    Eigen::MatrixXd dropped;
+    Eigen::MatrixXd log_densities =
+        pruned_component_log_densities(model, *cache, sequences[s], beam, &dropped, &r.pruned);
+    Eigen::MatrixXd log_b = state_log_likelihoods(model, log_densities);
+    Result<ForwardBackward> fb = Status::Error("not run");
+    if (r.pruned > 0) {
+      fb = forward_backward_scaled_pruned(log_b, model.initial, model.transition, dropped);
+      if (!fb.ok()) {
+        log_densities = component_log_densities(*cache, sequences[s]);
+        log_b = state_log_likelihoods(model, log_densities);
+        r.pruned = 0;
+        ++r.unpruned;
+      }
+    }
+    if (r.pruned == 0) fb = run_forward_backward(options.forward_backward, log_b, model);
     if (!fb.ok()) {
       r.status = Status::Error("sequence " + std::to_string(s) + ": " + fb.message());
       return;
@@ -104,11 +123,18 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
     for (int j = 0; j < N; ++j)
       for (int m = 0; m < M; ++m) {
         const int k = model.component(j, m);
-        // γ_t(j) c_jm N_jm(o_t) / b_j(o_t); zero where the state or mixture is impossible.
-        rows.col(k) = (log_densities.col(k).array() + log_weights(j, m) - log_b.col(j).array()).exp() *
-                      fb->state_posteriors.col(j).array();
-        for (Eigen::Index t = 0; t < rows.rows(); ++t)
-          if (!std::isfinite(rows(t, k))) rows(t, k) = 0;  // -Inf - -Inf
+        for (Eigen::Index t = 0; t < rows.rows(); ++t) {
+          // γ_t(j,m) = γ_t(j) c_jm N_jm(o_t) / b_j(o_t) ≤ γ_t(j): where γ_t(j) is below
+          // min_posterior the statistics drop the pair anyway, so no exp is spent on it
+          // (most pairs: the posteriors are nearly hard).
+          const double g = fb->state_posteriors(t, j);
+          if (!(g >= options.min_posterior) || g == 0) {
+            rows(t, k) = 0;
+            continue;
+          }
+          const double v = std::exp(log_densities(t, k) + log_weights(j, m) - log_b(t, j)) * g;
+          rows(t, k) = std::isfinite(v) ? v : 0;  // zero where the mixture is impossible (-Inf - -Inf)
+        }
       }
   });
 
@@ -121,6 +147,7 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
     stats->initial += results[s].first_posterior;
     stats->transitions += results[s].transition_counts;
     timing->pruned_densities += results[s].pruned;
+    timing->uncertified_sequences += results[s].unpruned;
   }
   stats->num_sequences = S;
   stats->center = data.center;
@@ -129,24 +156,24 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
   stats->first.resize(K, D);
   stats->occupancy.resize(K);
   if (model.covariance_type == CovarianceType::kFull) {
-    // Σ_t γ_t(k) x_t x_tᵀ = Wᵀ W with W = diag(√γ(k)) X over the frames whose γ_t(k) is
-    // at least min_posterior: a symmetric rank-n update per component, blocked over frames
-    // (matrix-matrix products, not n rank-1 updates). In 100+ dimensions the posteriors are
-    // nearly hard, so most frames drop out of most components.
+    // Σ_t γ_t(k) x_t x_tᵀ = W Wᵀ with W's columns √γ_t(k) x_t over the frames whose γ_t(k)
+    // is at least min_posterior: a symmetric rank-n update per component in blocks of
+    // frames that stay in cache (outer_product_kernel.h). In 100+ dimensions the posteriors
+    // are nearly hard, so most frames drop out of most components.
     stats->second.assign(K, Eigen::MatrixXd());
     std::vector<long> used(K, 0);
+    const int padded = outer_product_padded_rows(static_cast<int>(D));
     run_parallel(options.parallel_for, K, [&](int k) {
-      Eigen::MatrixXd& second = stats->second[k];
-      second = Eigen::MatrixXd::Zero(D, D);
+      Eigen::MatrixXd second = Eigen::MatrixXd::Zero(padded, padded);
       Eigen::RowVectorXd first = Eigen::RowVectorXd::Zero(D);
       double occupancy = 0;
-      Eigen::MatrixXd weighted(D, std::min(kAccumulationBlock, T));  // columns √γ_t (x_t - c)
+      Eigen::MatrixXd weighted = Eigen::MatrixXd::Zero(padded, std::min(kAccumulationBlock, T));  // rows ≥ D stay 0
       Eigen::VectorXd root(weighted.cols());
       Eigen::Index n = 0;
       auto flush = [&] {
         if (n == 0) return;
-        first.noalias() += (weighted.leftCols(n) * root.head(n)).transpose();  // Σ √γ (√γ x) = Σ γ x
-        second.selfadjointView<Eigen::Lower>().rankUpdate(weighted.leftCols(n));
+        first.noalias() += (weighted.topLeftCorner(D, n) * root.head(n)).transpose();  // Σ √γ (√γ x) = Σ γ x
+        add_outer_products(weighted.leftCols(n), second, static_cast<int>(D), options.kernel);
         n = 0;
       };
       for (Eigen::Index t = 0; t < T; ++t) {
@@ -155,10 +182,11 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
         occupancy += g;
         ++used[k];
         root[n] = std::sqrt(g);
-        weighted.col(n) = root[n] * data.transposed.col(t);
+        weighted.col(n).head(D) = root[n] * data.transposed.col(t);
         if (++n == weighted.cols()) flush();
       }
       flush();
+      stats->second[k] = second.topLeftCorner(D, D).triangularView<Eigen::Lower>();
       stats->first.row(k) = first;
       stats->occupancy[k] = occupancy;
     });

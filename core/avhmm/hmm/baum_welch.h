@@ -48,6 +48,7 @@ struct IterationReport {
   double maximization_seconds = 0;  //           M-step
   long statistics_frames = 0;       // Σ_k frames accumulated into component k (after min_posterior)
   long pruned_densities = 0;        // (frame, component) pairs the E-step pruned (density_beam)
+  int uncertified_sequences = 0;    // sequences whose pruning was not certified: done in full
   int floored_variances = 0;      // variances (diagonal entries) raised to the floor
   int repaired_covariances = 0;   // full Σ not positive definite after ridge: diagonal raised
   int floored_weights = 0;        // mixture weights raised to weight_floor
@@ -96,12 +97,11 @@ struct BaumWelchOptions {
   // T·min_posterior relative to an occupancy of one frame, and makes the accumulation several
   // times cheaper where posteriors are nearly hard. 0 = exact.
   double min_posterior = 1e-10;
-  // Full covariances: the E-step skips, frame tile by frame tile, a component whose
-  // log-likelihood its distance kernel has bounded to more than density_beam nats (plus
-  // the transitions' log R across states) below the frame's best: its posterior is then
-  // < e^-density_beam, and P(O | λ) and every statistic change by less than that times the
-  // pairs skipped (gaussian.h, pruned_component_log_densities, has the bound). 100 nats:
-  // e^-100 ≈ 4e-44, invisible in double. +Inf computes every density.
+  // Full covariances, scaled forward-backward: the E-step skips, frame tile by frame tile,
+  // a component whose log-likelihood its distance kernel has bounded to more than
+  // density_beam nats below the frame's best, and the forward-backward certifies that the
+  // posterior mass this can have moved is ≤ 1e-12 (else the sequence is done again in
+  // full; gaussian.h, pruned_component_log_densities). +Inf computes every density.
   double density_beam = 100;
   ForwardBackwardKind forward_backward = ForwardBackwardKind::kScaled;
   // The density and accumulation kernels (gaussian_projection.h, diagonal_kernels.h).

@@ -300,9 +300,10 @@ Status scaled_forward(const Eigen::Ref<const Eigen::MatrixXd>& shape, const Eige
 
 }  // namespace
 
-Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission,
-                                                const Eigen::VectorXd& initial,
-                                                const Eigen::MatrixXd& transition) {
+namespace {
+
+Result<ForwardBackward> scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, const Eigen::VectorXd& initial,
+                               const Eigen::MatrixXd& transition, const Eigen::MatrixXd* dropped) {
   AVHMM_RETURN_IF_ERROR(check_inputs("forward_backward_scaled", log_emission, initial, transition));
   const Eigen::Index T = log_emission.rows(), N = initial.size();
   const Eigen::MatrixXd offset = log_emission.transpose();  // [N, T]
@@ -328,6 +329,17 @@ Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::Ma
     if (!(s > 0) || !std::isfinite(s)) return underflow_at(t, s);
     gamma.col(t) /= s;
     certificate += (lost[t] * beta.col(t).sum() + (t + 1 < T ? unnormalised_loss : 0.0)) / s;
+    if (dropped != nullptr && dropped->row(t).maxCoeff() > kLogZero) {
+      // The pruned mass, in α̂ units: p̂_t(j) δ_t(j) e^-m_t / c_t for each state.
+      if (t > 0) multiply_by_columns(at, &alpha(0, t - 1), predicted.data());
+      else predicted = initial;
+      double moved = 0;
+      for (Eigen::Index j = 0; j < N; ++j) {
+        const double d = (*dropped)(t, j) - frame_offset[t];
+        if (d > kExpUnderflow) moved += predicted[j] * std::exp(d) * beta(j, t);
+      }
+      certificate += moved / (scale[t] * s);
+    }
   }
   if (!(certificate <= kPosteriorTolerance)) return certificate_exceeded(certificate);
   out.state_posteriors = gamma.transpose();
@@ -340,6 +352,25 @@ Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::Ma
   if (!out.transition_counts.allFinite()) return underflow_at(T - 1, 0.0);
   out.log_likelihood = scale.array().log().sum() + frame_offset.sum();
   return out;
+}
+
+}  // namespace
+
+Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission,
+                                                const Eigen::VectorXd& initial,
+                                                const Eigen::MatrixXd& transition) {
+  return scaled(log_emission, initial, transition, nullptr);
+}
+
+Result<ForwardBackward> forward_backward_scaled_pruned(const Eigen::Ref<const Eigen::MatrixXd>& log_emission,
+                                                       const Eigen::VectorXd& initial,
+                                                       const Eigen::MatrixXd& transition,
+                                                       const Eigen::MatrixXd& dropped) {
+  if (dropped.rows() != log_emission.rows() || dropped.cols() != log_emission.cols())
+    return Status::Error("forward_backward_scaled: dropped is " + std::to_string(dropped.rows()) + "x" +
+                         std::to_string(dropped.cols()) + ", expected the log_emission's " +
+                         std::to_string(log_emission.rows()) + "x" + std::to_string(log_emission.cols()));
+  return scaled(log_emission, initial, transition, &dropped);
 }
 
 Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>& shape,

@@ -49,6 +49,17 @@ Result<ForwardBackward> forward_backward_scaled(const Eigen::Ref<const Eigen::Ma
                                                 const Eigen::VectorXd& initial,
                                                 const Eigen::MatrixXd& transition);
 
+// The same on emissions some mass was left out of: dropped [T, N], the log of an upper
+// bound δ_t(j) of what is missing from b_j(o_t) (pruned mixture components, gaussian.h;
+// -Inf: none). It joins the certificate: adding δ_t(j) to b_j(o_t) moves at most
+// p̂_t(j) δ_t(j) β̂_t(j) / (c_t Σ_k α̂_t(k) β̂_t(k)) of the posterior mass (p̂_t = Aᵀ α̂_{t-1},
+// π at t = 0; the same first-order bound as for the underflow losses), and the sum over t
+// must stay ≤ 1e-12, else it fails the same way (the caller then recomputes in full).
+Result<ForwardBackward> forward_backward_scaled_pruned(const Eigen::Ref<const Eigen::MatrixXd>& log_emission,
+                                                       const Eigen::VectorXd& initial,
+                                                       const Eigen::MatrixXd& transition,
+                                                       const Eigen::MatrixXd& dropped);
+
 // Scratch and results of forward_backward_scaled_emissions, kept by the caller so that
 // repeated E-steps (HMM inversion's EM, streaming windows) allocate nothing once sizes settle.
 struct ScaledRecursions {

@@ -96,17 +96,15 @@ Eigen::MatrixXd component_log_densities(const GaussianCache& cache,
 
 Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const GaussianCache& cache,
                                                const Eigen::Ref<const Eigen::MatrixXd>& X, double beam,
-                                               long* pruned) {
+                                               Eigen::MatrixXd* dropped, long* pruned) {
+  assert(dropped != nullptr);
+  const Eigen::Index T = X.rows(), D = X.cols();
+  const int K = cache.num_components(), N = model.num_states(), M = model.num_mixtures();
+  dropped->setConstant(T, N, kLogZero);
   if (pruned != nullptr) *pruned = 0;
   if (cache.covariance_type != CovarianceType::kFull || !(beam < std::numeric_limits<double>::infinity()))
     return component_log_densities(cache, X);
   assert(X.cols() == cache.dim());
-  const Eigen::Index T = X.rows(), D = X.cols();
-  const int K = cache.num_components(), N = model.num_states(), M = model.num_mixtures();
-  const double a_min = std::min(model.transition.minCoeff(), model.initial.minCoeff());
-  const double log_ratio =
-      a_min > 0 ? -std::log(model.transition.minCoeff()) - std::log(a_min) : std::numeric_limits<double>::infinity();
-  const double cross_beam = beam + log_ratio;
   Eigen::VectorXd log_weight(K), constant(K);
   for (int k = 0; k < K; ++k) {
     log_weight[k] = std::log(model.weights(k / M, k % M));
@@ -116,14 +114,12 @@ Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const Gaussi
   Eigen::MatrixXd out(T, K);
   std::vector<int> order(K);
   std::iota(order.begin(), order.end(), 0);
-  // Best computed ℓ of the tile per frame: of any state, and per state [tile × N].
-  std::vector<double> best(tile), state_best(static_cast<size_t>(tile) * N), limits(tile), distances(tile);
+  std::vector<double> best(tile), threshold(tile), limits(tile), distances(tile);  // best: computed ℓ, per frame
   std::vector<double> last_best(K, 0.0), scratch;
   long count = 0;
   for (Eigen::Index t0 = 0; t0 < T; t0 += tile) {
     const int n = static_cast<int>(std::min<Eigen::Index>(tile, T - t0));
     std::fill(best.begin(), best.end(), kLogZero);
-    std::fill(state_best.begin(), state_best.end(), kLogZero);
     for (int k : order) {
       const int j = k / M;
       double* column = out.col(k).data() + t0;
@@ -134,21 +130,23 @@ Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const Gaussi
       }
       // ℓ_k < threshold ⟺ ‖L⁻¹(o − μ)‖² > 2 (log c_k − threshold) − constant_k.
       for (int f = 0; f < n; ++f) {
-        const double threshold = std::max(state_best[f * N + j] - beam, best[f] - cross_beam);
-        limits[f] = threshold == kLogZero ? std::numeric_limits<double>::infinity()
-                                          : 2 * (log_weight[k] - threshold) - constant[k];
+        threshold[f] = best[f] - beam;
+        limits[f] = threshold[f] == kLogZero ? std::numeric_limits<double>::infinity()
+                                             : 2 * (log_weight[k] - threshold[f]) - constant[k];
       }
       if (!project_tile_bounded(cache.projections[k], X, t0, n, limits.data(), distances.data(), cache.kernel,
                                 &scratch)) {
-        std::fill(column, column + n, kLogZero);
+        for (int f = 0; f < n; ++f) {
+          column[f] = kLogZero;
+          double& d = (*dropped)(t0 + f, j);  // ℓ_k < threshold: add e^threshold to the bound
+          d = log_add(d, threshold[f]);
+        }
         count += n;
         continue;
       }
       for (int f = 0; f < n; ++f) {
         column[f] = -0.5 * (distances[f] + constant[k]);
-        const double l = column[f] + log_weight[k];
-        best[f] = std::max(best[f], l);
-        state_best[f * N + j] = std::max(state_best[f * N + j], l);
+        best[f] = std::max(best[f], column[f] + log_weight[k]);
       }
     }
     // The next tile computes first what this one's last frame favoured (frames ~10 ms apart).
@@ -176,7 +174,14 @@ Eigen::MatrixXd state_log_likelihoods(const GmmHmm& model,
         out(t, j) = kLogZero;
         continue;
       }
-      out(t, j) = mx[t] + std::log((terms.row(t).array() - mx[t]).exp().sum());
+      // exp(0) = 1 and exp below kExpUnderflow = 0 exactly: no call for either (nearly hard
+      // mixtures make most terms one or the other).
+      double sum = 0;
+      for (int m = 0; m < M; ++m) {
+        const double d = terms(t, m) - mx[t];
+        sum += d == 0 ? 1.0 : d > kExpUnderflow ? std::exp(d) : 0.0;
+      }
+      out(t, j) = mx[t] + std::log(sum);
     }
   }
   return out;

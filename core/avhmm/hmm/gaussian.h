@@ -46,28 +46,25 @@ Eigen::MatrixXd component_log_densities(const GaussianCache& cache,
                                         const Eigen::Ref<const Eigen::MatrixXd>& X);
 
 // component_log_densities for Baum-Welch's E-step, full covariances, with components
-// pruned where they cannot matter: -Inf instead of log N(o_t; μ_k, Σ_k) where the forward
-// bound of the kernel (project_tile_bounded: a partial sum of ‖L⁻¹(o − μ)‖² is a lower bound
-// of it) puts the weighted log-likelihood ℓ_k(t) = log c_k + log N_k(o_t) more than
-//   beam              below the best component computed so far of k's own state, or
-//   beam + log R      below the best computed component of any state,
-// with log R = −log a_min − log min(a_min, π_min) (a_min, π_min: the smallest transition
-// and initial probabilities; log R = +Inf, no cross-state pruning, when one is 0). Why
-// that is safe: γ_t(j,m) = p_t(j) c_jm N_jm(o_t) β_t(j) / P with p_t the predicted state
-// probabilities (π at t = 0); against the best component (j*, m*) of the frame,
-// p_t(j)/p_t(j*) ≤ max_i a_ij / min_i a_ij* and β_t(j)/β_t(j*) ≤ max_k a_jk / min_k a_j*k,
-// so γ_t(j,m) ≤ R · exp(ℓ_jm − ℓ_j*m*) ≤ e^-beam (within the state: γ_t(j,m) ≤ γ_t(j) ·
-// c_jm N_jm / b_j). Dropping those terms changes P(O | λ), every posterior and every
-// statistic by at most (pruned pairs) · e^-beam relative: with beam = 100, e^-100 ≈ 4e-44,
-// 1e6 pairs give 4e-38, far below double rounding. Components are computed per tile of
-// frames, the previous tile's best first; zero-weight components are always -Inf. Which
-// components are pruned depends on the tile (8 frames AVX2, 4 portable), so kernels differ
-// in those -Inf entries, never in a density above the beam. beam = +Inf: no pruning
-// (= component_log_densities). Diagonal models are not pruned. *pruned (may be null) gets
-// the number of (frame, component) pairs left at -Inf.
+// pruned where the frame's best makes them negligible: -Inf instead of log N(o_t; μ_k, Σ_k)
+// where the forward bound of the kernel (project_tile_bounded: a partial sum of
+// ‖L⁻¹(o − μ)‖² is a lower bound of it) puts the weighted log-likelihood
+// ℓ_k(t) = log c_k + log N_k(o_t) more than `beam` below the best component computed so far
+// at that frame. Components are computed per tile of frames, the previous tile's best first;
+// zero-weight components are always -Inf (exactly what they contribute).
+//
+// A beam on the emissions alone does not bound the posteriors of an HMM (the transitions
+// can favour a state whose emission is e^-beam less likely), so the caller must certify the
+// result: *dropped [T, N] receives, per frame and state, an upper bound of log Σ_m c_jm
+// N_jm(o_t) over the pruned components (-Inf where none was pruned), which
+// forward_backward_scaled_pruned turns into a bound on the posterior mass the pruning can have
+// moved (its certificate; forward_backward.h), failing when it is > 1e-12. Which components
+// are pruned depends on the tile (8 frames AVX2, 4 portable), so kernels differ only in
+// -Inf entries. beam = +Inf: no pruning (= component_log_densities); diagonal models are
+// not pruned. *pruned (may be null) gets the number of (frame, component) pairs at -Inf.
 Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const GaussianCache& cache,
                                                const Eigen::Ref<const Eigen::MatrixXd>& X, double beam,
-                                               long* pruned);
+                                               Eigen::MatrixXd* dropped, long* pruned);
 
 // log b_j(o_t) = log Σ_m c_jm N(o_t; μ_jm, Σ_jm) [T, N] from component_log_densities
 // [T, N*M]. A zero weight contributes nothing (log 0 = -Inf).

@@ -99,67 +99,96 @@ Eigen::MatrixXd frames_from(const GmmHmm& model, int T, unsigned seed) {
 }
 
 // Pruning leaves every density it computes as component_log_densities has it (same
-// kernel, same bits), and -Inf only where the weighted log-likelihood is more than the
-// beam below its state's best or beam + log R below the frame's best; the state
-// posteriors and log P(O | λ) then agree to rounding.
-TEST(PrunedDensities, PruneOnlyBeyondTheBeamAndKeepPosteriorsAndLikelihood) {
+// kernel, same bits), and -Inf only where the weighted log-likelihood is more than the beam
+// below the frame's best, with the dropped mass bounded per state; with that bound the
+// scaled forward-backward certifies the result, and the state posteriors and log P(O | λ)
+// agree with the unpruned ones to rounding.
+TEST(PrunedDensities, PruneOnlyBeyondTheBeamBoundTheDroppedMassAndKeepPosteriors) {
   GmmHmm model = random_model(3, 2, 12, CovarianceType::kFull, 8);
   model.means *= 3.0;  // components hundreds of nats apart
   const Eigen::MatrixXd X = frames_from(model, 90, 9);
-  const double beam = 100, log_ratio = 2 * std::log(3.0);  // uniform transitions: a_min = π_min = 1/3
+  const double beam = 100;
   for (ProjectionKernel kernel : supported_projection_kernels()) {
     SCOPED_TRACE(projection_kernel_name(kernel));
     auto cache = make_gaussian_cache(model, kernel);
     ASSERT_TRUE(cache.ok()) << cache.message();
     const Eigen::MatrixXd exact = component_log_densities(*cache, X);
     long pruned = -1;
-    const Eigen::MatrixXd got = pruned_component_log_densities(model, *cache, X, beam, &pruned);
-    EXPECT_GT(pruned, X.rows() / 2) << "the data should let it prune";
+    Eigen::MatrixXd dropped;
+    const Eigen::MatrixXd got = pruned_component_log_densities(model, *cache, X, beam, &dropped, &pruned);
+    EXPECT_GT(pruned, X.rows()) << "the data should let it prune";
+    ASSERT_EQ(dropped.rows(), X.rows());
+    ASSERT_EQ(dropped.cols(), 3);
     long minus_inf = 0;
     for (Eigen::Index t = 0; t < X.rows(); ++t) {
       Eigen::VectorXd l(6);
       for (int k = 0; k < 6; ++k) l[k] = exact(t, k) + std::log(model.weights(k / 2, k % 2));
+      Eigen::Vector3d mass = Eigen::Vector3d::Zero();
       for (int k = 0; k < 6; ++k) {
         if (got(t, k) != kLogZero) {
           EXPECT_EQ(got(t, k), exact(t, k)) << "t=" << t << " k=" << k;
           continue;
         }
         ++minus_inf;
-        const int j = k / 2;
-        const double state_best = std::max(l[2 * j], l[2 * j + 1]);
-        EXPECT_TRUE(l[k] < state_best - beam || l[k] < l.maxCoeff() - beam - log_ratio)
-            << "t=" << t << " k=" << k << " pruned at " << l.maxCoeff() - l[k] << " nats below the best";
+        mass[k / 2] += std::exp(l[k]);
+        EXPECT_LT(l[k], l.maxCoeff() - beam) << "t=" << t << " k=" << k;
       }
+      for (int j = 0; j < 3; ++j)
+        if (mass[j] > 0) EXPECT_GE(dropped(t, j), std::log(mass[j])) << "t=" << t << " j=" << j;
+        else EXPECT_EQ(dropped(t, j), kLogZero) << "t=" << t << " j=" << j;
     }
     EXPECT_EQ(minus_inf, pruned);
     const auto a = forward_backward_scaled(state_log_likelihoods(model, exact), model.initial, model.transition);
-    const auto b = forward_backward_scaled(state_log_likelihoods(model, got), model.initial, model.transition);
-    ASSERT_TRUE(a.ok() && b.ok());
+    const auto b =
+        forward_backward_scaled_pruned(state_log_likelihoods(model, got), model.initial, model.transition, dropped);
+    ASSERT_TRUE(a.ok()) << a.message();
+    ASSERT_TRUE(b.ok()) << b.message();
     EXPECT_NEAR(b->log_likelihood, a->log_likelihood, 1e-12 * std::abs(a->log_likelihood));
     EXPECT_LT((b->state_posteriors - a->state_posteriors).cwiseAbs().maxCoeff(), 1e-12);
   }
 }
 
-// Where no bound applies it must not prune: one mixture per state (no sibling to compare
-// with) and a zero transition (log R = +Inf), or an infinite beam.
-TEST(PrunedDensities, NothingPrunedWithoutABound) {
-  GmmHmm model = random_model(3, 1, 12, CovarianceType::kFull, 10);
-  model.means *= 3.0;
-  model.transition << 0.5, 0.5, 0, 0, 0.5, 0.5, 0.5, 0, 0.5;
+// Nothing is pruned when every component is within the beam, or with an infinite beam.
+TEST(PrunedDensities, NothingPrunedWithinTheBeam) {
+  GmmHmm model = random_model(3, 2, 12, CovarianceType::kFull, 10);
+  model.means *= 0.05;  // all components within a few nats of each other
   const Eigen::MatrixXd X = frames_from(model, 40, 11);
   auto cache = make_gaussian_cache(model);
   ASSERT_TRUE(cache.ok());
   const Eigen::MatrixXd exact = component_log_densities(*cache, X);
   long pruned = -1;
-  EXPECT_EQ(pruned_component_log_densities(model, *cache, X, 100, &pruned), exact);
+  Eigen::MatrixXd dropped;
+  EXPECT_EQ(pruned_component_log_densities(model, *cache, X, 100, &dropped, &pruned), exact);
   EXPECT_EQ(pruned, 0);
-  GmmHmm two = random_model(3, 2, 12, CovarianceType::kFull, 12);
-  two.means *= 3.0;
-  auto two_cache = make_gaussian_cache(two);
-  ASSERT_TRUE(two_cache.ok());
-  EXPECT_EQ(pruned_component_log_densities(two, *two_cache, X, std::numeric_limits<double>::infinity(), &pruned),
-            component_log_densities(*two_cache, X));
+  EXPECT_EQ(dropped.maxCoeff(), kLogZero);
+  model.means *= 60.0;
+  auto far = make_gaussian_cache(model);
+  ASSERT_TRUE(far.ok());
+  EXPECT_EQ(pruned_component_log_densities(model, *far, X, std::numeric_limits<double>::infinity(), &dropped,
+                                           &pruned),
+            component_log_densities(*far, X));
   EXPECT_EQ(pruned, 0);
+}
+
+// Where the transitions force the path through the state the emissions make unlikely, a
+// beam on the emissions would be wrong: the certificate refuses it.
+TEST(PrunedDensities, TheCertificateRefusesPruningTheTransitionsContradict) {
+  GmmHmm model = random_model(2, 2, 12, CovarianceType::kFull, 12);
+  model.means *= 8.0;
+  model.initial << 1, 0;
+  model.transition << 1 - 1e-200, 1e-200, 1e-200, 1 - 1e-200;
+  GmmHmm source = model;  // frames from state 1's components only
+  source.means.topRows(2) = model.means.bottomRows(2);
+  source.covariances[0] = model.covariances[2];
+  source.covariances[1] = model.covariances[3];
+  const Eigen::MatrixXd X = frames_from(source, 40, 13);
+  auto cache = make_gaussian_cache(model);
+  ASSERT_TRUE(cache.ok());
+  long pruned = 0;
+  Eigen::MatrixXd dropped;
+  const Eigen::MatrixXd got = pruned_component_log_densities(model, *cache, X, 100, &dropped, &pruned);
+  ASSERT_GT(pruned, 0);
+  EXPECT_FALSE(forward_backward_scaled_pruned(state_log_likelihoods(model, got), model.initial, model.transition, dropped).ok());
 }
 
 TEST(Gaussian, NonPositiveDefiniteCovarianceIsReported) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "avhmm/common/random.h"
 #include "avhmm/hmm/baum_welch.h"
@@ -225,6 +226,53 @@ INSTANTIATE_TEST_SUITE_P(FullAndDiagonal, Training,
                          [](const auto& info) {
                            return info.param == CovarianceType::kFull ? "Full" : "Diagonal";
                          });
+
+// Pruning the E-step's densities (density_beam) trains the same model as computing them
+// all, to rounding; where the certificate refuses it, the sequence is done in full and
+// the model is the same bits.
+TEST(Training, PrunedDensitiesTrainTheSameModel) {
+  // States 20σ apart per dimension: hundreds of nats between their components.
+  auto data = synthetic_sequences(4, 150, 6, 3);
+  {
+    Random rng(4);
+    for (auto& X : data) {
+      int state = 0;
+      for (Eigen::Index t = 0; t < X.rows(); ++t) {
+        if (rng.uniform() < 0.1) state = (state + 1) % 3;
+        for (Eigen::Index d = 0; d < X.cols(); ++d) X(t, d) = 20.0 * ((state + d) % 3) + rng.normal();
+      }
+    }
+  }
+  auto initial = initialize_model(data, 3, 2, CovarianceType::kFull, 5);
+  ASSERT_TRUE(initial.ok()) << initial.message();
+  for (int contradict = 0; contradict < 2; ++contradict) {
+    GmmHmm start = *initial;
+    if (contradict) {  // stuck in state 0 whatever the emissions say
+      start.initial << 1, 0, 0;
+      start.transition.setIdentity();
+    }
+    BaumWelchOptions options = exact_em_options(4);
+    if (contradict) options.update.transition = options.update.initial = false;
+    GmmHmm pruned_model = start, full_model = start;
+    long pruned = 0;
+    int uncertified = 0;
+    options.progress = [&](const IterationReport& it) {
+      pruned += it.pruned_densities;
+      uncertified += it.uncertified_sequences;
+    };
+    auto a = baum_welch(data, options, &pruned_model);
+    options.density_beam = std::numeric_limits<double>::infinity();
+    options.progress = nullptr;
+    auto b = baum_welch(data, options, &full_model);
+    ASSERT_TRUE(a.ok()) << a.message();
+    ASSERT_TRUE(b.ok()) << b.message();
+    SCOPED_TRACE(contradict ? "transitions contradict the emissions" : "ergodic");
+    EXPECT_GT(pruned, 0) << "the data should let it prune";
+    if (contradict) EXPECT_GT(uncertified, 0) << "the certificate should refuse some sequences";
+    EXPECT_NEAR(a->final_log_likelihood, b->final_log_likelihood, 1e-12 * std::abs(b->final_log_likelihood));
+    EXPECT_LT((pruned_model.means - full_model.means).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
 
 TEST(Training, RejectsDataOfTheWrongDimensionNamingTheSequence) {
   const auto data = synthetic_sequences(2, 30, 3, 1);
