@@ -24,7 +24,7 @@ include(${AVHMM_ROOT}/cmake/Dependencies.cmake)
 set(core ${AVHMM_ROOT}/core/avhmm)
 file(GLOB AVHMM_FUZZ_CORE_SOURCES CONFIGURE_DEPENDS ${core}/model/*.cc ${core}/common/*.cc ${core}/fap/*.cc)
 list(APPEND AVHMM_FUZZ_CORE_SOURCES
-  ${core}/hmm/gaussian.cc ${core}/hmm/gaussian_projection.cc
+  ${core}/hmm/gaussian.cc ${core}/hmm/gaussian_projection.cc ${core}/hmm/diagonal_kernels.cc
   ${core}/frontend/mfcc_options.cc ${core}/frontend/normalization.cc ${core}/frontend/feature_projection.cc
   ${core}/frontend/context.cc ${core}/inversion/visual_smoothing.cc
   ${core}/visual/visual_basis.cc ${core}/visual/pca.cc ${core}/visual/fast_ica.cc ${core}/visual/head_normalization.cc)
