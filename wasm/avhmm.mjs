@@ -361,6 +361,22 @@ export async function loadAvhmm(options = {}) {
      * has one, the first and last `count` with a face). For the layout's 'utterance_frames'.
      */
     faceMeshNeutralFrames: (faces, frames, count = 3) => unwrap(raw.faceMeshNeutralFrames(faces, frames, count)),
+    /**
+     * A take of the training panel → the utterances it trains on (core/avhmm/training/
+     * take_corpus.h; the same code as `avhmm corpus import session`).
+     * take: {sampleRateHz, audioStartFrame (the clock's sample frame of samples[0]), samples:
+     *   Float32Array, frameTimes: [T] s (increasing), vertices: Float32Array [T·468·3] (NaN
+     *   for a frame without a face), sentences: [{id, text, start, end}] (s)}.
+     * options (the defaults of TakeOptions): frameRateHz 25, maxGapS 0.25, minFaceFraction
+     *   0.5, neutralFrames 6, heldOutFraction 0.2, minSeconds 30, minUtterances 5.
+     * → {layout (faceMeshLayout), utterances: [{id, text, sampleRateHz, samples, faces,
+     *   frames, neutralFrames, faceFraction}] (the kept sentences in take order), left: [ids],
+     *   seconds, heldOut (the last heldOut utterances score the model), enough (the page
+     *   trains on it), options (those used, in full)}.
+     */
+    takeToCorpus: (take, options = {}) => unwrap(raw.takeToCorpus(take, options)),
+    /** The take options in full: the defaults with `options` over them; throws on a bad value. */
+    takeOptions: (options = {}) => unwrap(raw.takeOptions(options)),
     /** log Σ exp(x_i) of an array of numbers. */
     logSumExp: (values) => unwrap(raw.logSumExp(Array.from(values))),
     // MPEG-4 FAPs (core/avhmm/fap). Mappings travel as their JSON text (fap_mapping_json.h).

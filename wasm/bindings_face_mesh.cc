@@ -1,7 +1,8 @@
 // Bindings of the face-mesh marks (core/avhmm/training/face_mesh_marks.h, ibug68_layout.h,
-// frame_resampling.h): a page that tracks the webcam with the MediaPipe face mesh turns its
-// vertices into the marks `avhmm corpus import video --landmarks mesh` writes, puts them on
-// a constant frame-rate grid and hands the layout to trainModel. Arrays cross as typed
+// frame_resampling.h, take_corpus.h): a page that tracks the webcam with the MediaPipe face
+// mesh turns its vertices into the marks `avhmm corpus import video --landmarks mesh` writes,
+// puts them on a constant frame-rate grid and hands the layout to trainModel; takeToCorpus
+// does all of it for a take of the training panel, as `avhmm corpus import session` does. Arrays cross as typed
 // arrays, row-major, one frame per row; failures come back as {ok: false, message} naming
 // the argument, which the ES wrapper (avhmm.mjs) throws.
 #include <emscripten/bind.h>
@@ -15,6 +16,7 @@
 #include "avhmm/training/face_mesh_marks.h"
 #include "avhmm/training/frame_resampling.h"
 #include "avhmm/training/ibug68_layout.h"
+#include "avhmm/training/take_corpus.h"
 #include "result_to_js.h"
 
 namespace avhmm::wasm {
@@ -134,6 +136,148 @@ val face_mesh_neutral_frames_js(const val& faces_js, int frames, int count) {
   return value_to_js(out);
 }
 
+// {key: number} fields of `js` into `*out` (absent keys keep their value).
+Status read_number(const val& js, const char* key, const std::string& where, double* out) {
+  const val v = js[key];
+  if (v.isUndefined() || v.isNull()) return Status::Ok();
+  if (!v.isNumber() || !std::isfinite(v.as<double>())) return Status::Error(where + key + " must be a finite number");
+  *out = v.as<double>();
+  return Status::Ok();
+}
+
+Result<TakeOptions> parse_take_options(const val& js) {
+  TakeOptions o;
+  if (js.isUndefined() || js.isNull()) return o;
+  if (js.typeOf().as<std::string>() != "object") return Status::Error("takeToCorpus: options must be an object");
+  const std::string where = "takeToCorpus: option ";
+  double neutral = o.neutral_frames, min_utterances = o.min_utterances;
+  for (const std::string& key : emscripten::vecFromJSArray<std::string>(val::global("Object").call<val>("keys", js))) {
+    const char* k = key.c_str();
+    Status s = Status::Ok();
+    if (key == "frameRateHz") s = read_number(js, k, where, &o.frame_rate_hz);
+    else if (key == "maxGapS") s = read_number(js, k, where, &o.max_gap_s);
+    else if (key == "minFaceFraction") s = read_number(js, k, where, &o.min_face_fraction);
+    else if (key == "neutralFrames") s = read_number(js, k, where, &neutral);
+    else if (key == "heldOutFraction") s = read_number(js, k, where, &o.held_out_fraction);
+    else if (key == "minSeconds") s = read_number(js, k, where, &o.min_seconds);
+    else if (key == "minUtterances") s = read_number(js, k, where, &min_utterances);
+    else s = Status::Error(where + "'" + key + "' is unknown");
+    if (!s.ok()) return s;
+  }
+  if (neutral != std::floor(neutral) || min_utterances != std::floor(min_utterances) || std::abs(neutral) > 1e6 ||
+      std::abs(min_utterances) > 1e6)
+    return Status::Error(where + "neutralFrames and minUtterances must be integers");
+  o.neutral_frames = static_cast<int>(neutral);
+  o.min_utterances = static_cast<int>(min_utterances);
+  return o;
+}
+
+val take_options_to_js(const TakeOptions& o) {
+  val out = val::object();
+  out.set("frameRateHz", o.frame_rate_hz);
+  out.set("maxGapS", o.max_gap_s);
+  out.set("minFaceFraction", o.min_face_fraction);
+  out.set("neutralFrames", o.neutral_frames);
+  out.set("heldOutFraction", o.held_out_fraction);
+  out.set("minSeconds", o.min_seconds);
+  out.set("minUtterances", o.min_utterances);
+  return out;
+}
+
+val take_options_js(const val& options_js) {
+  auto options = parse_take_options(options_js);
+  if (!options.ok()) return error_to_js(options.status());
+  if (Status s = validate(*options); !s.ok()) return error_to_js(s);
+  return value_to_js(take_options_to_js(*options));
+}
+
+Result<Take> parse_take(const val& js) {
+  if (js.typeOf().as<std::string>() != "object" || js.isNull())
+    return Status::Error("takeToCorpus: take must be an object {sampleRateHz, audioStartFrame, samples, frameTimes, vertices, sentences}");
+  Take take;
+  const std::string where = "takeToCorpus: take.";
+  AVHMM_RETURN_IF_ERROR(read_number(js, "sampleRateHz", where, &take.sample_rate_hz));
+  double start = 0;
+  AVHMM_RETURN_IF_ERROR(read_number(js, "audioStartFrame", where, &start));
+  if (start != std::floor(start) || std::abs(start) > 9007199254740992.0)
+    return Status::Error(where + "audioStartFrame must be an integer (the clock's sample frame of samples[0])");
+  take.audio_start_frame = static_cast<std::int64_t>(start);
+  const val samples = js["samples"];
+  if (!samples.instanceof(val::global("Float32Array"))) return Status::Error(where + "samples must be a Float32Array");
+  take.samples.resize(samples["length"].as<size_t>());
+  val(emscripten::typed_memory_view(take.samples.size(), take.samples.data())).call<void>("set", samples);
+  AVHMM_RETURN_IF_ERROR(copy_numbers(js["frameTimes"], where + "frameTimes", true, &take.frame_times_s));
+  const val vertices = js["vertices"];
+  if (!vertices.instanceof(val::global("Float32Array")))
+    return Status::Error(where + "vertices must be a Float32Array [frames · 468 · 3] (NaN for a frame without a face)");
+  const size_t frames = take.frame_times_s.size(), width = 3 * kFaceMeshVertices;
+  if (vertices["length"].as<size_t>() != frames * width)
+    return Status::Error(where + "vertices has " + std::to_string(vertices["length"].as<size_t>()) +
+                         " values, expected frameTimes.length · 468 · 3 = " + std::to_string(frames) + " · " + std::to_string(width));
+  {
+    std::vector<float> v(frames * width);
+    val(emscripten::typed_memory_view(v.size(), v.data())).call<void>("set", vertices);
+    auto marks = face_mesh_to_marks(v.data(), static_cast<Eigen::Index>(frames));
+    if (!marks.ok()) return Status::Error(where + "vertices: " + marks.message());
+    take.marks = std::move(marks).value();
+  }
+  const val sentences = js["sentences"];
+  if (!sentences.isArray()) return Status::Error(where + "sentences must be an array of {id, text, start, end}");
+  const size_t n = sentences["length"].as<size_t>();
+  for (size_t i = 0; i < n; ++i) {
+    const val s = sentences[i];
+    const std::string at = where + "sentences[" + std::to_string(i) + "].";
+    if (s.typeOf().as<std::string>() != "object" || s.isNull()) return Status::Error(where + "sentences[" + std::to_string(i) + "] must be an object");
+    TakeSentence sentence;
+    if (!s["id"].isString()) return Status::Error(at + "id must be a string");
+    sentence.id = s["id"].as<std::string>();
+    if (s["text"].isString()) sentence.text = s["text"].as<std::string>();
+    if (!s["start"].isNumber() || !s["end"].isNumber())
+      return Status::Error(at + "start and end must be numbers (seconds on the take's clock; a sentence still being recorded has no end)");
+    sentence.start_s = s["start"].as<double>();
+    sentence.end_s = s["end"].as<double>();
+    take.sentences.push_back(std::move(sentence));
+  }
+  return take;
+}
+
+val take_to_corpus_js(const val& take_js, const val& options_js) {
+  auto options = parse_take_options(options_js);
+  if (!options.ok()) return error_to_js(options.status());
+  auto take = parse_take(take_js);
+  if (!take.ok()) return error_to_js(take.status());
+  auto corpus = take_to_corpus(*take, *options);
+  if (!corpus.ok()) return error_to_js(corpus.status());
+  val utterances = val::array();
+  for (size_t i = 0; i < corpus->corpus.utterances.size(); ++i) {
+    const TrainingUtterance& u = corpus->corpus.utterances[i];
+    val out = val::object();
+    out.set("id", u.id);
+    out.set("text", corpus->texts[i]);
+    out.set("sampleRateHz", u.sample_rate_hz);
+    out.set("samples", val::global("Float32Array").new_(val(emscripten::typed_memory_view(u.samples.size(), u.samples.data()))));
+    out.set("faces", to_float64_array(u.faces));
+    out.set("frames", static_cast<int>(u.faces.rows()));
+    val neutral = val::array();
+    for (int f : u.neutral_frames) neutral.call<void>("push", f);
+    out.set("neutralFrames", neutral);
+    out.set("faceFraction", corpus->face_fractions[i]);
+    utterances.call<void>("push", out);
+  }
+  val left = val::array();
+  for (const std::string& id : corpus->left) left.call<void>("push", id);
+  val out = val::object();
+  val layout = face_mesh_layout_js(options->frame_rate_hz)["value"];
+  out.set("layout", layout);
+  out.set("utterances", utterances);
+  out.set("left", left);
+  out.set("seconds", corpus->seconds);
+  out.set("heldOut", corpus->held_out);
+  out.set("enough", corpus->enough);
+  out.set("options", take_options_to_js(*options));
+  return value_to_js(out);
+}
+
 }  // namespace
 }  // namespace avhmm::wasm
 
@@ -142,4 +286,6 @@ EMSCRIPTEN_BINDINGS(avhmm_face_mesh) {
   emscripten::function("faceMeshToMarks", &avhmm::wasm::face_mesh_to_marks_js);
   emscripten::function("resampleTrackedFrames", &avhmm::wasm::resample_tracked_frames_js);
   emscripten::function("faceMeshNeutralFrames", &avhmm::wasm::face_mesh_neutral_frames_js);
+  emscripten::function("takeToCorpus", &avhmm::wasm::take_to_corpus_js);
+  emscripten::function("takeOptions", &avhmm::wasm::take_options_js);
 }

@@ -1,68 +1,45 @@
 // A take of the training panel → trainModel's corpus. The take holds what was recorded,
 // on the audio clock (capture.js): the recorder's sample blocks, every tracked video frame
 // {time, vertices | null}, and the sentences as spans {id, text, start, end} (Record/Next/
-// Stop boundaries). Each sentence becomes one utterance: its frames' face-mesh vertices →
-// marks (faceMeshToMarks, the mapping of `avhmm corpus import video --landmarks mesh`),
-// resampled to 25 fps from the sentence's start (resampleTrackedFrames: NaN where the
-// tracker had a gap over MAX_GAP_S or found no face), and the audio cut to the same span.
-export const FRAME_RATE_HZ = 25;
-export const MAX_GAP_S = 0.25;        // a tracker gap up to this is bridged linearly (the mesh may lag the camera)
-export const MIN_FACE_FRACTION = 0.5; // a sentence with a face in fewer of its frames is left out
-export const MIN_SECONDS = 30;        // training is refused under this much speech with a face…
-export const MIN_UTTERANCES = 5;      // …or fewer sentences (at least 4 to train on and 1 to score)
-export const HELD_OUT_FRACTION = 0.2; // the last ~20 % of the sentences score the model
-const VERTEX_VALUES = 468 * 3;
+// Stop boundaries). The rules that turn it into utterances (marks from the vertices, 25 fps
+// from each sentence's start with NaN over gaps and where no face was found, the audio cut
+// to the same span, the quietest frames as the neutral face, sentences with too few face
+// frames left out, the held-out split) are the core's take_to_corpus
+// (core/avhmm/training/take_corpus.h, wasm takeToCorpus), which `avhmm corpus import
+// session` runs on a saved take (session.js), so the page and the CLI build one corpus.
 
-/** The samples of [t0, t1) s on the audio clock (zeros where a block is missing). */
-export function audioSpan(blocks, sampleRate, t0, t1) {
-  const f0 = Math.round(t0 * sampleRate), f1 = Math.round(t1 * sampleRate);
-  const out = new Float32Array(Math.max(0, f1 - f0));
-  for (const b of blocks) {
-    const s = Math.max(f0, b.frame), e = Math.min(f1, b.frame + b.samples.length);
-    if (e > s) out.set(b.samples.subarray(s - b.frame, e - b.frame), s - f0);
-  }
-  return out;
+/** The take's audio as one run of samples from its first block's frame (zeros where a block is missing). */
+export function takeAudio(take) {
+  if (!take.blocks.length) return { startFrame: 0, samples: new Float32Array(0) };
+  let start = Infinity, end = -Infinity;  // a loop: minutes of 128-sample blocks are too many arguments for Math.min(...)
+  for (const b of take.blocks) { start = Math.min(start, b.frame); end = Math.max(end, b.frame + b.samples.length); }
+  const samples = new Float32Array(end - start);
+  for (const b of take.blocks) samples.set(b.samples, b.frame - start);
+  return { startFrame: start, samples };
 }
 
-/** One sentence → a trainModel utterance with its statistics, or null when it has no frames. */
-function utteranceOf(avhmm, take, span) {
-  const frames = take.frames.filter((f) => f.time >= span.start - MAX_GAP_S && f.time <= span.end + MAX_GAP_S);
-  const count = Math.floor((span.end - span.start) * FRAME_RATE_HZ);
-  if (!frames.length || count < 2) return null;
-  const vertices = new Float64Array(frames.length * VERTEX_VALUES).fill(NaN);
-  frames.forEach((f, i) => { if (f.vertices) vertices.set(f.vertices, i * VERTEX_VALUES); });
-  const marks = avhmm.faceMeshToMarks(vertices, frames.length);
-  const faces = avhmm.resampleTrackedFrames(frames.map((f) => f.time - span.start), marks, FRAME_RATE_HZ, MAX_GAP_S, count);
-  const width = faces.length / count;
-  let withFace = 0;
-  for (let t = 0; t < count; t++) withFace += Number.isFinite(faces[t * width]) ? 1 : 0;
-  const utterance = {
-    id: span.id, sampleRateHz: take.sampleRate, faces, frames: count,
-    samples: audioSpan(take.blocks, take.sampleRate, span.start, span.start + count / FRAME_RATE_HZ),
+/** The take's tracked frames: times (s) and vertices Float32Array [T·468·3], NaN for a frame without a face. */
+export function takeTracking(take) {
+  const width = 468 * 3;
+  const times = new Float64Array(take.frames.length);
+  const vertices = new Float32Array(take.frames.length * width).fill(NaN);
+  take.frames.forEach((f, i) => {
+    times[i] = f.time;
+    if (f.vertices) vertices.set(f.vertices, i * width);
+  });
+  return { times, vertices };
+}
+
+/** The take as takeToCorpus reads it (a sentence still being recorded has no end yet: throws). */
+export function takeInput(take) {
+  const audio = takeAudio(take);
+  const tracking = takeTracking(take);
+  for (const s of take.spans) if (typeof s.end !== 'number') throw new Error(`Sentence ${s.id} is still being recorded: press Stop first.`);
+  return {
+    sampleRateHz: take.sampleRate, audioStartFrame: audio.startFrame, samples: audio.samples,
+    frameTimes: tracking.times, vertices: tracking.vertices,
+    sentences: take.spans.map((s) => ({ id: s.id, text: s.text, start: s.start, end: s.end })),
   };
-  if (withFace) utterance.neutralFrames = quietestFrames(avhmm, utterance, width);
-  return { utterance, faceFraction: withFace / count, seconds: count / FRAME_RATE_HZ };
-}
-
-// The neutral face of a sentence: its NEUTRAL_FRAMES quietest frames with a face (lowest
-// c0 of the core's front end at the marks' frame times), the mouth at rest between words.
-// The importer's first and last frames suit clips that start and end in silence; a take's
-// sentences are cut by button presses, which may fall mid-word.
-const NEUTRAL_FRAMES = 6;
-function quietestFrames(avhmm, utterance, width) {
-  const frontEnd = avhmm.createFrontEnd({ sampleRateHz: utterance.sampleRateHz, frameRateHz: FRAME_RATE_HZ, includeC0: true });
-  let frames;
-  try {
-    frames = frontEnd.push(utterance.samples).finish().frames();
-  } finally {
-    frontEnd.dispose();
-  }
-  const candidates = [];
-  for (let t = 0; t < Math.min(utterance.frames, frames.count); t++) {
-    if (Number.isFinite(utterance.faces[t * width])) candidates.push(t);
-  }
-  candidates.sort((a, b) => frames.data[a * frames.dim] - frames.data[b * frames.dim]);  // c0 comes first
-  return candidates.slice(0, NEUTRAL_FRAMES).sort((a, b) => a - b);
 }
 
 /**
@@ -70,29 +47,22 @@ function quietestFrames(avhmm, utterance, width) {
  * Throws a message for the panel when there is no face or too little speech to train.
  */
 export function buildCorpus(avhmm, take, name = 'my-voice') {
-  const layout = avhmm.faceMeshLayout(FRAME_RATE_HZ);
-  const kept = [], left = [];
-  let seconds = 0;
-  for (const span of take.spans) {
-    const u = utteranceOf(avhmm, take, span);
-    if (!u || u.faceFraction < MIN_FACE_FRACTION) { left.push(span.id); continue; }
-    kept.push(u.utterance);
-    seconds += u.seconds;
-  }
+  const c = avhmm.takeToCorpus(takeInput(take));
+  const kept = c.utterances;
   if (!kept.length) {
     throw new Error(take.spans.length
       ? 'No face was found in the recording: face the camera in good light, check the preview says "face found", and record again.'
       : 'Nothing was recorded yet: press Record and read the sentences aloud.');
   }
-  if (seconds < MIN_SECONDS || kept.length < MIN_UTTERANCES) {
-    throw new Error(`Too little speech to train: ${seconds.toFixed(0)} s in ${kept.length} sentence${kept.length === 1 ? '' : 's'} with a face; ` +
-      `training needs at least ${MIN_SECONDS} s in ${MIN_UTTERANCES} sentences (a full take of all sentences is about 2 minutes). ` +
+  const { minSeconds, minUtterances } = c.options;
+  if (!c.enough) {
+    throw new Error(`Too little speech to train: ${c.seconds.toFixed(0)} s in ${kept.length} sentence${kept.length === 1 ? '' : 's'} with a face; ` +
+      `training needs at least ${minSeconds} s in ${minUtterances} sentences (a full take of all sentences is about 2 minutes). ` +
       'Discard and record a longer take.');
   }
-  const held = Math.max(1, Math.round(HELD_OUT_FRACTION * kept.length));
   return {
-    train: { name, layout, utterances: kept.slice(0, kept.length - held) },
-    heldOut: { name: `${name}-held-out`, layout, utterances: kept.slice(kept.length - held) },
-    seconds, used: kept.length, left,
+    train: { name, layout: c.layout, utterances: kept.slice(0, kept.length - c.heldOut) },
+    heldOut: { name: `${name}-held-out`, layout: c.layout, utterances: kept.slice(kept.length - c.heldOut) },
+    seconds: c.seconds, used: kept.length, left: c.left,
   };
 }

@@ -32,10 +32,11 @@ int face_mesh_vertex_for_ibug(int ibug_index) {
   return -1;
 }
 
-Result<Eigen::MatrixXd> face_mesh_to_marks(const Eigen::Ref<const Eigen::MatrixXd>& vertices) {
-  if (vertices.cols() != 3 * kFaceMeshVertices)
-    return Status::Error("face-mesh vertices: " + std::to_string(vertices.cols()) + " values per frame, expected 468·3 = " +
-                         std::to_string(3 * kFaceMeshVertices) + " (x, y, z of every vertex)");
+namespace {
+
+// The mapping over any row-major or Eigen source: vertex(f, c) is value c of frame f.
+template <class Vertex>
+Result<Eigen::MatrixXd> marks_of(Eigen::Index frames, const Vertex& vertex) {
   MarkLayout marks;
   marks.dim = 2;
   int vertex_of[kIbug68MarkCount];
@@ -43,11 +44,11 @@ Result<Eigen::MatrixXd> face_mesh_to_marks(const Eigen::Ref<const Eigen::MatrixX
     marks.names.push_back(kIbug68Marks[m].name);
     vertex_of[m] = face_mesh_vertex_for_ibug(kIbug68Marks[m].ibug_index);
   }
-  Eigen::MatrixXd faces = Eigen::MatrixXd::Constant(vertices.rows(), marks.face_size(), std::numeric_limits<double>::quiet_NaN());
-  for (Eigen::Index f = 0; f < vertices.rows(); ++f) {
+  Eigen::MatrixXd faces = Eigen::MatrixXd::Constant(frames, marks.face_size(), std::numeric_limits<double>::quiet_NaN());
+  for (Eigen::Index f = 0; f < frames; ++f) {
     int nan = 0, bad = -1;
     for (int m = 0; m < kIbug68MarkCount; ++m) {
-      const double x = vertices(f, 3 * vertex_of[m]), y = vertices(f, 3 * vertex_of[m] + 1);
+      const double x = vertex(f, 3 * vertex_of[m]), y = vertex(f, 3 * vertex_of[m] + 1);
       nan += std::isnan(x) + std::isnan(y);
       if (bad < 0 && !(std::isfinite(x) && std::isfinite(y))) bad = vertex_of[m];
     }
@@ -56,11 +57,25 @@ Result<Eigen::MatrixXd> face_mesh_to_marks(const Eigen::Ref<const Eigen::MatrixX
       return Status::Error("face-mesh vertices: frame " + std::to_string(f) + " has a face but vertex " +
                            std::to_string(bad) + " is not finite");
     for (int m = 0; m < kIbug68MarkCount; ++m) {
-      faces(f, marks.column(m, 0)) = vertices(f, 3 * vertex_of[m]);
-      faces(f, marks.column(m, 1)) = vertices(f, 3 * vertex_of[m] + 1);
+      faces(f, marks.column(m, 0)) = vertex(f, 3 * vertex_of[m]);
+      faces(f, marks.column(m, 1)) = vertex(f, 3 * vertex_of[m] + 1);
     }
   }
   return faces;
+}
+
+}  // namespace
+
+Result<Eigen::MatrixXd> face_mesh_to_marks(const Eigen::Ref<const Eigen::MatrixXd>& vertices) {
+  if (vertices.cols() != 3 * kFaceMeshVertices)
+    return Status::Error("face-mesh vertices: " + std::to_string(vertices.cols()) + " values per frame, expected 468·3 = " +
+                         std::to_string(3 * kFaceMeshVertices) + " (x, y, z of every vertex)");
+  return marks_of(vertices.rows(), [&](Eigen::Index f, int c) { return vertices(f, c); });
+}
+
+Result<Eigen::MatrixXd> face_mesh_to_marks(const float* vertices, Eigen::Index frames) {
+  constexpr Eigen::Index kWidth = 3 * kFaceMeshVertices;
+  return marks_of(frames, [&](Eigen::Index f, int c) { return static_cast<double>(vertices[f * kWidth + c]); });
 }
 
 std::vector<int> neutral_frames_with_face(int frames, const std::vector<int>& missing, int count) {

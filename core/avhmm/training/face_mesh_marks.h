@@ -28,6 +28,9 @@ int face_mesh_vertex_for_ibug(int ibug_index);
 // tracker found none): its row of faces is NaN (a missing frame). Fails naming the frame
 // and vertex when only some of them are non-finite, or when `vertices` is not 468·3 wide.
 Result<Eigen::MatrixXd> face_mesh_to_marks(const Eigen::Ref<const Eigen::MatrixXd>& vertices);
+// The same for `frames` rows of float vertices, row-major [frames · 468·3], as a page and a
+// saved session hold them (a take's vertices in double would take twice the memory).
+Result<Eigen::MatrixXd> face_mesh_to_marks(const float* vertices, Eigen::Index frames);
 
 // The neutral frames of an utterance of `frames` frames with no face in `missing` (sorted):
 // those of the first and last `count` frames that have a face; when none of them has one,

@@ -1,0 +1,89 @@
+// A take of the page's "Train on my voice" panel → the training corpus it trains on. One
+// implementation for the page (wasm takeToCorpus, web/train/take.js) and for `avhmm corpus
+// import session` (a take the page saved, docs/session-format.md), so that both build the
+// same utterances from the same recording.
+//
+// A take, on one clock (the page's AudioContext time, seconds):
+//   audio     samples [S] at sample_rate_hz; sample i was captured at (audio_start_frame + i)
+//             / sample_rate_hz s; time outside [0, S) counts as silence (zeros)
+//   frames    every tracked video frame: times t_0 < t_1 < … [T] and its marks [T, P·2]
+//             (face_mesh_to_marks of its face-mesh vertices; NaN rows: no face found)
+//   sentences what was read, {id, text, start_s, end_s} (the Record / Next / Stop presses)
+// Each sentence becomes one utterance of K = floor((end − start) · frame_rate_hz) frames
+// (sentences with K < 2 or no tracked frame within max_gap_s of it are left out):
+//   faces     resample_tracked_frames of the frames with start − gap ≤ t ≤ end + gap, their
+//             times taken from start, onto τ_k = k / frame_rate_hz, k < K (NaN over gaps
+//             wider than max_gap_s and where no face was found)
+//   samples   the audio of [start, start + K / frame_rate_hz): sample frames
+//             round(start · rate) .. round((start + K / frame_rate_hz) · rate) − 1
+//   neutral   its `neutral_frames` quietest frames with a face: lowest c0 of the core's MFCC
+//             front end (frame rate frame_rate_hz, c0 included, other options default) in
+//             frames [0, min(K, audio frames)), ties in frame order, returned sorted. A
+//             take's sentences are cut by button presses, which may fall mid-word, so its
+//             first and last frames (the GRID importer's rule) need not be at rest.
+// A sentence with a face in fewer than min_face_fraction of its K frames is left out. The
+// last held_out = max(1, round(held_out_fraction · kept)) kept sentences are the page's
+// held-out set (scored, not trained on), when at least two are kept.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "avhmm/common/result.h"
+#include "avhmm/training/training_corpus.h"
+
+namespace avhmm {
+
+struct TakeSentence {
+  std::string id;    // a plain file stem, unique in the take ("s01")
+  std::string text;  // what was read (informative)
+  double start_s = 0, end_s = 0;
+};
+
+struct Take {
+  double sample_rate_hz = 0;
+  std::int64_t audio_start_frame = 0;  // the clock's sample frame of samples[0]
+  std::vector<float> samples;          // mono, full scale ±1
+  std::vector<double> frame_times_s;   // [T], strictly increasing
+  Eigen::MatrixXd marks;               // [T, 60]: the iBUG-68 marks of ibug68_layout, NaN rows = no face
+  std::vector<TakeSentence> sentences;
+};
+
+// The page's rules for a take (web/train/take.js uses these defaults; a saved session
+// records the values it was built with).
+struct TakeOptions {
+  double frame_rate_hz = 25;         // the corpus's (GRID's and the shipped model's)
+  double max_gap_s = 0.25;           // a tracker gap up to this is bridged linearly (the mesh may lag the camera)
+  double min_face_fraction = 0.5;    // a sentence with a face in fewer of its frames is left out
+  int neutral_frames = 6;            // quietest frames per sentence that make its neutral face
+  double held_out_fraction = 0.2;    // the last ~20 % of the kept sentences score the model
+  double min_seconds = 30;           // the page refuses to train on less speech with a face…
+  int min_utterances = 5;            // …or fewer sentences (at least 4 to train on and 1 to score)
+};
+
+// Fails naming the bad value (frame rate or gap not positive, fraction outside [0, 1], …).
+Status validate(const TakeOptions& options);
+
+struct TakeCorpus {
+  // The kept sentences in take order; layout ibug68_layout(frame_rate_hz) (neutral:
+  // utterance_frames), name "take". Empty when no sentence is kept.
+  TrainingCorpus corpus;
+  std::vector<std::string> texts;     // of corpus.utterances
+  std::vector<double> face_fractions; // of corpus.utterances
+  std::vector<std::string> left;      // ids of the sentences left out, in take order
+  double seconds = 0;                 // Σ K / frame_rate_hz over the kept sentences
+  int held_out = 0;                   // the last held_out utterances are the page's held-out set (0 if < 2 kept)
+  // Whether the page trains on it: seconds ≥ min_seconds and at least min_utterances kept.
+  bool enough = false;
+};
+
+// Fails naming the field: marks not [T, 60] or rows ≠ times, times not strictly increasing
+// or not finite, a sentence with end < start or a non-finite time, duplicate or empty ids, a
+// sample rate not positive, non-finite samples; and what the core's resampling and front end
+// report.
+Result<TakeCorpus> take_to_corpus(const Take& take, const TakeOptions& options = {});
+
+}  // namespace avhmm
