@@ -1,4 +1,4 @@
-// `avhmm corpus import grid|landmarks68|ema|csv`, `avhmm corpus info`, `avhmm corpus synth`: making
+// `avhmm corpus import grid|landmarks68|ema|csv|speech|session`, `avhmm corpus info`, `avhmm corpus synth`: making
 // and inspecting corpus folders (docs/corpus.md).
 #include <iomanip>
 #include <iostream>
@@ -7,6 +7,7 @@
 
 #include "avhmm/corpus/corpus.h"
 #include "avhmm/corpus/importers.h"
+#include "avhmm/corpus/import_session.h"
 #include "avhmm/corpus/synth_corpus.h"
 #include "commands.h"
 
@@ -109,6 +110,20 @@ void add_import(CLI::App& corpus) {
     corpus::ImportReport report;
     check(corpus::import_speech(*speech_dirs, speech_args->out, speech_args->force, *speech, &report));
     print_report(speech_args->out, report);
+  });
+
+  auto session_args = std::make_shared<ImportArgs>();
+  auto session = std::make_shared<corpus::SessionImportOptions>();
+  CLI::App* se = import->add_subcommand(
+      "session", "A take the page saved (Save recording: NAME-session.zip, or the folder it unpacks to; docs/session-format.md)");
+  add_common(se, *session_args);
+  se->add_option("--held-out", session->held_out_dir, "Also write the sentences the page holds out and scores on as a corpus here");
+  se->add_flag("--all", session->all, "Every sentence with a face into the corpus (no held-out split)");
+  se->add_option("--name", session->name, "Corpus name (default: the session's)");
+  se->callback([session_args, session] {
+    corpus::ImportReport report;
+    check(corpus::import_session(session_args->dir, session_args->out, session_args->force, *session, &report));
+    print_report(session_args->out, report);
   });
 
   add_corpus_import_video(import);

@@ -4,7 +4,8 @@
 //   open → camera + microphone (capture.js) → live face tracking feedback → Record, read the
 //   sentence shown, Next sentence, …, Stop → Train (web/train/train_worker.js: trainModel,
 //   then the held-out lip-opening r) → Use this model (the page's file and microphone
-//   models) · Download (NAME.json + NAME.bin, for `avhmm info` and ?model=)
+//   models) · Download (NAME.json + NAME.bin, for `avhmm info` and ?model=) · Save recording
+//   (NAME-session.zip, session.js: the take itself, for `avhmm corpus import session`)
 //
 // The take stays in memory until Discard, whatever fails (training, cancel, errors); a new
 // Record asks before replacing it. Every camera frame of a take is kept and tracked
@@ -12,7 +13,8 @@
 // For tests: window.avhmmApp.train (state, take, result).
 import { createClock, createFrameKeeper, createRecorder, loadFaceMesh, openCameraAndMicrophone, trackPreview } from './capture.js';
 import { HARVARD_SENTENCES } from './sentences.js';
-import { MIN_SECONDS, MIN_UTTERANCES, buildCorpus } from './take.js';
+import { sessionZip } from './session.js';
+import { buildCorpus } from './take.js';
 
 // For short takes (~2 minutes, ~3000 frames): few states and mixtures so that every
 // Gaussian sees enough frames, full covariance (the few audio and visual dimensions are
@@ -42,6 +44,7 @@ const TEMPLATE = `
         <button type="button" data-id="next" disabled>Next sentence</button>
         <button type="button" data-id="stop" disabled>Stop</button>
         <button type="button" data-id="discard" disabled>Discard</button>
+        <button type="button" data-id="save" disabled title="Download the take (NAME-session.zip) for avhmm corpus import session">Save recording</button>
       </div>
       <p class="hint" data-id="take">No take yet. Read each sentence aloud, then press Next sentence; about 2 minutes for all of them.</p>
       <div class="transport">
@@ -68,9 +71,10 @@ export function createTrainPanel({ container, avhmm, useModel }) {
   const el = Object.fromEntries([...container.querySelectorAll('[data-id]')].map((e) => [e.dataset.id, e]));
   const panel = {
     state: 'closed', take: null, result: null, error: '', sentence: 0, faceFound: false,
-    stream: null, context: null, recorder: null, mesh: null, clock: null, keeper: null, stopTracking: null, worker: null,
+    saving: false, stream: null, context: null, recorder: null, mesh: null, clock: null, keeper: null, stopTracking: null, worker: null,
   };
 
+  const takeOptions = avhmm.takeOptions();  // the core's rules for a take (take_corpus.h), also saved with it
   const message = (text, kind = 'error') => {
     panel.error = kind === 'error' ? text || '' : '';
     el.message.hidden = !text;
@@ -91,7 +95,7 @@ export function createTrainPanel({ container, avhmm, useModel }) {
     el.take.textContent = `Take: ${take.spans.length} sentence${take.spans.length === 1 ? '' : 's'}, ${seconds.toFixed(0)} s, ` +
       `${take.frames.length} video frames tracked (${faces} with a face)${pending ? `, ${pending} still to track` : ''}` +
       `${recording() ? ', recording…' : ''}. ` +
-      `Training needs at least ${MIN_SECONDS} s in ${MIN_UTTERANCES} sentences.`;
+      `Training needs at least ${takeOptions.minSeconds} s in ${takeOptions.minUtterances} sentences.`;
   };
   const update = () => {
     const ready = !!panel.recorder && !!panel.mesh;
@@ -101,6 +105,7 @@ export function createTrainPanel({ container, avhmm, useModel }) {
     el.next.disabled = !recording();
     el.stop.disabled = !recording();
     el.discard.disabled = !panel.take || recording() || training;
+    el.save.disabled = !panel.take || recording() || panel.state === 'tracking' || panel.saving;
     el.train.disabled = !panel.take || recording() || training;
     el.cancel.disabled = !training;
     el.use.disabled = el.download.disabled = !panel.result || training;
@@ -309,6 +314,36 @@ export function createTrainPanel({ container, avhmm, useModel }) {
     }
   }
 
+  // The take as NAME-session.zip; frames the tracker has not reached yet are waited for
+  // (the file holds every recorded frame). Nothing is discarded.
+  async function save() {
+    if (!panel.take || recording()) return null;
+    panel.saving = true;
+    update();
+    try {
+      if (panel.keeper?.pending) {
+        message('Saving: tracking the recorded frames first…', 'notice');
+        await panel.keeper.idle();
+      }
+      const { blob, fileName } = sessionZip(panel.take, { name: modelName(), options: takeOptions });
+      const a = document.createElement('a');
+      a.href = URL.createObjectURL(blob);
+      a.download = fileName;
+      document.body.append(a);
+      a.click();
+      a.remove();
+      setTimeout(() => URL.revokeObjectURL(a.href), 60000);
+      message(`Saved the take as ${fileName} (${(blob.size / 1e6).toFixed(1)} MB): unzip it and run avhmm corpus import session on the folder.`, 'notice');
+      return fileName;
+    } catch (error) {
+      message(`The take could not be saved: ${error.message}`);
+      return null;
+    } finally {
+      panel.saving = false;
+      update();
+    }
+  }
+
   el.camera.addEventListener('click', openDevices);
   el.record.addEventListener('click', record);
   el.next.addEventListener('click', next);
@@ -320,6 +355,7 @@ export function createTrainPanel({ container, avhmm, useModel }) {
   el.cancel.addEventListener('click', cancelTraining);
   el.use.addEventListener('click', use);
   el.download.addEventListener('click', download);
+  el.save.addEventListener('click', save);
   el.close.addEventListener('click', () => panel.close());
 
   Object.assign(panel, {
@@ -337,7 +373,7 @@ export function createTrainPanel({ container, avhmm, useModel }) {
       closeDevices();
       container.hidden = true;
     },
-    record, next, stop, train, cancel: cancelTraining, use, download, discard,
+    record, next, stop, train, cancel: cancelTraining, use, download, discard, save,
   });
   setState('closed');
   return panel;
