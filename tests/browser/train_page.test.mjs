@@ -7,8 +7,13 @@
 // on a corpus of the 10 clips the webcam never showed (`corpus import grid --ids`) must beat
 // the level meter clearly (r >= 0.70) and is printed beside the issue's bar (0.75), which the
 // take does not reach every time. The page's own held-out r is printed beside it.
-// Also: camera/microphone absent or denied, too little speech, Record asking before it
-// replaces a take, and Cancel stopping training and keeping the take.
+// Also: camera/microphone absent, and denied, too little speech, Record asking before it
+// replaces a take, Cancel stopping training and keeping the take, and Save recording after
+// the cancel: the NAME-session.zip it downloads imports with `avhmm corpus import session`
+// into the corpus the page trains on (compared with the page's own take → corpus, as the
+// corpus files store it). And a webcam with no face (a blank picture, GRID's audio): the
+// preview says no face is found, Train says the recording has none, the take is kept (Save
+// still works, and the CLI refuses it for the same reason) until Discard.
 //
 // Heavy (minutes of real-time capture, MediaPipe on the CPU, training in wasm): it asserts
 // what the page does, never how fast.
@@ -22,6 +27,7 @@ import path from 'node:path';
 import { artifactPath, launchBrowser, openPage, serveForTest } from '../support/browser.mjs';
 import { cliPath, needsShared, root, sharedDir, wasmDir } from '../support/paths.mjs';
 import { readWav16, wav16 } from '../support/test_model.mjs';
+import { readCorpusFolder } from '../support/corpus_folder.mjs';
 
 const GRID = path.join(sharedDir, 'data/grid_s1');
 const skip = needsShared('data/grid_s1/video') ||
@@ -36,7 +42,7 @@ const SENTENCE_S = 3;
 // fail some runs), and the assertion is a guard well above the level meter and below that spread.
 const BAR = 0.75;
 const GUARD = 0.70;
-let work, site, webcam, microphone, heldOutIds;
+let work, site, webcam, blankWebcam, microphone, heldOutIds;
 
 before(() => {
   if (skip) return;
@@ -67,6 +73,10 @@ before(() => {
   parts.reduce((at, p) => { all.set(p, at); return at + p.length; }, 0);
   microphone = path.join(work, 'microphone.wav');
   writeFileSync(microphone, wav16(all, rate));
+  // No face: a plain grey picture, 8 s at 25 fps.
+  blankWebcam = path.join(work, 'blank.y4m');
+  execFileSync('ffmpeg', ['-nostdin', '-v', 'error', '-f', 'lavfi', '-i', `color=c=gray:s=320x240:r=${FPS}`, '-t', '8',
+    '-pix_fmt', 'yuv420p', '-y', blankWebcam], { stdio: 'pipe' });
   console.log(`# webcam: ${shown.length} clips, ${(all.length / rate).toFixed(1)} s; held out for the CLI: ${heldOutIds.join(', ')}`);
 });
 
@@ -88,13 +98,78 @@ async function openPanel(browser) {
 }
 
 test('without a camera and microphone the panel says so', { skip }, async () => {
-  const browser = await launchBrowser({ grantMicrophone: false });
+  // Chromium in the container has no real devices; --use-fake-ui-for-media-stream grants
+  // access, so getUserMedia finds nothing (NotFoundError).
+  const browser = await launchBrowser({ extraArgs: ['--use-fake-ui-for-media-stream'] });
   try {
     const page = await openPanel(browser);
     const error = await panelError(page);
-    assert.match(error, /denied|No camera or no microphone/, error);
+    assert.match(error, /No camera or no microphone was found/, error);
     assert.ok(await page.isVisible('#train-panel [data-id="message"]'));
     assert.match(await page.textContent('#train-panel'), /Nothing leaves this page/);
+    assert.equal(await page.isDisabled('#train-panel [data-id="camera"]'), false, 'Open camera can be pressed again');
+    assert.equal(await page.isDisabled('#train-panel [data-id="record"]'), true);
+  } finally {
+    await browser.close();
+  }
+});
+
+test('with camera access denied the panel says so', { skip }, async () => {
+  // Fake devices, but no fake UI: the permission prompt of headless Chromium is dismissed (NotAllowedError).
+  const browser = await launchBrowser({ grantMicrophone: false, extraArgs: ['--use-fake-device-for-media-stream'] });
+  try {
+    const page = await openPanel(browser);
+    const error = await panelError(page);
+    assert.match(error, /Camera or microphone access was denied/, error);
+    assert.equal(await page.isDisabled('#train-panel [data-id="camera"]'), false, 'Open camera can be pressed again');
+  } finally {
+    await browser.close();
+  }
+});
+
+test('with no face in the picture the panel says so and keeps the take until Discard', { skip, timeout: 30 * 60 * 1000 }, async () => {
+  const browser = await launchBrowser({ fakeAudio: microphone, extraArgs: [`--use-file-for-fake-video-capture=${blankWebcam}`] });
+  try {
+    const page = await openPanel(browser);
+    assert.equal(await panelError(page), '', 'the devices open');
+    const panel = (id) => `#train-panel [data-id="${id}"]`;
+    await page.waitForFunction(() => document.querySelector('#train-panel [data-id="face"]').dataset.state === 'missing', null, { timeout: 120000 });
+    assert.match(await page.textContent(panel('face')), /No face found/);
+
+    await page.click(panel('record'));
+    await page.waitForTimeout(2500);
+    await page.click(panel('next'));
+    await page.waitForTimeout(2500);
+    await page.click(panel('stop'));
+    await page.waitForFunction(() => window.avhmmApp.train.state === 'recorded');
+    // (Train first waits for the tracker to reach every recorded frame.)
+    await page.click(panel('train'));
+    await page.waitForFunction(() => window.avhmmApp.train.error !== '', null, { timeout: 25 * 60 * 1000 });
+    assert.match(await panelError(page), /No face was found in the recording/);
+    assert.ok(await page.isVisible(panel('message')));
+    const take = await page.evaluate(() => ({ spans: window.avhmmApp.train.take?.spans.length, frames: window.avhmmApp.train.take?.frames.length,
+      faces: window.avhmmApp.train.take?.frames.filter((f) => f.vertices).length }));
+    console.log(`# no face: ${take.frames} frames tracked, ${take.faces} with a face`);
+    assert.equal(take.spans, 2, 'the take is kept');
+    assert.equal(take.faces, 0);
+
+    // Save recording still saves it; the CLI refuses it for the page's reason.
+    assert.equal(await page.isDisabled(panel('save')), false);
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click(panel('save'))]);
+    assert.equal(download.suggestedFilename(), 'my-voice-session.zip');
+    const zip = path.join(work, 'no-face-session.zip');
+    await download.saveAs(zip);
+    assert.throws(() => execFileSync(cliPath, ['corpus', 'import', 'session', zip, '-o', path.join(work, 'no-face')], { stdio: 'pipe' }),
+      (e) => /no face was found in the recording/.test(e.stderr.toString()));
+
+    // Discard asks, then the take is gone.
+    const dialogs = [];
+    page.on('dialog', (dialog) => { dialogs.push(dialog.message()); dialog.accept(); });
+    await page.click(panel('discard'));
+    assert.match(dialogs[0] ?? '', /Discard the take/);
+    await page.waitForFunction(() => window.avhmmApp.train.take === null);
+    assert.equal(await page.isDisabled(panel('save')), true);
+    assert.equal(await page.isDisabled(panel('train')), true);
   } finally {
     await browser.close();
   }
@@ -151,6 +226,40 @@ test('a take of 40 GRID clips through the fake webcam trains a model that opens 
       `(${take.faces} with a face, ${(take.frames / take.seconds).toFixed(1)} per s of the take), ${(take.samples / take.rate).toFixed(1)} s of audio`);
     assert.equal(take.spans, 40);
     assert.ok(take.faces > 0.5 * take.frames, 'the face is found in most frames');
+
+    // Save recording after the cancel: the CLI imports the download into the page's corpus.
+    const [sessionDownload] = await Promise.all([page.waitForEvent('download'), page.click(panel('save'))]);
+    assert.equal(sessionDownload.suggestedFilename(), 'my-voice-session.zip');
+    const sessionZip = path.join(work, 'my-voice-session.zip');
+    await sessionDownload.saveAs(sessionZip);
+    execFileSync(cliPath, ['corpus', 'import', 'session', sessionZip, '-o', path.join(work, 'session-train'),
+      '--held-out', path.join(work, 'session-held')], { stdio: 'pipe' });
+    const pageCorpus = await page.evaluate(async () => {
+      const { buildCorpus } = await import('/train/take.js');
+      const { getAvhmm } = await import('/engine.js');
+      const corpus = buildCorpus(await getAvhmm(), window.avhmmApp.train.take);
+      return [...corpus.train.utterances, ...corpus.heldOut.utterances].map((u) => sessionDigest(u)).concat([corpus.train.utterances.length]);
+      // As the corpus files store the utterance: marks to 9 digits, audio as 16-bit PCM (a digest of it).
+      function sessionDigest(u) {
+        const lround = (v) => Math.sign(v) * Math.floor(Math.abs(v) + 0.5);
+        let sum = 0, weighted = 0;
+        u.samples.forEach((x, i) => { const k = lround(Math.max(-1, Math.min(1, x)) * 32767); sum += k; weighted = (weighted + k * ((i % 9973) + 1)) % 1000000007; });
+        return { id: u.id, frames: u.frames, neutralFrames: u.neutralFrames, samples: u.samples.length, sum, weighted,
+          faces: Array.from(u.faces, (x) => (Number.isNaN(x) ? null : Number(x.toPrecision(9)))) };
+      }
+    });
+    const trained = pageCorpus.pop();
+    const cliUtterances = ['session-train', 'session-held'].flatMap((d) => readCorpusFolder(path.join(work, d)).utterances);
+    assert.equal(readCorpusFolder(path.join(work, 'session-train')).utterances.length, trained, 'the CLI trains on the page\'s sentences');
+    assert.deepEqual(cliUtterances.map((u) => u.id).sort(), pageCorpus.map((u) => u.id).sort());
+    for (const expected of pageCorpus) {
+      const u = cliUtterances.find((x) => x.id === expected.id);
+      let sum = 0, weighted = 0;
+      u.samples.forEach((x, i) => { const k = Math.round(x * 32768); sum += k; weighted = (weighted + k * ((i % 9973) + 1)) % 1000000007; });
+      assert.deepEqual({ id: u.id, frames: u.faces.length / 60, neutralFrames: u.neutralFrames, samples: u.samples.length, sum, weighted,
+        faces: Array.from(u.faces, (x) => (Number.isNaN(x) ? null : x)) }, expected, `${u.id}: the CLI's utterance is the page's`);
+    }
+    console.log(`# session: ${pageCorpus.length} sentences imported by the CLI as the page builds them (${trained} to train on)`);
 
     // Train for real.
     await page.click(panel('train'));
