@@ -66,6 +66,9 @@ Result<std::vector<int>> quietest_frames(const TrainingUtterance& u, double fram
   mfcc.sample_rate_hz = u.sample_rate_hz;
   mfcc.frame_rate_hz = frame_rate_hz;
   mfcc.include_c0 = true;
+  // The default band (to 5512.5 Hz) needs 11025 Hz or more; a lower rate (a telephone
+  // microphone) only narrows the band c0 sums over.
+  mfcc.high_freq_hz = std::min(mfcc.high_freq_hz, u.sample_rate_hz / 2);
   auto frames = compute_mfcc(u.samples.data(), u.samples.size(), mfcc);
   if (!frames.ok()) return Status::Error("utterance " + u.id + ": " + frames.message());
   std::vector<int> candidates;

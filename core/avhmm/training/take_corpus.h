@@ -17,7 +17,8 @@
 //   samples   the audio of [start, start + K / frame_rate_hz): sample frames
 //             round(start · rate) .. round((start + K / frame_rate_hz) · rate) − 1
 //   neutral   its `neutral_frames` quietest frames with a face: lowest c0 of the core's MFCC
-//             front end (frame rate frame_rate_hz, c0 included, other options default) in
+//             front end (frame rate frame_rate_hz, c0 included, the band capped at the
+//             Nyquist frequency below 11025 Hz, other options default) in
 //             frames [0, min(K, audio frames)), ties in frame order, returned sorted. A
 //             take's sentences are cut by button presses, which may fall mid-word, so its
 //             first and last frames (the GRID importer's rule) need not be at rest.

@@ -67,7 +67,7 @@ struct Sentence {
   const char* id;
   double start, end;
 };
-const Sentence kSentences[] = {{"s01", 10.1, 11.3}, {"s02", 11.3, 12.5}, {"s03", 12.5, 13.9}, {"s04", 13.9, 13.95}};
+const Sentence kSentences[] = {{"s01", 10.1, 11.3}, {"s02", 11.3, 12.52}, {"s03", 12.52, 13.9}, {"s04", 13.9, 13.95}};
 
 std::string manifest(int version = 1, int frames = kFrames, int samples = 64000) {
   std::ostringstream j;
@@ -162,8 +162,8 @@ TEST(SessionImport, BuildsThePagesCorpus) {
   ASSERT_EQ(info.utterances[0].neutral_frames.size(), 6u);
   for (int f : info.utterances[0].neutral_frames) EXPECT_TRUE(f >= 10 && f <= 17) << f;
 
-  // s02 (11.3-12.5 s) ends where the face goes: its last frame (12.46 s) lies between frame
-  // 61 (12.436 s, a face) and frame 62 (none), so it is missing.
+  // s02 (11.3-12.52 s, floor(30.5) = 30 frames) ends where the face goes: its last frame
+  // (12.46 s) lies between frame 61 (12.436 s, a face) and frame 62 (none), so it is missing.
   const Utterance h = read_utterance(held, held_info, 0).value();
   EXPECT_EQ(h.faces.rows(), 30);
   EXPECT_EQ(missing_frames(h.faces), std::vector<int>{29});
