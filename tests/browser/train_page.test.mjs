@@ -232,6 +232,7 @@ test('a take of 40 GRID clips through the fake webcam trains a model that opens 
     assert.equal(sessionDownload.suggestedFilename(), 'my-voice-session.zip');
     const sessionZip = path.join(work, 'my-voice-session.zip');
     await sessionDownload.saveAs(sessionZip);
+    copyFileSync(sessionZip, artifactPath('train_page-my-voice-session.zip'));  // kept for a look (its A/V sync: corpus import session, eval --scan-offsets)
     execFileSync(cliPath, ['corpus', 'import', 'session', sessionZip, '-o', path.join(work, 'session-train'),
       '--held-out', path.join(work, 'session-held')], { stdio: 'pipe' });
     const pageCorpus = await page.evaluate(async () => {
