@@ -1,7 +1,8 @@
 // Camera + microphone for the training panel: the devices (the microphone with the live
 // page's constraints: no echo cancellation, noise suppression or AGC, which distort MFCCs),
-// the MediaPipe face mesh on every video frame it can keep up with, and the audio recorder,
-// all on one clock, the AudioContext's, so a take's marks and samples line up.
+// the MediaPipe face mesh on the preview (main thread) and on every recorded frame (a worker),
+// and the audio recorder, all on one clock, the AudioContext's, so a take's marks and samples
+// line up.
 //
 // Clock assumption: performance.now() and the AudioContext's clock run at the same rate
 // over a take (both follow the system clock; minutes of recording drift well under a
@@ -13,8 +14,7 @@
 // the preview's captureTime or presentationTime) is then at p + offset on the audio clock.
 // The microphone's own input latency (a few ms, the same for every frame) is not corrected.
 import { MICROPHONE_CONSTRAINTS } from '../app/audio.js';
-
-export const MESH_VERTICES = 468;
+import { MESH_OPTIONS, meshVertices } from './mesh.js';
 
 /** Camera and microphone in one stream; errors become messages saying what to do. */
 export async function openCameraAndMicrophone() {
@@ -45,8 +45,8 @@ export async function openCameraAndMicrophone() {
 let meshScript = null;
 /**
  * The MediaPipe face mesh (served at /face-mesh/ from node_modules; runs offline, on the
- * CPU) as a tracker: track(image, width, height) → Float32Array [468·3] of x, y, z in
- * pixels (y down) or null when no face was found. Calls are served one at a time.
+ * CPU) on the page's main thread, for the preview: track(image, width, height) → vertices
+ * (mesh.js) or null when no face was found. Calls are served one at a time.
  */
 export async function loadFaceMesh() {
   meshScript ??= new Promise((resolve, reject) => {
@@ -59,24 +59,14 @@ export async function loadFaceMesh() {
   });
   await meshScript;
   const mesh = new window.FaceMesh({ locateFile: (file) => `/face-mesh/${file}` });
-  // As tools/track/mesh_landmarks.mjs: the package's detection defaults (setting
-  // minDetectionConfidence breaks this build), CPU inference (no GPU needed).
-  mesh.setOptions({ maxNumFaces: 1, refineLandmarks: true, useCpuInference: true });
+  mesh.setOptions(MESH_OPTIONS);
   await mesh.initialize();
   let pending = null, chain = Promise.resolve();
   mesh.onResults((results) => { const resolve = pending; pending = null; resolve?.(results); });
   const once = async (image, width, height) => {
     const results = new Promise((resolve) => { pending = resolve; });
     await mesh.send({ image });
-    const face = (await results).multiFaceLandmarks?.[0];
-    if (!face || face.length < MESH_VERTICES) return null;
-    const vertices = new Float32Array(3 * MESH_VERTICES);
-    for (let k = 0; k < MESH_VERTICES; k++) {
-      vertices[3 * k] = face[k].x * width;
-      vertices[3 * k + 1] = face[k].y * height;
-      vertices[3 * k + 2] = face[k].z * width;  // MediaPipe's z is scaled like x
-    }
-    return vertices;
+    return meshVertices(await results, width, height);
   };
   return {
     busy: false,
@@ -129,58 +119,69 @@ export function trackPreview(video, tracker, clock, idle, onFrame) {
 
 /**
  * Every camera frame while armed, kept raw (frame_worker.js) and tracked in order however slow
- * the tracker: onFrame({time (audio clock s), vertices | null}) per frame. start() / stop()
- * arm and disarm it; pending is the frames not yet tracked; idle() resolves when none is.
- * Null where the browser has no MediaStreamTrackProcessor (then the preview's frames,
- * those the tracker keeps up with, are the take's).
+ * the tracker, by the face mesh in a worker (track_worker.js), so the page's main thread only
+ * forwards frames: onFrame({time (audio clock s), vertices | null}) per frame, in capture
+ * order. start() / stop() arm and disarm it; pending is the frames not yet tracked, tracked
+ * those tracked since the last clear(); idle() resolves when none is pending; stats() the mean
+ * milliseconds per frame of the I420 → RGBA conversion and of the mesh. Resolves null where the
+ * browser has no MediaStreamTrackProcessor or the worker's tracker does not start (then the
+ * preview's frames, those the page's tracker keeps up with, are the take's).
  */
-export function createFrameKeeper(stream, tracker, clock, onFrame) {
+export async function createFrameKeeper(stream, clock, onFrame) {
   if (typeof MediaStreamTrackProcessor === 'undefined') return null;
-  const processor = new MediaStreamTrackProcessor({ track: stream.getVideoTracks()[0], maxBufferSize: 60 });
-  const worker = new Worker('/train/frame_worker.js');
-  worker.postMessage({ readable: processor.readable }, [processor.readable]);
-  const queue = [];
-  const canvas = document.createElement('canvas');
-  const g = canvas.getContext('2d');
-  let running = false, last = -Infinity, waiters = [];
-  const keeper = {
-    get pending() { return queue.length + (running ? 1 : 0); },
-    start: () => worker.postMessage('start'),
-    stop: () => worker.postMessage('stop'),
-    idle: () => (keeper.pending ? new Promise((resolve) => waiters.push(resolve)) : Promise.resolve()),
-    clear: () => { queue.length = 0; },
-    close: () => { worker.terminate(); queue.length = 0; },
-  };
-  async function run() {
-    running = true;
-    while (queue.length) {
-      const item = queue.shift();
-      let vertices = null;
-      try {
-        const frame = new VideoFrame(item.pixels, item.init);
-        if (canvas.width !== item.width || canvas.height !== item.height) { canvas.width = item.width; canvas.height = item.height; }
-        g.drawImage(frame, 0, 0, item.width, item.height);
-        frame.close();
-        vertices = await tracker.track(canvas, item.width, item.height);
-      } catch (error) {
-        console.warn(`avhmm: a recorded frame could not be tracked: ${error.message}`);  // the frame counts as one without a face
-      }
-      onFrame({ time: item.audioTime, vertices });
-      // The mesh resolves in microtasks: without a task boundary the backlog would starve
-      // clicks, rendering and the worker's messages until it is empty.
-      await new Promise((resolve) => setTimeout(resolve, 0));
-    }
-    running = false;
-    waiters.forEach((resolve) => resolve());
-    waiters = [];
+  const tracker = new Worker('/train/track_worker.js');
+  const started = await new Promise((resolve) => {
+    tracker.onmessage = ({ data }) => resolve(data);
+    tracker.onerror = (event) => resolve({ error: `the tracking worker failed: ${event.message ?? 'it could not start'}` });
+    tracker.postMessage({ options: MESH_OPTIONS });
+  });
+  if (started.error) {
+    console.warn(`avhmm: ${started.error}; the take keeps the frames the page's tracker keeps up with`);
+    tracker.terminate();
+    return null;
   }
-  worker.onmessage = ({ data }) => {
+  const processor = new MediaStreamTrackProcessor({ track: stream.getVideoTracks()[0], maxBufferSize: 60 });
+  const reader = new Worker('/train/frame_worker.js');
+  reader.postMessage({ readable: processor.readable }, [processor.readable]);
+  const times = new Map();  // frame index → audio time, for the frames sent to the tracker
+  let next = 0, last = -Infinity, tracked = 0, waiters = [];
+  const sums = { frames: 0, convertMs: 0, trackMs: 0 };
+  const keeper = {
+    get pending() { return times.size; },
+    get tracked() { return tracked; },
+    start: () => reader.postMessage('start'),
+    stop: () => reader.postMessage('stop'),
+    idle: () => (times.size ? new Promise((resolve) => waiters.push(resolve)) : Promise.resolve()),
+    clear: () => { tracker.postMessage('clear'); tracked = 0; },
+    stats: () => ({ frames: sums.frames, convertMs: sums.convertMs / sums.frames, trackMs: sums.trackMs / sums.frames }),
+    close: () => { reader.terminate(); tracker.terminate(); times.clear(); },
+  };
+  reader.onmessage = ({ data }) => {
     if (!data.pixels) return;
     const audioTime = clock.audioTime(data.time - performance.timeOrigin);
     if (!(audioTime > last)) return;  // keep times increasing
     last = audioTime;
-    queue.push({ ...data, audioTime });
-    if (!running) run();
+    times.set(next, audioTime);
+    tracker.postMessage({ index: next++, pixels: data.pixels, init: data.init, width: data.width, height: data.height }, [data.pixels]);
+  };
+  // The worker answers in order, one answer per frame sent.
+  tracker.onmessage = ({ data }) => {
+    const time = times.get(data.index);
+    times.delete(data.index);
+    if (!data.dropped) {
+      if (data.error) console.warn(`avhmm: a recorded frame could not be tracked: ${data.error}`);
+      else {
+        sums.frames++;
+        sums.convertMs += data.convertMs;
+        sums.trackMs += data.trackMs;
+      }
+      tracked++;
+      onFrame({ time, vertices: data.vertices });
+    }
+    if (!times.size) {
+      waiters.forEach((resolve) => resolve());
+      waiters = [];
+    }
   };
   return keeper;
 }

@@ -1,8 +1,8 @@
 // The training panel's frame keeper: reads every camera frame (a MediaStreamTrackProcessor's
-// stream, transferred here, so a busy main thread, where the face mesh runs, drops none) and
-// while armed posts each frame's pixels (VideoFrame.copyTo: its own format, I420 from most
-// cameras, 1.5 bytes a pixel, no encoding; a JPEG encode took 150–400 ms a frame under
-// SwiftShader, slower than the camera) with its capture time, for the tracker to work
+// stream, transferred here, so a busy main thread drops none) and while armed posts each
+// frame's pixels (VideoFrame.copyTo: its own format, I420 from most cameras, 1.5 bytes a
+// pixel, no encoding; a JPEG encode took 150–400 ms a frame under SwiftShader, slower than
+// the camera) with its capture time, for the tracker (track_worker.js, via the page) to work
 // through at its own pace. A slow tracker then delays training instead of losing frames.
 //
 // Capture time: VideoFrame.timestamp (µs) counts on the camera's clock, whose origin is not

@@ -8,8 +8,9 @@
 //   (NAME-session.zip, session.js: the take itself, for `avhmm corpus import session`)
 //
 // The take stays in memory until Discard, whatever fails (training, cancel, errors); a new
-// Record asks before replacing it. Every camera frame of a take is kept and tracked
-// (capture.js, createFrameKeeper), so on a slow machine Train first waits for the tracker.
+// Record asks before replacing it. Every camera frame of a take is kept and tracked in a
+// worker (capture.js, createFrameKeeper), so on a slow machine Train first waits for the
+// tracker, with the frames left and a progress bar.
 // For tests: window.avhmmApp.train (state, take, result).
 import { createClock, createFrameKeeper, createRecorder, loadFaceMesh, openCameraAndMicrophone, trackPreview } from './capture.js';
 import { HARVARD_SENTENCES } from './sentences.js';
@@ -134,7 +135,7 @@ export function createTrainPanel({ container, avhmm, useModel }) {
       };
       // Every recorded frame is kept and tracked, however slow the tracker (createFrameKeeper);
       // the preview is tracked for feedback when the tracker has nothing else to do.
-      panel.keeper = createFrameKeeper(panel.stream, panel.mesh, panel.clock, (frame) => {
+      panel.keeper = await createFrameKeeper(panel.stream, panel.clock, (frame) => {
         feedback(frame);
         panel.take?.frames.push(frame);
         if (panel.state !== 'recording') showTake();
@@ -223,10 +224,17 @@ export function createTrainPanel({ container, avhmm, useModel }) {
     if (panel.keeper?.pending) {
       // Frames the tracker has not reached yet: wait for them (the take needs every one).
       setState('tracking');
-      const shown = setInterval(() => { el.result.textContent = `Tracking the recorded frames: ${panel.keeper?.pending ?? 0} left…`; }, 250);
+      const show = () => {
+        const left = panel.keeper?.pending ?? 0, done = panel.keeper?.tracked ?? 0;
+        el.progress.value = done + left > 0 ? done / (done + left) : 0;
+        el.result.textContent = `Tracking the recorded frames: ${left} left…`;
+      };
+      show();
+      const shown = setInterval(show, 250);
       await panel.keeper.idle();
       clearInterval(shown);
       el.result.textContent = '';
+      el.progress.value = 0;
       setState('recorded');
     }
     let corpus;
