@@ -207,11 +207,13 @@ test('a take of 40 GRID clips through the fake webcam trains a model that opens 
     }
     await page.waitForTimeout(SENTENCE_S * 1000);
     await page.click(panel('stop'));
+    const stopped = Date.now();
     await page.waitForFunction(() => window.avhmmApp.train.state === 'recorded');
     // Cancel stops training and keeps the take.
-    // (Train first waits for the tracker to reach every recorded frame, minutes on a slow CPU.)
+    // (Train first waits for the tracker to reach every recorded frame, with a progress bar.)
     await page.click(panel('train'));
     await page.waitForFunction(() => window.avhmmApp.train.state === 'training', null, { timeout: 45 * 60 * 1000 });
+    const trackingS = (Date.now() - stopped) / 1000;
     await page.waitForFunction(() => /Training: /.test(document.querySelector('#train-panel [data-id="result"]').textContent), null, { timeout: 600000 });
     await page.click(panel('cancel'));
     await page.waitForFunction(() => window.avhmmApp.train.state !== 'training', null, { timeout: 600000 });
@@ -263,9 +265,17 @@ test('a take of 40 GRID clips through the fake webcam trains a model that opens 
     console.log(`# session: ${pageCorpus.length} sentences imported by the CLI as the page builds them (${trained} to train on)`);
 
     // Train for real.
+    const trainStart = Date.now();
     await page.click(panel('train'));
     await page.waitForFunction(() => ['trained', 'recorded'].includes(window.avhmmApp.train.state), null, { timeout: 45 * 60 * 1000 });
+    const trainingS = (Date.now() - trainStart) / 1000;
     assert.equal(await panelError(page), '', 'training succeeded');
+    // Issue 21 asks for under 30 s after Stop for a 2-minute take on this machine: printed, not
+    // asserted (it depends on what else the machine runs).
+    const tracker = await page.evaluate(() => window.avhmmApp.train.keeper?.stats());
+    console.log(`# after Stop: ${(trackingS + trainingS).toFixed(1)} s (the tracker's backlog ${trackingS.toFixed(1)} s, ` +
+      `training and scoring ${trainingS.toFixed(1)} s)` + (tracker ? `; tracker worker ${tracker.convertMs.toFixed(1)} ms conversion + ` +
+      `${tracker.trackMs.toFixed(1)} ms mesh per frame over ${tracker.frames} frames` : '; no tracker worker'));
     const result = await page.evaluate(() => {
       const r = window.avhmmApp.train.result;
       return { r: r.score.meanR, scored: r.score.scored, trained: r.trained, seconds: r.seconds, takeSeconds: r.takeSeconds,
