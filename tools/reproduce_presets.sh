@@ -3,8 +3,8 @@
 # every preset trained on GRID s1 on two held-out splits (every 5th utterance from 0, and from 2),
 # scored batch (HMMI), streaming (the live engine's inversion at the model's lag) and by the
 # two baselines on the same model (MMSE, Viterbi), plus lip-opening r on the EMA voices beside
-# the level meter; then the ablation from the paper's configuration to the shipped one, one
-# change at a time, each row adding one flag to the row above (seed 3 throughout).
+# the level meter; then the ablation from the paper's configuration to the shipped one and on
+# to best, one change at a time, each row adding its flags to the rows above (seed 3 but the last).
 # Writes $W/presets.csv: kind,name,flags,split,acc,amse,acc_streaming,acc_mmse,acc_viterbi,
 #   amse_mmse,amse_viterbi,ema_opening_r,ema_level_r   (kind = preset | ablation)
 # Needs the corpora tools/reproduce.sh imports ($W/grid, $W/haskins, $W/mocha).
@@ -38,6 +38,9 @@ ablation=(
   "+ adaptive CMVN over 2 s|--adapt-seconds 2"
   "+ output smoothing, 1 frame|--smoothing 1"
   "+ warped copies 0.9, 1.1 (= shipped)|--augment-warp 0.9,1.1"
+  "+ 10 states, 3 mixtures|--states 10 --mixtures 3"
+  "+ visual deltas, trajectory inversion|--visual-deltas 1"
+  "seed 2 instead of 3 (= best)|--seed 2"
 )
 out="$W/presets.csv"
 tmp="$out.tmp"

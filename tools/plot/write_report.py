@@ -232,8 +232,8 @@ def presets_section(work):
            "Issue 20's bar: ACC ≥ 0.78 and AMSE ≤ 0.42 on the first split, streaming within 0.02 of",
            "batch, EMA voices r not below the `shipped` preset's (`tools/reproduce_presets.sh`).", ""]
     out += table + flags + ["", "### Which change bought what",
-                            "", "From the paper's configuration to the shipped recipe, one change at a time (seed 3",
-                            "throughout, first split):", ""] + steps + [""]
+                            "", "From the paper's configuration to the shipped recipe and on to `best`, one change at a",
+                            "time (seed 3 until the last row, first split):", ""] + steps + [""]
     return out
 
 
