@@ -63,3 +63,12 @@ class [[nodiscard]] Result {
     ::avhmm::Status avhmm_status_ = (expr);    \
     if (!avhmm_status_.ok()) return avhmm_status_; \
   } while (0)
+
+// AVHMM_ASSIGN(lhs, expr): evaluates the Result `expr`; on failure returns its Status from the
+// enclosing function (which must return Status or a Result), else moves its value into lhs.
+#define AVHMM_ASSIGN(lhs, expr)                   \
+  do {                                            \
+    auto avhmm_r_ = (expr);                       \
+    if (!avhmm_r_.ok()) return avhmm_r_.status(); \
+    lhs = std::move(*avhmm_r_);                   \
+  } while (0)

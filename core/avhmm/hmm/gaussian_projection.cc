@@ -5,12 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define AVHMM_AVX2_KERNEL 1
-#include <immintrin.h>
-#else
-#define AVHMM_AVX2_KERNEL 0
-#endif
+#include "avhmm/hmm/avx2_kernel.h"
 
 namespace avhmm {
 namespace {

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "avhmm/common/result.h"
 #include "avhmm/io/atomic_file.h"
 #include "avhmm/io/csv_table.h"
 #include "avhmm/model/json_fields.h"
@@ -61,12 +62,6 @@ Result<std::vector<int>> read_int_array(const Json& object, const std::string& p
   return out;
 }
 
-#define AVHMM_ASSIGN(lhs, expr)                \
-  do {                                         \
-    auto avhmm_r_ = (expr);                    \
-    if (!avhmm_r_.ok()) return avhmm_r_.status(); \
-    lhs = std::move(*avhmm_r_);                \
-  } while (0)
 
 }  // namespace
 

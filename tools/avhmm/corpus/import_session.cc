@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "avhmm/common/result.h"
 #include "avhmm/corpus/corpus.h"
 #include "avhmm/io/atomic_file.h"
 #include "avhmm/io/audio_file.h"
@@ -27,12 +28,6 @@ namespace mj = avhmm::model_json;
 
 namespace {
 
-#define AVHMM_ASSIGN(lhs, expr)                   \
-  do {                                            \
-    auto avhmm_r_ = (expr);                       \
-    if (!avhmm_r_.ok()) return avhmm_r_.status(); \
-    lhs = std::move(*avhmm_r_);                   \
-  } while (0)
 
 constexpr int kVersion = 1;
 constexpr std::int64_t kVertexValues = 3 * kFaceMeshVertices;
