@@ -47,16 +47,8 @@ export function wav16(samples, sampleRateHz) {
   return b;
 }
 
-/** Mono 32-bit float WAV bytes of samples, unquantised (libsndfile reads them back exactly). */
-export function wavFloat32(samples, sampleRateHz) {
-  const b = Buffer.alloc(44 + 4 * samples.length);
-  b.write('RIFF', 0, 'ascii'); b.writeUInt32LE(36 + 4 * samples.length, 4); b.write('WAVE', 8, 'ascii');
-  b.write('fmt ', 12, 'ascii'); b.writeUInt32LE(16, 16); b.writeUInt16LE(3, 20); b.writeUInt16LE(1, 22);
-  b.writeUInt32LE(sampleRateHz, 24); b.writeUInt32LE(4 * sampleRateHz, 28); b.writeUInt16LE(4, 32); b.writeUInt16LE(32, 34);
-  b.write('data', 36, 'ascii'); b.writeUInt32LE(4 * samples.length, 40);
-  for (let i = 0; i < samples.length; i++) b.writeFloatLE(samples[i], 44 + 4 * i);
-  return b;
-}
+/** Mono 32-bit float WAV bytes of samples, unquantised: the page's writer (web/train/session.js). */
+export { wavFloat32 } from '../../web/train/session.js';
 
 function fresh(file) {
   return existsSync(file) && statSync(file).mtimeMs >= statSync(cliPath).mtimeMs;
