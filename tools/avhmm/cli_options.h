@@ -49,9 +49,9 @@ struct BaumWelchFlags {
         ->capture_default_str();
     command->add_option("--threads", threads, "Threads for training (0 = all cores)")->capture_default_str();
     command->add_option("--kernel", kernel,
-                        "Full-covariance distance kernel: auto (the fastest this CPU has), portable (the same "
-                        "model bits on every CPU) or avx2")
-        ->check(CLI::IsMember({"auto", "portable", "avx2"}))
+                        "Density and statistics kernel: auto (the fastest this CPU has), portable (the same "
+                        "model bits on every CPU), avx2 or avx512 (avx2's bits, wider registers)")
+        ->check(CLI::IsMember({"auto", "portable", "avx2", "avx512"}))
         ->capture_default_str();
   }
   // The options with --kernel applied; fails when this CPU lacks the kernel asked for.
@@ -63,6 +63,12 @@ struct BaumWelchFlags {
         throw CommandFailure{"--kernel avx2: this CPU has no AVX2+FMA (use auto or portable)"};
       }
       out.kernel = ProjectionKernel::kAvx2Fma;
+    }
+    if (kernel == "avx512") {
+      if (!projection_kernel_supported(ProjectionKernel::kAvx512)) {
+        throw CommandFailure{"--kernel avx512: this CPU has no AVX-512F (use auto, avx2 or portable)"};
+      }
+      out.kernel = ProjectionKernel::kAvx512;
     }
     return out;
   }

@@ -51,6 +51,7 @@ struct StackedData {
   Eigen::MatrixXd centered;
   Eigen::MatrixXd moments;     // diagonal models: [X - c, (X - c)²]ᵀ [2D, T], a frame per column
   Eigen::MatrixXd transposed;  // full models: (X - c)ᵀ [D, T], a frame per contiguous column
+  Eigen::MatrixXd frames;      // full models: Xᵀ [D, T], uncentred, for the E-step's tiles
   Eigen::VectorXd center, global_variance;
   std::vector<Eigen::Index> offsets;  // size S + 1
 };
@@ -71,15 +72,21 @@ StackedData stack(const std::vector<Eigen::MatrixXd>& sequences, CovarianceType 
     data.moments << data.centered.transpose(), data.centered.cwiseAbs2().transpose();
   } else {
     data.transposed = data.centered.transpose();
+    data.frames.resize(D, data.centered.rows());
+    for (size_t s = 0; s < sequences.size(); ++s)
+      data.frames.middleCols(data.offsets[s], sequences[s].rows()) = sequences[s].transpose();
   }
   return data;
 }
 
 // E-step over all sequences (eq. 27 and γ_t(j,m), Rabiner eq. 54) and the sufficient
 // statistics of the M-step. Returns Σ_s log P(O_s | λ).
+// best_components [S]: each sequence's per-frame best component, the pruning's hint, kept
+// from one iteration to the next (gaussian.h).
 Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const StackedData& data,
                            const GmmHmm& model, const BaumWelchOptions& options,
-                           SufficientStatistics* stats, IterationReport* timing) {
+                           std::vector<std::vector<int>>* best_components, SufficientStatistics* stats,
+                           IterationReport* timing) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   auto cache = make_gaussian_cache(model, options.kernel);
@@ -98,8 +105,11 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
     const double beam =
         options.forward_backward == ForwardBackwardKind::kScaled ? options.density_beam : kNoPruning;
     Eigen::MatrixXd dropped;
+    const Eigen::Ref<const Eigen::MatrixXd> columns =
+        data.frames.middleCols(data.offsets[s], data.frames.cols() > 0 ? sequences[s].rows() : 0);
     Eigen::MatrixXd log_densities =
-        pruned_component_log_densities(model, *cache, sequences[s], beam, &dropped, &r.pruned);
+        pruned_component_log_densities(model, *cache, sequences[s], beam, &dropped, &r.pruned, &(*best_components)[s],
+                                       columns.cols() > 0 ? &columns : nullptr);
     Eigen::MatrixXd log_b = state_log_likelihoods(model, log_densities);
     Result<ForwardBackward> fb = Status::Error("not run");
     if (r.pruned > 0) {
@@ -247,12 +257,13 @@ Result<TrainingReport> baum_welch(const std::vector<Eigen::MatrixXd>& sequences,
   report.total_frames = static_cast<long>(data.centered.rows());
   using Clock = std::chrono::steady_clock;
   SufficientStatistics stats;
+  std::vector<std::vector<int>> best_components(sequences.size());
   double previous = 0;
   for (int it = 0; it <= options.max_iterations; ++it) {
     if (options.stop_requested && options.stop_requested()) return Status::Error(kTrainingCancelled);
     const auto start = Clock::now();
     IterationReport step;
-    auto ll = expectation(sequences, data, *model, options, &stats, &step);
+    auto ll = expectation(sequences, data, *model, options, &best_components, &stats, &step);
     if (!ll.ok())
       return Status::Error("baum_welch: iteration " + std::to_string(it) + ": " + ll.message());
     const bool converged = it > 0 && options.tolerance > 0 &&

@@ -116,6 +116,42 @@ __attribute__((target("avx2,fma"))) void densities_avx2_all(const DensityViews& 
   }
 }
 
+// Sixteen frames (two 8-lane registers) against four components: densities_tile_avx2's
+// operations lane for lane (the same bits), twice the frames per instruction.
+__attribute__((target("avx512f,avx2,fma"))) void densities_tile_avx512(const DensityViews& v, Eigen::Index t0,
+                                                                       int k0) {
+  __m512d acc[kGroup][2];
+  for (int r = 0; r < kGroup; ++r) acc[r][0] = acc[r][1] = _mm512_setzero_pd();
+  for (int d = 0; d < v.dim; ++d) {
+    const double* x = v.frames + d * v.frames_stride + t0;
+    const double* a = v.packed + (2 * d) * v.padded + k0;
+    const double* b = a + v.padded;
+    const __m512d x0 = _mm512_loadu_pd(x), x1 = _mm512_loadu_pd(x + 8);
+    const __m512d s0 = _mm512_mul_pd(x0, x0), s1 = _mm512_mul_pd(x1, x1);
+    for (int r = 0; r < kGroup; ++r) {
+      const __m512d ar = _mm512_set1_pd(a[r]), br = _mm512_set1_pd(b[r]);
+      acc[r][0] = _mm512_fmadd_pd(br, x0, _mm512_fmadd_pd(ar, s0, acc[r][0]));
+      acc[r][1] = _mm512_fmadd_pd(br, x1, _mm512_fmadd_pd(ar, s1, acc[r][1]));
+    }
+  }
+  for (int r = 0; r < kGroup && k0 + r < v.num_components; ++r) {
+    const __m512d c = _mm512_set1_pd(v.constant[k0 + r]);
+    double* o = v.out + (k0 + r) * v.out_stride + t0;
+    _mm512_storeu_pd(o, _mm512_add_pd(acc[r][0], c));
+    _mm512_storeu_pd(o + 8, _mm512_add_pd(acc[r][1], c));
+  }
+}
+
+__attribute__((target("avx512f,avx2,fma"))) void densities_avx512_all(const DensityViews& v,
+                                                                      Eigen::Index num_frames) {
+  for (int k0 = 0; k0 < v.num_components; k0 += kGroup) {
+    Eigen::Index t = 0;
+    for (; t + 16 <= num_frames; t += 16) densities_tile_avx512(v, t, k0);
+    for (; t + 8 <= num_frames; t += 8) densities_tile_avx2(v, t, k0);
+    for (; t < num_frames; ++t) densities_frame_avx2(v, t, k0);
+  }
+}
+
 __attribute__((target("avx2,fma"))) void accumulate_avx2(const double* gamma, Eigen::Index num_frames,
                                                          const double* moments, Eigen::Index stride, int rows,
                                                          double threshold, double* sums, double* occupancy,
@@ -171,6 +207,10 @@ void diagonal_log_densities(const DiagonalDensityWeights& weights, const Eigen::
                        padded_components(weights.num_components), weights.dim, X.data(), X.outerStride(),
                        out.data(), out.outerStride()};
 #if AVHMM_AVX2_KERNEL
+  if (kernel == ProjectionKernel::kAvx512) {
+    densities_avx512_all(v, X.rows());
+    return;
+  }
   if (kernel == ProjectionKernel::kAvx2Fma) {
     densities_avx2_all(v, X.rows());
     return;
@@ -188,7 +228,7 @@ double accumulate_posterior_moments(const Eigen::Ref<const Eigen::VectorXd>& gam
   double occupancy = 0;
   const int rows = static_cast<int>(moments.rows());
 #if AVHMM_AVX2_KERNEL
-  if (kernel == ProjectionKernel::kAvx2Fma) {
+  if (kernel == ProjectionKernel::kAvx2Fma || kernel == ProjectionKernel::kAvx512) {  // memory-bound: no wider body
     accumulate_avx2(gamma.data(), gamma.size(), moments.data(), moments.outerStride(), rows, threshold, sums.data(),
                     &occupancy, frames);
     return occupancy;

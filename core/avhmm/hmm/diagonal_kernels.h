@@ -5,8 +5,8 @@
 //
 //   densities      log N(o_t; μ_k, σ²_k) = c_k + Σ_d (a_kd o_td² + b_kd o_td),
 //                  a = −1/(2σ²), b = μ/σ², c_k = −½ (Σ_d μ²_kd/σ²_kd + log|Σ_k| + D log 2π):
-//                  [o², o] [T, 2D] times [a; b] [2D, K], tiled 8 (AVX2) or 4 frames × 4
-//                  components, d ascending.
+//                  [o², o] [T, 2D] times [a; b] [2D, K], tiled 16 (AVX-512), 8 (AVX2) or 4
+//                  frames × 4 components, d ascending (AVX-512: AVX2's bits).
 //   accumulation   s_k += γ_t(k) m_t over the frames with γ_t(k) ≥ a threshold, m_t a frame's
 //                  [x, x²] [2D]: the posteriors of a diagonal model are nearly hard, so most
 //                  pairs are skipped (sparse, not a [K, T] × [T, 2D] product).

@@ -94,11 +94,26 @@ Eigen::MatrixXd component_log_densities(const GaussianCache& cache,
   return out;
 }
 
+namespace {
+
+// Rows of ‖L⁻¹(o − μ)‖² at which the E-step's pruning compares a pair's partial sum with its
+// limit (multiples of kProjectionRowStep, those below D, then D itself). Every pair is
+// computed to the first; denser early, where most pairs leave (on the peers' MFCCs half the
+// pruned pairs can leave by row 48, a quarter of the full triangle's work). The sums only
+// grow, so a pair is pruned iff its full distance is beyond its limit, whatever the
+// checkpoints: they decide the work, not the result.
+constexpr int kCheckpoints[] = {32, 40, 48, 64, 80, 96};
+
+}  // namespace
+
 Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const GaussianCache& cache,
                                                const Eigen::Ref<const Eigen::MatrixXd>& X, double beam,
-                                               Eigen::MatrixXd* dropped, long* pruned) {
+                                               Eigen::MatrixXd* dropped, long* pruned,
+                                               std::vector<int>* best_components,
+                                               const Eigen::Ref<const Eigen::MatrixXd>* columns) {
   assert(dropped != nullptr);
-  const Eigen::Index T = X.rows(), D = X.cols();
+  const Eigen::Index T = X.rows();
+  const int D = static_cast<int>(X.cols());
   const int K = cache.num_components(), N = model.num_states(), M = model.num_mixtures();
   dropped->setConstant(T, N, kLogZero);
   if (pruned != nullptr) *pruned = 0;
@@ -106,52 +121,121 @@ Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const Gaussi
     return component_log_densities(cache, X);
   assert(X.cols() == cache.dim());
   Eigen::VectorXd log_weight(K), constant(K);
+  std::vector<int> live;  // components of non-zero weight; the others are -Inf, exactly what they contribute
   for (int k = 0; k < K; ++k) {
     log_weight[k] = std::log(model.weights(k / M, k % M));
     constant[k] = D * kLog2Pi + cache.log_determinants[k];
+    if (log_weight[k] != kLogZero) live.push_back(k);
   }
-  const int tile = projection_tile_frames(cache.kernel);
-  Eigen::MatrixXd out(T, K);
-  std::vector<int> order(K);
-  std::iota(order.begin(), order.end(), 0);
-  std::vector<double> best(tile), threshold(tile), limits(tile), distances(tile);  // best: computed ℓ, per frame
-  std::vector<double> last_best(K, 0.0), scratch;
-  long count = 0;
-  for (Eigen::Index t0 = 0; t0 < T; t0 += tile) {
-    const int n = static_cast<int>(std::min<Eigen::Index>(tile, T - t0));
-    std::fill(best.begin(), best.end(), kLogZero);
-    for (int k : order) {
-      const int j = k / M;
-      double* column = out.col(k).data() + t0;
-      if (log_weight[k] == kLogZero) {  // contributes nothing, exactly
-        std::fill(column, column + n, kLogZero);
-        count += n;
-        continue;
+  std::vector<int> checkpoints;
+  for (int c : kCheckpoints)
+    if (c < D) checkpoints.push_back(c);
+  checkpoints.push_back(D);
+  const int screen = checkpoints.front();
+
+  Eigen::MatrixXd out = Eigen::MatrixXd::Constant(T, K, kLogZero);
+  Eigen::MatrixXd partial(T, K);  // Σ_{i<r} z_i² of each pair, as far as it has been computed
+  Eigen::MatrixXd transposed;  // the tiles gather frames from [D, T]
+  if (columns == nullptr) transposed = X.transpose();
+  const Eigen::Ref<const Eigen::MatrixXd> by_column =
+      columns != nullptr ? *columns : Eigen::Ref<const Eigen::MatrixXd>(transposed);
+  assert(by_column.rows() == D && by_column.cols() == T);
+  std::vector<double> scratch;
+  ProjectionTile tile;
+  // Runs the pairs (frames[0 …], k), all computed to the same row, on to row_end, 8 at a time.
+  auto advance = [&](int k, const std::vector<Eigen::Index>& frames, int rows_done, int row_end) {
+    for (size_t i = 0; i < frames.size(); i += kProjectionTileFrames) {
+      tile.count = static_cast<int>(std::min<size_t>(kProjectionTileFrames, frames.size() - i));
+      for (int f = 0; f < tile.count; ++f) {
+        tile.frames[f] = frames[i + f];
+        tile.partial[f] = partial(frames[i + f], k);
       }
-      // ℓ_k < threshold ⟺ ‖L⁻¹(o − μ)‖² > 2 (log c_k − threshold) − constant_k.
-      for (int f = 0; f < n; ++f) {
-        threshold[f] = best[f] - beam;
-        limits[f] = threshold[f] == kLogZero ? std::numeric_limits<double>::infinity()
-                                             : 2 * (log_weight[k] - threshold[f]) - constant[k];
-      }
-      if (!project_tile_bounded(cache.projections[k], X, t0, n, limits.data(), distances.data(), cache.kernel,
-                                &scratch)) {
-        for (int f = 0; f < n; ++f) {
-          column[f] = kLogZero;
-          double& d = (*dropped)(t0 + f, j);  // ℓ_k < threshold: add e^threshold to the bound
-          d = log_add(d, threshold[f]);
-        }
-        count += n;
-        continue;
-      }
-      for (int f = 0; f < n; ++f) {
-        column[f] = -0.5 * (distances[f] + constant[k]);
-        best[f] = std::max(best[f], column[f] + log_weight[k]);
+      tile.rows_done = rows_done;
+      project_tile_rows(cache.projections[k], by_column, row_end, cache.kernel, &tile, &scratch);
+      for (int f = 0; f < tile.count; ++f) partial(frames[i + f], k) = tile.partial[f];
+    }
+  };
+  auto log_density = [&](Eigen::Index t, int k) { return -0.5 * (partial(t, k) + constant[k]); };
+
+  // 1. Every pair to the first checkpoint.
+  std::vector<Eigen::Index> all(T);
+  std::iota(all.begin(), all.end(), Eigen::Index{0});
+  partial.setZero();
+  for (int k : live) advance(k, all, 0, screen);
+  // 2. Each frame's reference, computed in full: the hint where the caller has one (the
+  // previous iteration's best), else the component the first rows favour (their partial
+  // sum scaled to D rows). Its ℓ bounds the frame's best from below, which is all the limits need.
+  std::vector<int> reference(T);
+  const bool hinted = best_components != nullptr && static_cast<Eigen::Index>(best_components->size()) == T;
+  for (Eigen::Index t = 0; t < T; ++t) {
+    int choice = -1;
+    if (hinted) {
+      const int h = (*best_components)[t];
+      if (h >= 0 && h < K && log_weight[h] != kLogZero) choice = h;
+    }
+    if (choice < 0) {
+      double top = kLogZero;
+      for (int k : live) {
+        const double score = log_weight[k] - 0.5 * (partial(t, k) * (double(D) / screen) + constant[k]);
+        if (choice < 0 || score > top) choice = k, top = score;
       }
     }
-    // The next tile computes first what this one's last frame favoured (frames ~10 ms apart).
-    for (int k = 0; k < K; ++k) last_best[k] = out(t0 + n - 1, k) + log_weight[k];
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return last_best[a] > last_best[b]; });
+    reference[t] = choice;
+  }
+  std::vector<double> threshold(T);  // the frame's reference ℓ minus the beam
+  for (int k : live) {
+    std::vector<Eigen::Index> frames;
+    for (Eigen::Index t = 0; t < T; ++t)
+      if (reference[t] == k) frames.push_back(t);
+    if (screen < D) advance(k, frames, screen, D);
+    for (Eigen::Index t : frames) {
+      out(t, k) = log_density(t, k);
+      threshold[t] = out(t, k) + log_weight[k] - beam;
+    }
+  }
+  // 3. The other pairs, checkpoint by checkpoint: ℓ_k < threshold ⟺ ‖L⁻¹(o − μ)‖² >
+  // 2 (log c_k − threshold) − constant_k, and the partial sum is a lower bound of the norm.
+  long count = static_cast<long>(K - live.size()) * T;
+  Eigen::MatrixXi dropped_components = Eigen::MatrixXi::Zero(T, N);  // pruned pairs per frame and state
+  for (int k : live) {
+    const int j = k / M;
+    std::vector<Eigen::Index> alive, kept;
+    for (Eigen::Index t = 0; t < T; ++t)
+      if (reference[t] != k) alive.push_back(t);
+    int rows_done = screen;
+    for (size_t c = 0; c < checkpoints.size() && !alive.empty(); ++c) {
+      if (checkpoints[c] > rows_done) {
+        advance(k, alive, rows_done, checkpoints[c]);
+        rows_done = checkpoints[c];
+      }
+      kept.clear();
+      for (Eigen::Index t : alive) {
+        if (partial(t, k) > 2 * (log_weight[k] - threshold[t]) - constant[k]) {
+          ++dropped_components(t, j);
+        } else {
+          kept.push_back(t);
+        }
+      }
+      alive.swap(kept);
+    }
+    for (Eigen::Index t : alive) out(t, k) = log_density(t, k);
+  }
+  // Each pruned ℓ_k(t) is below the frame's threshold: a state's n of them add less than
+  // n e^threshold to b_j(o_t).
+  for (int j = 0; j < N; ++j)
+    for (Eigen::Index t = 0; t < T; ++t)
+      if (const int n = dropped_components(t, j); n > 0) {
+        (*dropped)(t, j) = threshold[t] + std::log(static_cast<double>(n));
+        count += n;
+      }
+  if (best_components != nullptr) {  // the next call's hint
+    best_components->assign(T, 0);
+    for (Eigen::Index t = 0; t < T; ++t) {
+      int top = reference[t];
+      for (int k : live)
+        if (out(t, k) + log_weight[k] > out(t, top) + log_weight[top]) top = k;
+      (*best_components)[t] = top;
+    }
   }
   if (pruned != nullptr) *pruned = count;
   return out;

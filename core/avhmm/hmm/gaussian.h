@@ -47,24 +47,34 @@ Eigen::MatrixXd component_log_densities(const GaussianCache& cache,
 
 // component_log_densities for Baum-Welch's E-step, full covariances, with components
 // pruned where the frame's best makes them negligible: -Inf instead of log N(o_t; μ_k, Σ_k)
-// where the forward bound of the kernel (project_tile_bounded: a partial sum of
-// ‖L⁻¹(o − μ)‖² is a lower bound of it) puts the weighted log-likelihood
-// ℓ_k(t) = log c_k + log N_k(o_t) more than `beam` below the best component computed so far
-// at that frame. Components are computed per tile of frames, the previous tile's best first;
-// zero-weight components are always -Inf (exactly what they contribute).
+// where a partial sum of ‖L⁻¹(o − μ)‖² (project_tile_rows; a lower bound of it) puts the
+// weighted log-likelihood ℓ_k(t) = log c_k + log N_k(o_t) more than `beam` below that of the
+// frame's reference component. Every pair is computed to row 32; each frame's reference (the
+// hint *best_components[t] when the caller gives one of size T, else the component the first
+// rows favour) in full; the others range by range of rows, stopping at the first checkpoint
+// that bounds them out (frames regrouped into tiles of 8 per component between ranges). So a
+// pair is -Inf exactly where its full distance exceeds the limit that ℓ_k(t) < ℓ_ref(t) − beam
+// puts on it (ref: the frame's reference), whatever the checkpoints.
+// Zero-weight components are always -Inf (exactly what they contribute).
 //
 // A beam on the emissions alone does not bound the posteriors of an HMM (the transitions
 // can favour a state whose emission is e^-beam less likely), so the caller must certify the
 // result: *dropped [T, N] receives, per frame and state, an upper bound of log Σ_m c_jm
 // N_jm(o_t) over the pruned components (-Inf where none was pruned), which
 // forward_backward_scaled_pruned turns into a bound on the posterior mass the pruning can have
-// moved (its certificate; forward_backward.h), failing when it is > 1e-12. Which components
-// are pruned depends on the tile (8 frames AVX2, 4 portable), so kernels differ only in
-// -Inf entries. beam = +Inf: no pruning (= component_log_densities); diagonal models are
-// not pruned. *pruned (may be null) gets the number of (frame, component) pairs at -Inf.
+// moved (its certificate; forward_backward.h), failing when it is > 1e-12. Which pairs are
+// pruned depends on the reference (so on the hint) but not on the kernel; a density that is
+// computed has the bits component_log_densities gives it. beam = +Inf: no pruning
+// (= component_log_densities); diagonal models are not pruned. *pruned (may be null) gets the
+// number of (frame, component) pairs at -Inf. best_components (may be null): on return, each
+// frame's component of the highest computed ℓ, the hint for the next call on these frames
+// (Baum-Welch's next iteration: the best changes little between iterations). columns (may be
+// null): Xᵀ [D, T], the layout the tiles gather from, if the caller keeps one.
 Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const GaussianCache& cache,
                                                const Eigen::Ref<const Eigen::MatrixXd>& X, double beam,
-                                               Eigen::MatrixXd* dropped, long* pruned);
+                                               Eigen::MatrixXd* dropped, long* pruned,
+                                               std::vector<int>* best_components = nullptr,
+                                               const Eigen::Ref<const Eigen::MatrixXd>* columns = nullptr);
 
 // log b_j(o_t) = log Σ_m c_jm N(o_t; μ_jm, Σ_jm) [T, N] from component_log_densities
 // [T, N*M]. A zero weight contributes nothing (log 0 = -Inf).

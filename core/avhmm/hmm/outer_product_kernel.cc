@@ -62,6 +62,39 @@ __attribute__((target("avx2,fma"))) void outer_products_avx2(const Views& v) {
   }
 }
 
+// Blocks of 16 rows (two 8-lane registers; 8 where 16 would pass the padded rows) × 8
+// columns: sixteen chains and two row loads per eight broadcasts. Each entry gets the same
+// FMAs in the same order as outer_products_avx2 gives it, so the same bits on the lower
+// triangle (the few entries above the diagonal that the diagonal blocks fill differ; callers
+// ignore them). Columns reach round_up(D, 8) ≤ outer_product_padded_rows(D).
+template <int kRowRegisters>
+__attribute__((target("avx512f,avx2,fma"))) inline void outer_block_avx512(const Views& v, int i0, int j0) {
+  constexpr int kWide = 8;
+  __m512d acc[kWide][kRowRegisters];
+  for (int c = 0; c < kWide; ++c)
+    for (int h = 0; h < kRowRegisters; ++h) acc[c][h] = _mm512_loadu_pd(v.c + (j0 + c) * v.c_stride + i0 + 8 * h);
+  for (Eigen::Index t = 0; t < v.frames; ++t) {
+    const double* w = v.w + t * v.w_stride;
+    __m512d r[kRowRegisters];
+    for (int h = 0; h < kRowRegisters; ++h) r[h] = _mm512_loadu_pd(w + i0 + 8 * h);
+    for (int c = 0; c < kWide; ++c) {
+      const __m512d x = _mm512_set1_pd(w[j0 + c]);
+      for (int h = 0; h < kRowRegisters; ++h) acc[c][h] = _mm512_fmadd_pd(r[h], x, acc[c][h]);
+    }
+  }
+  for (int c = 0; c < kWide; ++c)
+    for (int h = 0; h < kRowRegisters; ++h) _mm512_storeu_pd(v.c + (j0 + c) * v.c_stride + i0 + 8 * h, acc[c][h]);
+}
+
+__attribute__((target("avx512f,avx2,fma"))) void outer_products_avx512(const Views& v) {
+  const int padded = outer_product_padded_rows(v.dim);
+  for (int j0 = 0; j0 < v.dim; j0 += 8) {
+    int i0 = j0;
+    for (; i0 + 16 <= padded && i0 < v.dim; i0 += 16) outer_block_avx512<2>(v, i0, j0);
+    for (; i0 < v.dim; i0 += 8) outer_block_avx512<1>(v, i0, j0);
+  }
+}
+
 #endif  // AVHMM_AVX2_KERNEL
 
 }  // namespace
@@ -76,6 +109,10 @@ void add_outer_products(const Eigen::Ref<const Eigen::MatrixXd>& W, Eigen::Ref<E
   (void)padded;
   const Views v{W.data(), W.outerStride(), W.cols(), C.data(), C.outerStride(), dim};
 #if AVHMM_AVX2_KERNEL
+  if (kernel == ProjectionKernel::kAvx512) {
+    outer_products_avx512(v);
+    return;
+  }
   if (kernel == ProjectionKernel::kAvx2Fma) {
     outer_products_avx2(v);
     return;

@@ -1,6 +1,6 @@
 // The full-covariance statistics of Baum-Welch, Σ_t γ_t x_t x_tᵀ = W Wᵀ with W's columns
 // √γ_t x_t (a symmetric rank-n update, BLAS's SYRK), as a kernel with a portable and an
-// AVX2+FMA body chosen at run time (ProjectionKernel, gaussian_projection.h): the default
+// AVX2+FMA body (and an AVX-512 one with AVX2's bits on the lower triangle) chosen at run time (ProjectionKernel, gaussian_projection.h): the default
 // build's Eigen is SSE2-only and must stay one set of flags for every translation unit.
 //
 // Blocks of 8 rows × 4 columns of the lower triangle (the diagonal blocks also fill a few

@@ -1,5 +1,6 @@
 // `avhmm train --kernel`: the flag reaches Baum-Welch (on a CPU with AVX2+FMA the portable
-// kernel's model differs from the default's in its last bits, and only there), and a kernel
+// kernel's model differs from the default's in its last bits, and only there; AVX-512 gives
+// AVX2's bits), and a kernel
 // the CPU lacks or a misspelt one is a clear error.
 #include <gtest/gtest.h>
 
@@ -45,7 +46,16 @@ TEST(TrainKernel, PortableAndDefaultKernelsTrainTheSameModelToRounding) {
     EXPECT_NE(avx2.exit_code, 0);
     EXPECT_NE(avx2.output.find("this CPU has no AVX2+FMA"), std::string::npos) << avx2.output;
   }
-  const auto misspelt = test::run_cli(train + " -o " + dir + "/x.json --kernel avx512");
+  // AVX-512 is AVX2's arithmetic in wider registers: the same model, bit for bit.
+  const auto avx512 = test::run_cli(train + " -o " + dir + "/avx512.json --kernel avx512");
+  if (projection_kernel_supported(ProjectionKernel::kAvx512)) {
+    ASSERT_EQ(avx512.exit_code, 0) << avx512.output;
+    EXPECT_EQ(test::read_file_bytes(dir + "/avx512.bin"), test::read_file_bytes(dir + "/avx2.bin"));
+  } else {
+    EXPECT_NE(avx512.exit_code, 0);
+    EXPECT_NE(avx512.output.find("this CPU has no AVX-512F"), std::string::npos) << avx512.output;
+  }
+  const auto misspelt = test::run_cli(train + " -o " + dir + "/x.json --kernel avx1024");
   EXPECT_NE(misspelt.exit_code, 0);
   EXPECT_NE(misspelt.output.find("--kernel"), std::string::npos) << misspelt.output;
   std::filesystem::remove_all(dir);

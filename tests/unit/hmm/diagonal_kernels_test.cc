@@ -38,7 +38,7 @@ TEST(DiagonalKernels, DensitiesEqualTheDefinition) {
           for (int k = 0; k < K; ++k)
             expected(t, k) = -0.5 * (((X.row(t) - means.row(k)).array().square() * iv.row(k).array()).sum() +
                                      log_det[k] + D * kLog2Pi);
-        Eigen::MatrixXd portable;
+        Eigen::MatrixXd portable, avx2;
         for (ProjectionKernel kernel : supported_projection_kernels()) {
           SCOPED_TRACE(std::string(projection_kernel_name(kernel)) + " K=" + std::to_string(K) +
                        " D=" + std::to_string(D) + " T=" + std::to_string(T));
@@ -49,6 +49,8 @@ TEST(DiagonalKernels, DensitiesEqualTheDefinition) {
           EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), 1e-14 * scale);
           if (kernel == ProjectionKernel::kPortable) portable = got;
           else EXPECT_LT((got - portable).cwiseAbs().maxCoeff(), 1e-14 * scale);
+          if (kernel == ProjectionKernel::kAvx2Fma) avx2 = got;
+          if (kernel == ProjectionKernel::kAvx512) EXPECT_EQ(got, avx2) << "AVX-512 must give AVX2's bits";
         }
       }
     }

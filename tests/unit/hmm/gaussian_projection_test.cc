@@ -98,41 +98,72 @@ TEST_P(GaussianProjectionTest, AFrameAloneEqualsTheSameFrameInABatchBitForBit) {
   }
 }
 
-// The bounded tile of the E-step's pruning: the same bits as project_frames when it goes
-// on, and it gives up only when every frame of the tile is beyond its limit.
-TEST_P(GaussianProjectionTest, BoundedTileGivesUpOnlyBeyondEveryLimitElseTheSameBits) {
+// The E-step's tiles: frames gathered in any order and lane count, summed range by range of
+// rows, end with the bits project_frames gives the same frames, and the partial sums never
+// decrease from one range to the next (what makes them bounds).
+TEST_P(GaussianProjectionTest, GatheredTileRunRangeByRangeEqualsProjectFramesBitForBit) {
   const Case c = GetParam();
   Random rng(11 + c.dim);
   const Gaussian g = random_gaussian(rng, c);
   const GaussianProjection projection = make_gaussian_projection(g.cholesky, g.mean);
   const int num_frames = 21;
-  const Eigen::MatrixXd frames = random_matrix(rng, num_frames, c.dim) * 2.0;
+  const Eigen::MatrixXd padded = random_matrix(rng, num_frames + 3, c.dim + 1) * 2.0;
+  const auto frames = padded.block(2, 1, num_frames, c.dim);
+  const Eigen::MatrixXd wide = padded.transpose();
+  const auto columns = wide.block(1, 2, c.dim, num_frames);  // the tiles' layout [D, T], outer stride ≠ D
+  std::vector<int> ends;  // every checkpoint a caller may use, then D
+  for (int r = kProjectionRowStep; r < c.dim; r += kProjectionRowStep) ends.push_back(r);
+  ends.push_back(c.dim);
   std::vector<double> scratch;
   for (ProjectionKernel kernel : supported_projection_kernels()) {
     SCOPED_TRACE(projection_kernel_name(kernel));
     Eigen::VectorXd expected(num_frames);
     Eigen::MatrixXd no_extra(0, num_frames);
     project_frames(projection, frames, expected, no_extra, kernel);
-    const int tile = projection_tile_frames(kernel);
-    for (int t0 = 0; t0 < num_frames; t0 += tile) {
-      const int n = std::min(tile, num_frames - t0);
-      std::vector<double> limits(n), got(n);
-      const auto run = [&] { return project_tile_bounded(projection, frames, t0, n, limits.data(), got.data(), kernel, &scratch); };
-      // At their own distance (strictly greater is needed) or unbounded: never gives up.
-      for (int f = 0; f < n; ++f) limits[f] = expected[t0 + f];
-      ASSERT_TRUE(run()) << "t0 " << t0;
-      for (int f = 0; f < n; ++f) EXPECT_EQ(got[f], expected[t0 + f]) << "frame " << t0 + f;
-      std::fill(limits.begin(), limits.end(), std::numeric_limits<double>::infinity());
-      ASSERT_TRUE(run());
-      for (int f = 0; f < n; ++f) EXPECT_EQ(got[f], expected[t0 + f]) << "frame " << t0 + f;
-      // Below every distance: a whole tile gives up (a short one is computed in full).
-      for (int f = 0; f < n; ++f) limits[f] = 0.5 * expected[t0 + f];
-      EXPECT_EQ(run(), n < tile) << "t0 " << t0;
-      // One frame within its limit keeps the tile.
-      limits[n - 1] = expected[t0 + n - 1];
-      ASSERT_TRUE(run());
-      for (int f = 0; f < n; ++f) EXPECT_EQ(got[f], expected[t0 + f]) << "frame " << t0 + f;
+    for (int count = 1; count <= kProjectionTileFrames; ++count) {
+      for (bool stepwise : {false, true}) {
+        ProjectionTile tile;
+        tile.count = count;
+        for (int f = 0; f < count; ++f) tile.frames[f] = (num_frames - 1 - 3 * f + num_frames) % num_frames;
+        if (stepwise) {
+          std::vector<double> before(count, 0.0);
+          for (int end : ends) {
+            project_tile_rows(projection, columns, end, kernel, &tile, &scratch);
+            ASSERT_EQ(tile.rows_done, end);
+            for (int f = 0; f < count; ++f) {
+              EXPECT_GE(tile.partial[f], before[f]) << "row " << end << " lane " << f;
+              before[f] = tile.partial[f];
+            }
+          }
+        } else {
+          project_tile_rows(projection, columns, c.dim, kernel, &tile, &scratch);
+        }
+        for (int f = 0; f < count; ++f)
+          EXPECT_EQ(tile.partial[f], expected[tile.frames[f]])
+              << count << " lanes, " << (stepwise ? "range by range" : "in one go") << ", lane " << f;
+      }
     }
+  }
+}
+
+// kAvx512 is kAvx2Fma's arithmetic in wider registers: the same bits, tiles and batch alike.
+TEST_P(GaussianProjectionTest, Avx512GivesTheBitsOfAvx2) {
+  if (!projection_kernel_supported(ProjectionKernel::kAvx512))
+    GTEST_SKIP() << "this CPU has no AVX-512F";
+  const Case c = GetParam();
+  Random rng(23 + c.dim);
+  const Gaussian g = random_gaussian(rng, c);
+  const GaussianProjection projection = make_gaussian_projection(g.cholesky, g.mean);
+  const Eigen::MatrixXd frames = random_matrix(rng, c.dim, 19) * 3.0;  // [D, T]
+  std::vector<double> scratch;
+  for (int end = std::min(kProjectionRowStep, c.dim);; end = std::min(end + kProjectionRowStep, c.dim)) {
+    ProjectionTile wide, narrow;
+    wide.count = narrow.count = kProjectionTileFrames;
+    for (int f = 0; f < kProjectionTileFrames; ++f) wide.frames[f] = narrow.frames[f] = (5 * f + 2) % 19;
+    project_tile_rows(projection, frames, end, ProjectionKernel::kAvx512, &wide, &scratch);
+    project_tile_rows(projection, frames, end, ProjectionKernel::kAvx2Fma, &narrow, &scratch);
+    for (int f = 0; f < kProjectionTileFrames; ++f) EXPECT_EQ(wide.partial[f], narrow.partial[f]) << "rows " << end;
+    if (end == c.dim) break;
   }
 }
 
@@ -140,12 +171,12 @@ INSTANTIATE_TEST_SUITE_P(Dimensions, GaussianProjectionTest,
                          ::testing::Values(Case{121, 2}, Case{121, 3}, Case{123, 0}, Case{13, 2}, Case{6, 2},
                                            Case{1, 1}, Case{1, 0}, Case{33, 7}));
 
-// The dispatch must take the AVX2 kernel wherever the CPU has it (else the speed the
-// benchmark reports is not what users get), judged by the flags Linux lists in /proc/cpuinfo.
-TEST(GaussianProjection, FastestKernelIsAvx2WhereTheCpuHasIt) {
+// The dispatch must take the widest kernel the CPU has (else the speed the benchmark reports
+// is not what users get), judged by the flags Linux lists in /proc/cpuinfo.
+TEST(GaussianProjection, FastestKernelIsTheWidestTheCpuHas) {
   std::ifstream cpuinfo("/proc/cpuinfo");
   std::string line;
-  bool found = false, avx2 = false, fma = false;
+  bool found = false, avx2 = false, fma = false, avx512 = false;
   while (std::getline(cpuinfo, line)) {
     if (line.rfind("flags", 0) != 0) continue;
     std::istringstream words(line.substr(line.find(':') + 1));
@@ -153,13 +184,17 @@ TEST(GaussianProjection, FastestKernelIsAvx2WhereTheCpuHasIt) {
     while (words >> flag) {
       avx2 = avx2 || flag == "avx2";
       fma = fma || flag == "fma";
+      avx512 = avx512 || flag == "avx512f";
     }
     found = true;
     break;
   }
   if (!found) GTEST_SKIP() << "no /proc/cpuinfo flags line to judge the dispatch by";
 #if defined(__x86_64__)
-  EXPECT_EQ(fastest_projection_kernel() == ProjectionKernel::kAvx2Fma, avx2 && fma);
+  const ProjectionKernel widest = avx2 && fma && avx512 ? ProjectionKernel::kAvx512
+                                 : avx2 && fma          ? ProjectionKernel::kAvx2Fma
+                                                        : ProjectionKernel::kPortable;
+  EXPECT_EQ(fastest_projection_kernel(), widest) << projection_kernel_name(fastest_projection_kernel());
 #else
   EXPECT_EQ(fastest_projection_kernel(), ProjectionKernel::kPortable);
 #endif

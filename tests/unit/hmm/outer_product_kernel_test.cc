@@ -1,5 +1,5 @@
 // The full-covariance statistics kernel against Eigen's W Wᵀ, for each kernel this CPU has,
-// at dimensions that leave every remainder of its 8 × 4 blocks, and split over calls (the
+// at dimensions that leave every remainder of its 8 × 4 (AVX-512: 8 × 8) blocks, and split over calls (the
 // sums run over the frames in order whatever the split).
 #include "avhmm/hmm/outer_product_kernel.h"
 
@@ -21,6 +21,7 @@ TEST(OuterProductKernel, LowerTriangleEqualsWWTransposedAndSplitsDoNotMatter) {
       for (int t = 0; t < n; ++t)
         for (int i = 0; i < D; ++i) W(i, t) = rng.normal();
       const Eigen::MatrixXd expected = W.topRows(D) * W.topRows(D).transpose();
+      Eigen::MatrixXd avx2;
       for (ProjectionKernel kernel : supported_projection_kernels()) {
         SCOPED_TRACE(std::string(projection_kernel_name(kernel)) + " D=" + std::to_string(D) + " n=" + std::to_string(n));
         Eigen::MatrixXd whole = Eigen::MatrixXd::Zero(P, P), split = Eigen::MatrixXd::Zero(P, P);
@@ -34,6 +35,12 @@ TEST(OuterProductKernel, LowerTriangleEqualsWWTransposedAndSplitsDoNotMatter) {
             EXPECT_EQ(split(i, j), whole(i, j)) << i << "," << j;
           }
         EXPECT_TRUE(whole.bottomRows(P - D).isZero(0.0));
+        // AVX-512 is AVX2's arithmetic in wider registers: the same lower triangle, bit for bit.
+        if (kernel == ProjectionKernel::kAvx2Fma) avx2 = whole;
+        if (kernel == ProjectionKernel::kAvx512) {
+          for (int j = 0; j < D; ++j)
+            for (int i = j; i < D; ++i) EXPECT_EQ(whole(i, j), avx2(i, j)) << "avx512 vs avx2 " << i << "," << j;
+        }
       }
     }
   }
