@@ -97,12 +97,14 @@ struct BaumWelchOptions {
   // T·min_posterior relative to an occupancy of one frame, and makes the accumulation several
   // times cheaper where posteriors are nearly hard. 0 = exact.
   double min_posterior = 1e-10;
-  // Full covariances, scaled forward-backward: the E-step skips, frame tile by frame tile,
-  // a component whose log-likelihood its distance kernel has bounded to more than
-  // density_beam nats below the frame's best, and the forward-backward certifies that the
-  // posterior mass this can have moved is ≤ 1e-12 (else the sequence is done again in
-  // full; gaussian.h, pruned_component_log_densities). +Inf computes every density.
-  double density_beam = 100;
+  // Full covariances, scaled forward-backward: the E-step skips, frame by frame, a component
+  // whose log-likelihood a partial sum of its distance bounds to more than density_beam nats
+  // below the frame's reference component, and the forward-backward certifies that the
+  // posterior mass this can have moved is ≤ 1e-12 (else the sequence is done again in full;
+  // gaussian.h, pruned_component_log_densities). 50 nats leave each pruned pair < 2e-22 of
+  // its frame's likelihood: on the peers' 10-minute data every sequence certifies down to 35
+  // and none at 30, where 1e-12 ≈ e^-28 is reached. +Inf computes every density.
+  double density_beam = 50;
   ForwardBackwardKind forward_backward = ForwardBackwardKind::kScaled;
   // The density and accumulation kernels (gaussian_projection.h, diagonal_kernels.h).
   // kPortable gives the same model bits on every CPU; the default, the fastest this CPU

@@ -99,10 +99,11 @@ namespace {
 // Rows of ‖L⁻¹(o − μ)‖² at which the E-step's pruning compares a pair's partial sum with its
 // limit (multiples of kProjectionRowStep, those below D, then D itself). Every pair is
 // computed to the first; denser early, where most pairs leave (on the peers' MFCCs half the
-// pruned pairs can leave by row 48, a quarter of the full triangle's work). The sums only
+// pruned pairs can leave by row 48, a sixth of the full triangle's work), sparse late, where
+// regrouping a tile costs as much as a few of its rows. The sums only
 // grow, so a pair is pruned iff its full distance is beyond its limit, whatever the
 // checkpoints: they decide the work, not the result.
-constexpr int kCheckpoints[] = {32, 40, 48, 64, 80, 96};
+constexpr int kCheckpoints[] = {24, 32, 48, 64, 96};
 
 }  // namespace
 
@@ -196,7 +197,9 @@ Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const Gaussi
   // 3. The other pairs, checkpoint by checkpoint: ℓ_k < threshold ⟺ ‖L⁻¹(o − μ)‖² >
   // 2 (log c_k − threshold) − constant_k, and the partial sum is a lower bound of the norm.
   long count = static_cast<long>(K - live.size()) * T;
-  Eigen::MatrixXi dropped_components = Eigen::MatrixXi::Zero(T, N);  // pruned pairs per frame and state
+  // Per frame and state: how many pairs were pruned, and the largest bound of their ℓ.
+  Eigen::MatrixXi dropped_components = Eigen::MatrixXi::Zero(T, N);
+  Eigen::MatrixXd dropped_bound = Eigen::MatrixXd::Constant(T, N, kLogZero);
   for (int k : live) {
     const int j = k / M;
     std::vector<Eigen::Index> alive, kept;
@@ -211,7 +214,8 @@ Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const Gaussi
       kept.clear();
       for (Eigen::Index t : alive) {
         if (partial(t, k) > 2 * (log_weight[k] - threshold[t]) - constant[k]) {
-          ++dropped_components(t, j);
+          ++dropped_components(t, j);  // ℓ_k(t) ≤ log c_k − ½ (partial + constant_k) < threshold
+          dropped_bound(t, j) = std::max(dropped_bound(t, j), log_weight[k] - 0.5 * (partial(t, k) + constant[k]));
         } else {
           kept.push_back(t);
         }
@@ -220,12 +224,13 @@ Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const Gaussi
     }
     for (Eigen::Index t : alive) out(t, k) = log_density(t, k);
   }
-  // Each pruned ℓ_k(t) is below the frame's threshold: a state's n of them add less than
-  // n e^threshold to b_j(o_t).
+  // A state's n pruned pairs add at most n e^bound to b_j(o_t), bound the largest of their
+  // partial-sum bounds (each below the frame's threshold, most far below: the certificate
+  // then has room for long sequences).
   for (int j = 0; j < N; ++j)
     for (Eigen::Index t = 0; t < T; ++t)
       if (const int n = dropped_components(t, j); n > 0) {
-        (*dropped)(t, j) = threshold[t] + std::log(static_cast<double>(n));
+        (*dropped)(t, j) = dropped_bound(t, j) + std::log(static_cast<double>(n));
         count += n;
       }
   if (best_components != nullptr) {  // the next call's hint

@@ -49,7 +49,7 @@ Eigen::MatrixXd component_log_densities(const GaussianCache& cache,
 // pruned where the frame's best makes them negligible: -Inf instead of log N(o_t; μ_k, Σ_k)
 // where a partial sum of ‖L⁻¹(o − μ)‖² (project_tile_rows; a lower bound of it) puts the
 // weighted log-likelihood ℓ_k(t) = log c_k + log N_k(o_t) more than `beam` below that of the
-// frame's reference component. Every pair is computed to row 32; each frame's reference (the
+// frame's reference component. Every pair is computed to row 24; each frame's reference (the
 // hint *best_components[t] when the caller gives one of size T, else the component the first
 // rows favour) in full; the others range by range of rows, stopping at the first checkpoint
 // that bounds them out (frames regrouped into tiles of 8 per component between ranges). So a
