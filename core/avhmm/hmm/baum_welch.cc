@@ -186,15 +186,28 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
         add_outer_products(weighted.leftCols(n), second, static_cast<int>(D), options.kernel);
         n = 0;
       };
+      std::vector<Eigen::Index> frames;  // the frames k accumulates, t ascending
       for (Eigen::Index t = 0; t < T; ++t) {
         const double g = posteriors(t, k);
-        if (!(g >= options.min_posterior) || g == 0) continue;
+        if (g >= options.min_posterior && g != 0) frames.push_back(t);
+      }
+      // Each frame is a jump through 18 MB (the peers' 10 minutes): fetched a few frames ahead,
+      // its cache lines arrive while the earlier ones are copied.
+      constexpr size_t kAhead = 4;
+      const Eigen::Index line = 64 / sizeof(double);
+      for (size_t i = 0; i < frames.size(); ++i) {
+        if (i + kAhead < frames.size()) {
+          const double* next = data.transposed.col(frames[i + kAhead]).data();
+          for (Eigen::Index d = 0; d < D; d += line) __builtin_prefetch(next + d);
+        }
+        const Eigen::Index t = frames[i];
+        const double g = posteriors(t, k);
         occupancy += g;
-        ++used[k];
         root[n] = std::sqrt(g);
         weighted.col(n).head(D) = root[n] * data.transposed.col(t);
         if (++n == weighted.cols()) flush();
       }
+      used[k] = static_cast<long>(frames.size());
       flush();
       stats->second[k] = second.topLeftCorner(D, D).triangularView<Eigen::Lower>();
       stats->first.row(k) = first;

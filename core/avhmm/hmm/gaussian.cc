@@ -211,15 +211,19 @@ Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const Gaussi
         advance(k, alive, rows_done, checkpoints[c]);
         rows_done = checkpoints[c];
       }
-      kept.clear();
+      // Without branches: whether a pair goes is as good as random to the branch predictor.
+      kept.resize(alive.size());
+      size_t n = 0;
       for (Eigen::Index t : alive) {
-        if (partial(t, k) > 2 * (log_weight[k] - threshold[t]) - constant[k]) {
-          ++dropped_components(t, j);  // ℓ_k(t) ≤ log c_k − ½ (partial + constant_k) < threshold
-          dropped_bound(t, j) = std::max(dropped_bound(t, j), log_weight[k] - 0.5 * (partial(t, k) + constant[k]));
-        } else {
-          kept.push_back(t);
-        }
+        const double sum = partial(t, k);
+        const bool out_of_beam = sum > 2 * (log_weight[k] - threshold[t]) - constant[k];
+        kept[n] = t;
+        n += !out_of_beam;
+        dropped_components(t, j) += out_of_beam;  // ℓ_k(t) ≤ log c_k − ½ (partial + constant_k) < threshold
+        const double bound = out_of_beam ? log_weight[k] - 0.5 * (sum + constant[k]) : kLogZero;
+        dropped_bound(t, j) = std::max(dropped_bound(t, j), bound);
       }
+      kept.resize(n);
       alive.swap(kept);
     }
     for (Eigen::Index t : alive) out(t, k) = log_density(t, k);
