@@ -47,16 +47,17 @@ double gemm_gflops(int n) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string init, dir;
+  std::string init, dir, kernel_name = "auto";
   int iterations = 10;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--init") init = argv[i + 1];
     else if (a == "--sequences") dir = argv[i + 1];
     else if (a == "--iterations") iterations = std::atoi(argv[i + 1]);
+    else if (a == "--kernel") kernel_name = argv[i + 1];
     else fail("unknown option " + a);
   }
-  if (init.empty() || dir.empty()) fail("usage: avhmm_hmm_bench --init INIT.json --sequences DIR [--iterations I]");
+  if (init.empty() || dir.empty()) fail("usage: avhmm_hmm_bench --init INIT.json --sequences DIR [--iterations I] [--kernel auto|portable|avx2|avx512]");
   // The peers' formats, read by the same code as the peer-comparison tests.
   const std::optional<GmmHmm> initial = avhmm::test::read_peer_model(init);
   if (!initial) fail("cannot read the peers' initial model " + init);
@@ -81,6 +82,11 @@ int main(int argc, char** argv) {
   options.ridge = 0;
   options.weight_floor = 0;
   options.min_mixture_occupancy = 0;
+  for (avhmm::ProjectionKernel k : avhmm::supported_projection_kernels())
+    if (kernel_name == avhmm::projection_kernel_name(k)) options.kernel = k;
+  if (kernel_name != "auto" && kernel_name != avhmm::projection_kernel_name(options.kernel))
+    fail("--kernel " + kernel_name + ": not a kernel this CPU has (portable, avx2, avx512)");
+  std::printf("kernel=%s\n", avhmm::projection_kernel_name(options.kernel));
   options.progress = [&](const avhmm::IterationReport& it) {
     std::printf("iter %2d LL=%.6f LL/frame=%.6f time_s=%.4f (E %.4f acc %.4f M %.4f)\n", it.iteration,
                 it.log_likelihood, it.log_likelihood / T, it.seconds, it.expectation_seconds,

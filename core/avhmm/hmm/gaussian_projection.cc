@@ -73,21 +73,24 @@ void project_portable(const Views& v, Eigen::Index num_frames) {
 }
 
 // Rows [r0, r1) of a gathered tile's distances (project_tile_rows), the operations of
-// project_frames_portable<8> for those rows: centred [r1, 8] j-major, partial [8] in and out.
+// project_frames_portable for those rows: centred [r1, 8] j-major, partial [8] in and out.
+// Blocks of two rows keep the 16 accumulators in the 16 registers of SSE2 / wasm SIMD (a row
+// adds w_ij x_j up to its block's last row; the zeros above the diagonal add exact zeros,
+// so the bits do not depend on the block).
 void tile_rows_portable(const double* rows, Eigen::Index padded_rows, int dim, const double* centred, int r0,
                         int r1, double* partial) {
-  constexpr int F = kProjectionTileFrames;
-  for (int i0 = r0; i0 < r1; i0 += kRowBlock) {
-    const int last = std::min(i0 + kRowBlock - 1, dim - 1);
-    double acc[kRowBlock][F] = {};
+  constexpr int F = kProjectionTileFrames, kPair = 2;
+  for (int i0 = r0; i0 < r1; i0 += kPair) {
+    const int last = std::min(i0 + kPair - 1, dim - 1);
+    double acc[kPair][F] = {};
     for (int j = 0; j <= last; ++j) {
       const double* w = rows + j * padded_rows + i0;
       const double* x = centred + j * F;
-      for (int r = 0; r < kRowBlock; ++r) {
+      for (int r = 0; r < kPair; ++r) {
         for (int f = 0; f < F; ++f) acc[r][f] += w[r] * x[f];
       }
     }
-    for (int r = 0; r < kRowBlock && i0 + r < dim; ++r)
+    for (int r = 0; r < kPair && i0 + r < dim; ++r)
       for (int f = 0; f < F; ++f) partial[f] += acc[r][f] * acc[r][f];
   }
 }
