@@ -1,5 +1,6 @@
 #include "avhmm/hmm/baum_welch.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -17,6 +18,7 @@ namespace {
 
 constexpr double kNoPruning = std::numeric_limits<double>::infinity();
 constexpr Eigen::Index kAccumulationBlock = 128;  // frames per rank-n update: W [~128, 128] stays in L2
+constexpr int kComponentBlock = 8;  // diagonal accumulation: components per task when parallel
 
 void run_parallel(const ParallelFor& parallel_for, int count, const std::function<void(int)>& body) {
   if (parallel_for) {
@@ -36,7 +38,7 @@ Result<ForwardBackward> run_forward_backward(ForwardBackwardKind kind, const Eig
   return forward_backward_log(log_b, model.initial, model.transition);
 }
 
-// What the E-step of one sequence leaves behind besides its rows of the posteriors.
+// What the E-step of one sequence leaves behind besides its component posteriors.
 struct SequenceResult {
   Status status = Status::Ok();
   double log_likelihood = 0;
@@ -46,16 +48,33 @@ struct SequenceResult {
   int unpruned = 0;                  // 1: the pruning was not certified, done again in full
 };
 
+// One sequence's E-step buffers, kept from iteration to iteration so that, once the sizes
+// are known, the E-step neither allocates nor faults in fresh pages (its matrices are
+// hundreds of kB per sequence, the dense posteriors megabytes).
+struct SequenceScratch {
+  Eigen::MatrixXd log_densities;  // log N_k(o_t) [T_s, K]
+  Eigen::MatrixXd dropped;        // full: the pruning bound [T_s, N]
+  Eigen::MatrixXd log_b;          // log b_j(o_t) [T_s, N]
+  SparsePosteriors posteriors;    // diagonal: γ_t(j,m) ≥ min_posterior, frame by frame
+};
+
+// What baum_welch() keeps across iterations; sequence s's slots are written by its task only.
+struct Workspace {
+  std::vector<SequenceScratch> sequences;  // [S]
+  std::vector<SequenceResult> results;     // [S]
+  Eigen::MatrixXd posteriors;              // full: γ_t(j,m) [T, N*M], all frames
+  Eigen::MatrixXd moments;                 // diagonal: [Σ γ x, Σ γ x²] [2D, N*M]
+};
+
 // The training data stacked once: centred frames [T, D] and where each sequence starts.
 struct StackedData {
   Eigen::MatrixXd centered;
-  Eigen::MatrixXd moments;     // diagonal models: [X - c, (X - c)²]ᵀ [2D, T], a frame per column
-  Eigen::MatrixXd transposed;  // full models: (X - c)ᵀ [D, T], a frame per contiguous column
+  Eigen::MatrixXd transposed;  // (X - c)ᵀ [D, T], a frame per contiguous column
   Eigen::VectorXd center, global_variance;
   std::vector<Eigen::Index> offsets;  // size S + 1
 };
 
-StackedData stack(const std::vector<Eigen::MatrixXd>& sequences, CovarianceType type) {
+StackedData stack(const std::vector<Eigen::MatrixXd>& sequences) {
   StackedData data;
   data.offsets.push_back(0);
   for (const auto& s : sequences) data.offsets.push_back(data.offsets.back() + s.rows());
@@ -66,52 +85,87 @@ StackedData stack(const std::vector<Eigen::MatrixXd>& sequences, CovarianceType 
   data.center = data.centered.colwise().mean().transpose();
   data.centered.rowwise() -= data.center.transpose();
   data.global_variance = data.centered.colwise().squaredNorm().transpose() / double(data.centered.rows());
-  if (type == CovarianceType::kDiagonal) {
-    data.moments.resize(2 * D, data.centered.rows());
-    data.moments << data.centered.transpose(), data.centered.cwiseAbs2().transpose();
-  } else {
-    data.transposed = data.centered.transpose();
-  }
+  data.transposed = data.centered.transpose();
   return data;
+}
+
+// γ_t(j,m) = γ_t(j) c_jm N_jm(o_t) / b_j(o_t) (Rabiner eq. 54) for every pair that can reach
+// min_posterior, frame by frame, components ascending: emit(t, k, γ) for those whose value
+// is ≥ min_posterior (and > 0). γ_t(j,m) ≤ γ_t(j), so a state below min_posterior is
+// skipped whole, and an exponent below log(min_posterior) − 1 (γ_t(j) ≤ 1) or below
+// kExpUnderflow cannot reach it either; an exponent of 0 (the state's only mixture, or its
+// best by a wide margin: state_log_likelihoods) is γ_t(j) exactly. No exp is spent on any
+// of these (most pairs: the posteriors are nearly hard).
+template <class Emit>
+void component_posteriors(const GmmHmm& model, const Eigen::MatrixXd& log_weights,
+                          const Eigen::MatrixXd& state_posteriors, const Eigen::MatrixXd& log_densities,
+                          const Eigen::MatrixXd& log_b, double min_posterior, Emit&& emit) {
+  const int N = model.num_states(), M = model.num_mixtures();
+  const double cutoff = std::max(kExpUnderflow, std::log(min_posterior) - 1);  // log 0 = -Inf
+  for (Eigen::Index t = 0; t < state_posteriors.rows(); ++t) {
+    for (int j = 0; j < N; ++j) {
+      const double g = state_posteriors(t, j);
+      if (!(g >= min_posterior) || g == 0) continue;
+      const double lb = log_b(t, j);
+      for (int m = 0; m < M; ++m) {
+        const int k = model.component(j, m);
+        const double exponent = log_densities(t, k) + log_weights(j, m) - lb;
+        if (exponent < cutoff) continue;
+        const double v = exponent == 0 ? g : std::exp(exponent) * g;
+        // Not finite where the mixture is impossible (-Inf - -Inf).
+        if (std::isfinite(v) && v >= min_posterior && v != 0) emit(t, k, v);
+      }
+    }
+  }
 }
 
 // E-step over all sequences (eq. 27 and γ_t(j,m), Rabiner eq. 54) and the sufficient
 // statistics of the M-step. Returns Σ_s log P(O_s | λ).
 Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const StackedData& data,
-                           const GmmHmm& model, const BaumWelchOptions& options,
+                           const GmmHmm& model, const BaumWelchOptions& options, Workspace* work,
                            SufficientStatistics* stats, IterationReport* timing) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   auto cache = make_gaussian_cache(model, options.kernel);
   if (!cache.ok()) return cache.status();
   const int S = static_cast<int>(sequences.size());
-  const int N = model.num_states(), M = model.num_mixtures(), K = model.num_components();
+  const int N = model.num_states(), K = model.num_components();
   const Eigen::Index D = model.dim(), T = data.centered.rows();
+  const bool diagonal = model.covariance_type == CovarianceType::kDiagonal;
   const Eigen::MatrixXd log_weights = model.weights.unaryExpr([](double w) { return std::log(w); });
-  Eigen::MatrixXd posteriors(T, K);  // γ_t(j,m), all frames
-  std::vector<SequenceResult> results(S);
+  if (!diagonal) work->posteriors.setZero(T, K);  // γ_t(j,m), all frames; 0 where below min_posterior
+  work->sequences.resize(S);
+  work->results.resize(S);
+  std::vector<SequenceResult>& results = work->results;
 
   run_parallel(options.parallel_for, S, [&](int s) {
     SequenceResult& r = results[s];
+    SequenceScratch& scratch = work->sequences[s];
+    r = SequenceResult();
     // Pruned densities are certified by the scaled forward-backward (gaussian.h); where it
     // cannot certify them (or is not the one asked for), the sequence is done again in full.
+    // Diagonal models are not pruned: their densities go straight into the kept buffer.
     const double beam =
         options.forward_backward == ForwardBackwardKind::kScaled ? options.density_beam : kNoPruning;
-    Eigen::MatrixXd dropped;
-    Eigen::MatrixXd log_densities =
-        pruned_component_log_densities(model, *cache, sequences[s], beam, &dropped, &r.pruned);
-    Eigen::MatrixXd log_b = state_log_likelihoods(model, log_densities);
+    if (diagonal) {
+      scratch.log_densities.resize(sequences[s].rows(), K);
+      diagonal_log_densities(cache->diagonal, sequences[s], scratch.log_densities, cache->kernel);
+    } else {
+      scratch.log_densities =
+          pruned_component_log_densities(model, *cache, sequences[s], beam, &scratch.dropped, &r.pruned);
+    }
+    state_log_likelihoods(model, scratch.log_densities, &scratch.log_b);
     Result<ForwardBackward> fb = Status::Error("not run");
     if (r.pruned > 0) {
-      fb = forward_backward_scaled_pruned(log_b, model.initial, model.transition, dropped);
+      fb = forward_backward_scaled_pruned(scratch.log_b, model.initial, model.transition, scratch.dropped);
       if (!fb.ok()) {
-        log_densities = component_log_densities(*cache, sequences[s]);
-        log_b = state_log_likelihoods(model, log_densities);
+        scratch.log_densities = component_log_densities(*cache, sequences[s]);
+        state_log_likelihoods(model, scratch.log_densities, &scratch.log_b);
         r.pruned = 0;
         ++r.unpruned;
       }
     }
-    if (r.pruned == 0) fb = run_forward_backward(options.forward_backward, log_b, model);
+    if (r.pruned == 0) fb = run_forward_backward(options.forward_backward, scratch.log_b, model);
     if (!fb.ok()) {
       r.status = Status::Error("sequence " + std::to_string(s) + ": " + fb.message());
       return;
@@ -119,23 +173,22 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
     r.log_likelihood = fb->log_likelihood;
     r.first_posterior = fb->state_posteriors.row(0).transpose();
     r.transition_counts = fb->transition_counts;
-    auto rows = posteriors.middleRows(data.offsets[s], sequences[s].rows());
-    for (int j = 0; j < N; ++j)
-      for (int m = 0; m < M; ++m) {
-        const int k = model.component(j, m);
-        for (Eigen::Index t = 0; t < rows.rows(); ++t) {
-          // γ_t(j,m) = γ_t(j) c_jm N_jm(o_t) / b_j(o_t) ≤ γ_t(j): where γ_t(j) is below
-          // min_posterior the statistics drop the pair anyway, so no exp is spent on it
-          // (most pairs: the posteriors are nearly hard).
-          const double g = fb->state_posteriors(t, j);
-          if (!(g >= options.min_posterior) || g == 0) {
-            rows(t, k) = 0;
-            continue;
-          }
-          const double v = std::exp(log_densities(t, k) + log_weights(j, m) - log_b(t, j)) * g;
-          rows(t, k) = std::isfinite(v) ? v : 0;  // zero where the mixture is impossible (-Inf - -Inf)
-        }
-      }
+    if (diagonal) {
+      SparsePosteriors& p = scratch.posteriors;
+      p.clear();
+      Eigen::Index row = 0;
+      component_posteriors(model, log_weights, fb->state_posteriors, scratch.log_densities, scratch.log_b,
+                           options.min_posterior, [&](Eigen::Index t, int k, double v) {
+                             for (; row < t; ++row) p.row_start.push_back(static_cast<Eigen::Index>(p.gamma.size()));
+                             p.component.push_back(k);
+                             p.gamma.push_back(v);
+                           });
+      for (; row < sequences[s].rows(); ++row) p.row_start.push_back(static_cast<Eigen::Index>(p.gamma.size()));
+    } else {
+      auto rows = work->posteriors.middleRows(data.offsets[s], sequences[s].rows());
+      component_posteriors(model, log_weights, fb->state_posteriors, scratch.log_densities, scratch.log_b,
+                           options.min_posterior, [&](Eigen::Index t, int k, double v) { rows(t, k) = v; });
+    }
   });
 
   double log_likelihood = 0;
@@ -177,7 +230,7 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
         n = 0;
       };
       for (Eigen::Index t = 0; t < T; ++t) {
-        const double g = posteriors(t, k);
+        const double g = work->posteriors(t, k);
         if (!(g >= options.min_posterior) || g == 0) continue;
         occupancy += g;
         ++used[k];
@@ -192,18 +245,25 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
     });
     for (long u : used) timing->statistics_frames += u;
   } else {
-    // [Σ γ x, Σ γ x²] over the frames whose γ_t(k) is at least min_posterior, component by
-    // component: nearly hard posteriors leave few frames per component (diagonal_kernels.h).
-    Eigen::MatrixXd moments(2 * D, K);
+    // [Σ γ x, Σ γ x²] over the pairs the E-step kept, frame by frame (diagonal_kernels.h):
+    // nearly hard posteriors leave a few components per frame. Tasks take blocks of
+    // components, each scanning every sequence in order, so a component's sums are one task's,
+    // t ascending, however many tasks run.
+    work->moments.setZero(2 * D, K);
+    stats->occupancy.setZero();
     std::vector<long> used(K, 0);
-    run_parallel(options.parallel_for, K, [&](int k) {
-      moments.col(k).setZero();
-      stats->occupancy[k] = accumulate_posterior_moments(posteriors.col(k), data.moments, options.min_posterior,
-                                                         moments.col(k), &used[k], options.kernel);
+    const int blocks = options.parallel_for ? (K + kComponentBlock - 1) / kComponentBlock : 1;
+    const int per_block = (K + blocks - 1) / blocks;
+    run_parallel(options.parallel_for, blocks, [&](int b) {
+      const int k_begin = b * per_block, k_end = std::min(K, k_begin + per_block);
+      for (int s = 0; s < S; ++s)
+        accumulate_posterior_moments(work->sequences[s].posteriors,
+                                     data.transposed.middleCols(data.offsets[s], sequences[s].rows()), k_begin,
+                                     k_end, work->moments, stats->occupancy.data(), used.data(), options.kernel);
     });
     for (long u : used) timing->statistics_frames += u;
-    stats->first = moments.topRows(D).transpose();
-    stats->second_diagonal = moments.bottomRows(D).transpose();
+    stats->first = work->moments.topRows(D).transpose();
+    stats->second_diagonal = work->moments.bottomRows(D).transpose();
   }
   timing->accumulation_seconds = std::chrono::duration<double>(Clock::now() - accumulation_start).count();
   return log_likelihood;
@@ -241,18 +301,19 @@ Result<TrainingReport> baum_welch(const std::vector<Eigen::MatrixXd>& sequences,
   if (Status s = validate(*model); !s.ok()) return Status::Error("baum_welch: initial model: " + s.message());
   AVHMM_RETURN_IF_ERROR(check_data(sequences, *model));
   if (options.max_iterations < 0) return Status::Error("baum_welch: max_iterations is negative");
-  const StackedData data = stack(sequences, model->covariance_type);
+  const StackedData data = stack(sequences);
   TrainingReport report;
   report.num_sequences = static_cast<int>(sequences.size());
   report.total_frames = static_cast<long>(data.centered.rows());
   using Clock = std::chrono::steady_clock;
   SufficientStatistics stats;
+  Workspace workspace;
   double previous = 0;
   for (int it = 0; it <= options.max_iterations; ++it) {
     if (options.stop_requested && options.stop_requested()) return Status::Error(kTrainingCancelled);
     const auto start = Clock::now();
     IterationReport step;
-    auto ll = expectation(sequences, data, *model, options, &stats, &step);
+    auto ll = expectation(sequences, data, *model, options, &workspace, &stats, &step);
     if (!ll.ok())
       return Status::Error("baum_welch: iteration " + std::to_string(it) + ": " + ll.message());
     const bool converged = it > 0 && options.tolerance > 0 &&

@@ -55,15 +55,35 @@ void densities_portable_all(const DensityViews& v, Eigen::Index num_frames) {
   }
 }
 
-void accumulate_portable(const double* gamma, Eigen::Index num_frames, const double* moments, Eigen::Index stride,
-                         int rows, double threshold, double* sums, double* occupancy, long* frames) {
-  for (Eigen::Index t = 0; t < num_frames; ++t) {
-    const double g = gamma[t];
-    if (!(g >= threshold) || g == 0) continue;
-    *occupancy += g;
-    ++*frames;
-    const double* m = moments + t * stride;
-    for (int i = 0; i < rows; ++i) sums[i] += g * m[i];
+// Raw views of the accumulation's arguments (see DensityViews).
+struct AccumulationViews {
+  const Eigen::Index* row_start;
+  const int* component;
+  const double* gamma;
+  Eigen::Index num_frames;
+  const double* frames;  // x_t(d) at frames[t * frames_stride + d]
+  Eigen::Index frames_stride;
+  int dim, k_begin, k_end;
+  double* sums;  // component k's [Σγx, Σγx²] at sums[k * sums_stride …]
+  Eigen::Index sums_stride;
+  double* occupancy;
+  long* counts;
+};
+
+void accumulate_portable(const AccumulationViews& v) {
+  for (Eigen::Index t = 0; t < v.num_frames; ++t) {
+    const double* x = v.frames + t * v.frames_stride;
+    for (Eigen::Index i = v.row_start[t]; i < v.row_start[t + 1]; ++i) {
+      const int k = v.component[i];
+      if (k < v.k_begin || k >= v.k_end) continue;
+      const double g = v.gamma[i];
+      v.occupancy[k] += g;
+      ++v.counts[k];
+      double* first = v.sums + k * v.sums_stride;
+      double* second = first + v.dim;
+      for (int d = 0; d < v.dim; ++d) first[d] += g * x[d];
+      for (int d = 0; d < v.dim; ++d) second[d] += g * (x[d] * x[d]);
+    }
   }
 }
 
@@ -116,22 +136,31 @@ __attribute__((target("avx2,fma"))) void densities_avx2_all(const DensityViews& 
   }
 }
 
-__attribute__((target("avx2,fma"))) void accumulate_avx2(const double* gamma, Eigen::Index num_frames,
-                                                         const double* moments, Eigen::Index stride, int rows,
-                                                         double threshold, double* sums, double* occupancy,
-                                                         long* frames) {
-  for (Eigen::Index t = 0; t < num_frames; ++t) {
-    const double g = gamma[t];
-    if (!(g >= threshold) || g == 0) continue;
-    *occupancy += g;
-    ++*frames;
-    const double* m = moments + t * stride;
-    const __m256d gv = _mm256_set1_pd(g);
-    int i = 0;
-    for (; i + 4 <= rows; i += 4)
-      _mm256_storeu_pd(sums + i, _mm256_fmadd_pd(gv, _mm256_loadu_pd(m + i), _mm256_loadu_pd(sums + i)));
-    for (; i < rows; ++i)
-      sums[i] = _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(g), _mm_set_sd(m[i]), _mm_set_sd(sums[i])));
+// The portable body's operations with FMA: s = fma(g, x, s), then s = fma(g, x·x, s).
+__attribute__((target("avx2,fma"))) void accumulate_avx2(const AccumulationViews& v) {
+  for (Eigen::Index t = 0; t < v.num_frames; ++t) {
+    const double* x = v.frames + t * v.frames_stride;
+    for (Eigen::Index i = v.row_start[t]; i < v.row_start[t + 1]; ++i) {
+      const int k = v.component[i];
+      if (k < v.k_begin || k >= v.k_end) continue;
+      const double g = v.gamma[i];
+      v.occupancy[k] += g;
+      ++v.counts[k];
+      double* first = v.sums + k * v.sums_stride;
+      double* second = first + v.dim;
+      const __m256d gv = _mm256_set1_pd(g);
+      int d = 0;
+      for (; d + 4 <= v.dim; d += 4) {
+        const __m256d xd = _mm256_loadu_pd(x + d);
+        _mm256_storeu_pd(first + d, _mm256_fmadd_pd(gv, xd, _mm256_loadu_pd(first + d)));
+        _mm256_storeu_pd(second + d, _mm256_fmadd_pd(gv, _mm256_mul_pd(xd, xd), _mm256_loadu_pd(second + d)));
+      }
+      for (; d < v.dim; ++d) {
+        const __m128d g1 = _mm_set_sd(g), x1 = _mm_set_sd(x[d]);
+        first[d] = _mm_cvtsd_f64(_mm_fmadd_sd(g1, x1, _mm_set_sd(first[d])));
+        second[d] = _mm_cvtsd_f64(_mm_fmadd_sd(g1, _mm_mul_sd(x1, x1), _mm_set_sd(second[d])));
+      }
+    }
   }
 }
 
@@ -180,24 +209,23 @@ void diagonal_log_densities(const DiagonalDensityWeights& weights, const Eigen::
   densities_portable_all(v, X.rows());
 }
 
-double accumulate_posterior_moments(const Eigen::Ref<const Eigen::VectorXd>& gamma,
-                                    const Eigen::Ref<const Eigen::MatrixXd>& moments, double threshold,
-                                    Eigen::Ref<Eigen::VectorXd> sums, long* frames, ProjectionKernel kernel) {
-  assert(moments.cols() == gamma.size() && sums.size() == moments.rows());
+void accumulate_posterior_moments(const SparsePosteriors& posteriors, const Eigen::Ref<const Eigen::MatrixXd>& X,
+                                  int k_begin, int k_end, Eigen::Ref<Eigen::MatrixXd> sums, double* occupancy,
+                                  long* frames, ProjectionKernel kernel) {
+  assert(X.cols() == posteriors.num_frames() && sums.rows() == 2 * X.rows());
+  assert(0 <= k_begin && k_begin <= k_end && k_end <= sums.cols());
   assert(projection_kernel_supported(kernel));
-  double occupancy = 0;
-  const int rows = static_cast<int>(moments.rows());
+  const AccumulationViews v{posteriors.row_start.data(), posteriors.component.data(), posteriors.gamma.data(),
+                            posteriors.num_frames(), X.data(), X.outerStride(), static_cast<int>(X.rows()),
+                            k_begin, k_end, sums.data(), sums.outerStride(), occupancy, frames};
 #if AVHMM_AVX2_KERNEL
   if (kernel == ProjectionKernel::kAvx2Fma) {
-    accumulate_avx2(gamma.data(), gamma.size(), moments.data(), moments.outerStride(), rows, threshold, sums.data(),
-                    &occupancy, frames);
-    return occupancy;
+    accumulate_avx2(v);
+    return;
   }
 #endif
   (void)kernel;
-  accumulate_portable(gamma.data(), gamma.size(), moments.data(), moments.outerStride(), rows, threshold,
-                      sums.data(), &occupancy, frames);
-  return occupancy;
+  accumulate_portable(v);
 }
 
 }  // namespace avhmm

@@ -159,32 +159,55 @@ Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const Gaussi
 
 Eigen::MatrixXd state_log_likelihoods(const GmmHmm& model,
                                       const Eigen::Ref<const Eigen::MatrixXd>& component_log_densities) {
+  Eigen::MatrixXd out;
+  state_log_likelihoods(model, component_log_densities, &out);
+  return out;
+}
+
+void state_log_likelihoods(const GmmHmm& model, const Eigen::Ref<const Eigen::MatrixXd>& component_log_densities,
+                           Eigen::MatrixXd* out) {
   const int N = model.num_states(), M = model.num_mixtures();
   assert(component_log_densities.cols() == N * M);
   const Eigen::Index T = component_log_densities.rows();
-  Eigen::MatrixXd out(T, N);
-  Eigen::MatrixXd terms(T, M);
+  out->resize(T, N);
+  // A term below this (relative to the frame's best) is < 2^-54 / M: added to the sum of
+  // the terms that equal the best (an integer ≥ 1), all of them round away, so the sum is
+  // that count exactly. Nearly hard mixtures make this the common case, with no exp at all.
+  const double negligible = std::log(0x1p-54 / M) - 1;
+  std::vector<double> log_weight(static_cast<size_t>(M)), terms(static_cast<size_t>(M));
   for (int j = 0; j < N; ++j) {
-    for (int m = 0; m < M; ++m)
-      terms.col(m) = component_log_densities.col(model.component(j, m)).array() +
-                     std::log(model.weights(j, m));
-    const Eigen::VectorXd mx = terms.rowwise().maxCoeff();
+    for (int m = 0; m < M; ++m) log_weight[m] = std::log(model.weights(j, m));
+    const double* columns = component_log_densities.data() + model.component(j, 0) * component_log_densities.outerStride();
     for (Eigen::Index t = 0; t < T; ++t) {
-      if (mx[t] == kLogZero) {
-        out(t, j) = kLogZero;
+      double mx = kLogZero;
+      for (int m = 0; m < M; ++m) {
+        terms[m] = columns[m * component_log_densities.outerStride() + t] + log_weight[m];
+        mx = std::max(mx, terms[m]);
+      }
+      if (mx == kLogZero) {
+        (*out)(t, j) = kLogZero;
         continue;
       }
-      // exp(0) = 1 and exp below kExpUnderflow = 0 exactly: no call for either (nearly hard
-      // mixtures make most terms one or the other).
+      int best = 0;
+      bool exact = true;
+      for (int m = 0; m < M && exact; ++m) {
+        const double d = terms[m] - mx;
+        if (d == 0) ++best;
+        else exact = d < negligible;
+      }
+      if (exact) {
+        (*out)(t, j) = mx + std::log(static_cast<double>(best));
+        continue;
+      }
+      // exp(0) = 1 and exp below kExpUnderflow = 0 exactly: no call for either.
       double sum = 0;
       for (int m = 0; m < M; ++m) {
-        const double d = terms(t, m) - mx[t];
+        const double d = terms[m] - mx;
         sum += d == 0 ? 1.0 : d > kExpUnderflow ? std::exp(d) : 0.0;
       }
-      out(t, j) = mx[t] + std::log(sum);
+      (*out)(t, j) = mx + std::log(sum);
     }
   }
-  return out;
 }
 
 Status validate(const GmmHmm& model) {

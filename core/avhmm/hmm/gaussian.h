@@ -70,6 +70,9 @@ Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const Gaussi
 // [T, N*M]. A zero weight contributes nothing (log 0 = -Inf).
 Eigen::MatrixXd state_log_likelihoods(const GmmHmm& model,
                                       const Eigen::Ref<const Eigen::MatrixXd>& component_log_densities);
+// The same into *out (resized to [T, N]; repeated calls of one size allocate nothing).
+void state_log_likelihoods(const GmmHmm& model, const Eigen::Ref<const Eigen::MatrixXd>& component_log_densities,
+                           Eigen::MatrixXd* out);
 
 // Checks shapes, finiteness, probabilities (non-negative, summing to 1 within 1e-6),
 // symmetric positive-definite covariances and, for diagonal models, zero off-diagonals.

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "avhmm/common/random.h"
 
@@ -55,28 +56,55 @@ TEST(DiagonalKernels, DensitiesEqualTheDefinition) {
   }
 }
 
-TEST(DiagonalKernels, AccumulationSumsTheFramesAtOrAboveTheThreshold) {
+// The sparse pairs against a dense loop over [x, x²]; blocks of components and frames split
+// across calls (consecutive sequences) give the same bits as one call.
+TEST(DiagonalKernels, AccumulationSumsThePairsOfEveryFrame) {
   Random rng(4);
-  const int T = 37, rows = 2 * 7;
-  const Eigen::MatrixXd moments = random_matrix(rng, rows, T, 1.0);
-  Eigen::VectorXd gamma(T);
-  for (int t = 0; t < T; ++t) gamma[t] = t % 3 == 0 ? 0.0 : t % 3 == 1 ? 1e-12 : rng.uniform();
-  gamma[5] = 1e-10;  // exactly at the threshold: kept
+  const int T = 37, D = 7, K = 5;
+  const Eigen::MatrixXd X = random_matrix(rng, D, T, 1.0);
+  Eigen::MatrixXd gamma = Eigen::MatrixXd::Zero(T, K);
+  SparsePosteriors all, head, tail;
+  all.clear(), head.clear(), tail.clear();
+  const int split = 20;
+  for (int t = 0; t < T; ++t) {
+    SparsePosteriors& part = t < split ? head : tail;
+    for (int k = 0; k < K; ++k) {
+      if ((t + k) % 3 == 0) continue;
+      gamma(t, k) = rng.uniform();
+      for (SparsePosteriors* p : {&all, &part}) {
+        p->component.push_back(k);
+        p->gamma.push_back(gamma(t, k));
+      }
+    }
+    all.row_start.push_back(static_cast<Eigen::Index>(all.gamma.size()));
+    part.row_start.push_back(static_cast<Eigen::Index>(part.gamma.size()));
+  }
+  Eigen::MatrixXd moments(2 * D, T);
+  moments << X, X.cwiseAbs2();
+  const Eigen::MatrixXd expected = moments * gamma;
   for (ProjectionKernel kernel : supported_projection_kernels()) {
     SCOPED_TRACE(projection_kernel_name(kernel));
-    Eigen::VectorXd sums = Eigen::VectorXd::Zero(rows), expected = Eigen::VectorXd::Zero(rows);
-    double expected_occupancy = 0;
-    long expected_frames = 0, frames = 0;
-    for (int t = 0; t < T; ++t)
-      if (gamma[t] >= 1e-10) {
-        expected += gamma[t] * moments.col(t);
-        expected_occupancy += gamma[t];
-        ++expected_frames;
-      }
-    const double occupancy = accumulate_posterior_moments(gamma, moments, 1e-10, sums, &frames, kernel);
-    EXPECT_EQ(occupancy, expected_occupancy);
-    EXPECT_EQ(frames, expected_frames);
+    Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(2 * D, K), blocks = sums;
+    Eigen::VectorXd occupancy = Eigen::VectorXd::Zero(K), block_occupancy = occupancy;
+    std::vector<long> frames(K, 0), block_frames(K, 0);
+    accumulate_posterior_moments(all, X, 0, K, sums, occupancy.data(), frames.data(), kernel);
+    for (int k_begin : {0, 2}) {
+      const int k_end = k_begin == 0 ? 2 : K;
+      accumulate_posterior_moments(head, X.leftCols(split), k_begin, k_end, blocks, block_occupancy.data(),
+                                   block_frames.data(), kernel);
+      accumulate_posterior_moments(tail, X.rightCols(T - split), k_begin, k_end, blocks, block_occupancy.data(),
+                                   block_frames.data(), kernel);
+    }
     EXPECT_LT((sums - expected).cwiseAbs().maxCoeff(), 1e-14 * (1 + expected.cwiseAbs().maxCoeff()));
+    EXPECT_LT((occupancy - gamma.colwise().sum().transpose()).cwiseAbs().maxCoeff(), 1e-14);
+    for (int k = 0; k < K; ++k) {
+      long count = 0;
+      for (int t = 0; t < T; ++t) count += gamma(t, k) != 0;
+      EXPECT_EQ(frames[k], count);
+    }
+    EXPECT_EQ(blocks, sums);
+    EXPECT_EQ(block_occupancy, occupancy);
+    EXPECT_EQ(block_frames, frames);
   }
 }
 
