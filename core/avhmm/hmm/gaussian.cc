@@ -168,44 +168,50 @@ void state_log_likelihoods(const GmmHmm& model, const Eigen::Ref<const Eigen::Ma
                            Eigen::MatrixXd* out) {
   const int N = model.num_states(), M = model.num_mixtures();
   assert(component_log_densities.cols() == N * M);
-  const Eigen::Index T = component_log_densities.rows();
+  const Eigen::Index T = component_log_densities.rows(), stride = component_log_densities.outerStride();
   out->resize(T, N);
   // A term below this (relative to the frame's best) is < 2^-54 / M: added to the sum of
   // the terms that equal the best (an integer ≥ 1), all of them round away, so the sum is
-  // that count exactly. Nearly hard mixtures make this the common case, with no exp at all.
+  // that count exactly. Nearly hard mixtures make this the common case, with no exp or log.
   const double negligible = std::log(0x1p-54 / M) - 1;
-  std::vector<double> log_weight(static_cast<size_t>(M)), terms(static_cast<size_t>(M));
+  std::vector<double> log_weight(static_cast<size_t>(M)), second(static_cast<size_t>(T)), best(static_cast<size_t>(T));
   for (int j = 0; j < N; ++j) {
     for (int m = 0; m < M; ++m) log_weight[m] = std::log(model.weights(j, m));
-    const double* columns = component_log_densities.data() + model.component(j, 0) * component_log_densities.outerStride();
+    const double* first_column = component_log_densities.data() + model.component(j, 0) * stride;
+    double* mx = out->col(j).data();  // max_m of the terms, then log b_j
+    // Branch-free passes over the frames (they vectorise): the best term, how many terms
+    // equal it, and the largest of the others.
+    std::fill(mx, mx + T, kLogZero);
+    for (int m = 0; m < M; ++m) {
+      const double* column = first_column + m * stride;
+      const double w = log_weight[m];
+      for (Eigen::Index t = 0; t < T; ++t) mx[t] = std::max(mx[t], column[t] + w);
+    }
+    std::fill(second.begin(), second.end(), kLogZero);
+    std::fill(best.begin(), best.end(), 0.0);
+    for (int m = 0; m < M; ++m) {
+      const double* column = first_column + m * stride;
+      const double w = log_weight[m];
+      // term ≤ mx always, so term < mx is "not a best term" (GCC vectorises < but not ==).
+      for (Eigen::Index t = 0; t < T; ++t) {
+        const double term = column[t] + w;
+        second[t] = std::max(second[t], term < mx[t] ? term : kLogZero);
+        best[t] += term < mx[t] ? 0.0 : 1.0;
+      }
+    }
     for (Eigen::Index t = 0; t < T; ++t) {
-      double mx = kLogZero;
-      for (int m = 0; m < M; ++m) {
-        terms[m] = columns[m * component_log_densities.outerStride() + t] + log_weight[m];
-        mx = std::max(mx, terms[m]);
-      }
-      if (mx == kLogZero) {
-        (*out)(t, j) = kLogZero;
-        continue;
-      }
-      int best = 0;
-      bool exact = true;
-      for (int m = 0; m < M && exact; ++m) {
-        const double d = terms[m] - mx;
-        if (d == 0) ++best;
-        else exact = d < negligible;
-      }
-      if (exact) {
-        (*out)(t, j) = mx + std::log(static_cast<double>(best));
+      if (mx[t] == kLogZero) continue;  // log b = -Inf
+      if (second[t] - mx[t] < negligible) {  // also when second is -Inf
+        mx[t] += best[t] == 1 ? 0.0 : std::log(best[t]);  // log 1 = 0: no call
         continue;
       }
       // exp(0) = 1 and exp below kExpUnderflow = 0 exactly: no call for either.
       double sum = 0;
       for (int m = 0; m < M; ++m) {
-        const double d = terms[m] - mx;
+        const double d = first_column[m * stride + t] + log_weight[m] - mx[t];
         sum += d == 0 ? 1.0 : d > kExpUnderflow ? std::exp(d) : 0.0;
       }
-      (*out)(t, j) = mx + std::log(sum);
+      mx[t] += std::log(sum);
     }
   }
 }
