@@ -19,6 +19,7 @@ namespace {
 constexpr double kNoPruning = std::numeric_limits<double>::infinity();
 constexpr Eigen::Index kAccumulationBlock = 128;  // frames per rank-n update: W [~128, 128] stays in L2
 constexpr int kComponentBlock = 8;  // diagonal accumulation: components per task when parallel
+constexpr int kMaxSequenceTasks = 32;  // E-step tasks when parallel (each keeps its own buffers)
 
 void run_parallel(const ParallelFor& parallel_for, int count, const std::function<void(int)>& body) {
   if (parallel_for) {
@@ -28,14 +29,19 @@ void run_parallel(const ParallelFor& parallel_for, int count, const std::functio
   }
 }
 
-Result<ForwardBackward> run_forward_backward(ForwardBackwardKind kind, const Eigen::MatrixXd& log_b,
-                                             const GmmHmm& model) {
-  if (kind == ForwardBackwardKind::kScaled) {
-    auto scaled = forward_backward_scaled(log_b, model.initial, model.transition);
-    if (scaled.ok()) return scaled;
+// Into *out; scratch: the scaled recursions' buffers.
+Status run_forward_backward(ForwardBackwardKind kind, const Eigen::MatrixXd& log_b, const GmmHmm& model,
+                            const Eigen::MatrixXd* dropped, ScaledScratch* scratch, ForwardBackward* out) {
+  if (kind == ForwardBackwardKind::kScaled || dropped != nullptr) {
+    Status scaled = forward_backward_scaled(log_b, model.initial, model.transition, dropped, scratch, out);
     // A sequence that needs probabilities below double's range: the log domain has them.
+    // (Pruned densities fail instead: the caller recomputes them in full.)
+    if (scaled.ok() || dropped != nullptr) return scaled;
   }
-  return forward_backward_log(log_b, model.initial, model.transition);
+  auto log = forward_backward_log(log_b, model.initial, model.transition);
+  if (!log.ok()) return log.status();
+  *out = std::move(*log);
+  return Status::Ok();
 }
 
 // What the E-step of one sequence leaves behind besides its component posteriors.
@@ -48,22 +54,25 @@ struct SequenceResult {
   int unpruned = 0;                  // 1: the pruning was not certified, done again in full
 };
 
-// One sequence's E-step buffers, kept from iteration to iteration so that, once the sizes
-// are known, the E-step neither allocates nor faults in fresh pages (its matrices are
-// hundreds of kB per sequence, the dense posteriors megabytes).
-struct SequenceScratch {
+// The E-step buffers of one task (a run of consecutive sequences), kept from iteration to
+// iteration so that, once the sizes are known, the E-step neither allocates nor faults in
+// fresh pages. One per task, not per sequence: the memory grows with the parallelism, not
+// with the corpus.
+struct TaskScratch {
   Eigen::MatrixXd log_densities;  // log N_k(o_t) [T_s, K]
   Eigen::MatrixXd dropped;        // full: the pruning bound [T_s, N]
   Eigen::MatrixXd log_b;          // log b_j(o_t) [T_s, N]
-  SparsePosteriors posteriors;    // diagonal: γ_t(j,m) ≥ min_posterior, frame by frame
+  ScaledScratch scaled;
+  ForwardBackward fb;
 };
 
-// What baum_welch() keeps across iterations; sequence s's slots are written by its task only.
+// What baum_welch() keeps across iterations; each slot is written by one task only.
 struct Workspace {
-  std::vector<SequenceScratch> sequences;  // [S]
-  std::vector<SequenceResult> results;     // [S]
-  Eigen::MatrixXd posteriors;              // full: γ_t(j,m) [T, N*M], all frames
-  Eigen::MatrixXd moments;                 // diagonal: [Σ γ x, Σ γ x²] [2D, N*M]
+  std::vector<TaskScratch> tasks;
+  std::vector<SequenceResult> results;        // [S]
+  std::vector<SparsePosteriors> sparse;       // diagonal: γ_t(j,m) ≥ min_posterior per sequence [S]
+  Eigen::MatrixXd posteriors;                 // full: γ_t(j,m) [T, N*M], all frames
+  Eigen::MatrixXd moments;                    // diagonal: [Σ γ x, Σ γ x²] [2D, N*M]
 };
 
 // The training data stacked once: centred frames [T, D] and where each sequence starts.
@@ -134,13 +143,15 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
   const bool diagonal = model.covariance_type == CovarianceType::kDiagonal;
   const Eigen::MatrixXd log_weights = model.weights.unaryExpr([](double w) { return std::log(w); });
   if (!diagonal) work->posteriors.setZero(T, K);  // γ_t(j,m), all frames; 0 where below min_posterior
-  work->sequences.resize(S);
+  // Serial: one task; parallel: runs of consecutive sequences, at most kMaxSequenceTasks.
+  const int tasks = options.parallel_for ? std::min(S, kMaxSequenceTasks) : 1;
+  work->tasks.resize(tasks);
   work->results.resize(S);
+  work->sparse.resize(S);
   std::vector<SequenceResult>& results = work->results;
 
-  run_parallel(options.parallel_for, S, [&](int s) {
+  auto one_sequence = [&](int s, TaskScratch& scratch) {
     SequenceResult& r = results[s];
-    SequenceScratch& scratch = work->sequences[s];
     r = SequenceResult();
     // Pruned densities are certified by the scaled forward-backward (gaussian.h); where it
     // cannot certify them (or is not the one asked for), the sequence is done again in full.
@@ -155,29 +166,32 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
           pruned_component_log_densities(model, *cache, sequences[s], beam, &scratch.dropped, &r.pruned);
     }
     state_log_likelihoods(model, scratch.log_densities, &scratch.log_b);
-    Result<ForwardBackward> fb = Status::Error("not run");
+    ForwardBackward& fb = scratch.fb;
+    Status status = Status::Error("not run");
     if (r.pruned > 0) {
-      fb = forward_backward_scaled_pruned(scratch.log_b, model.initial, model.transition, scratch.dropped);
-      if (!fb.ok()) {
+      status = run_forward_backward(options.forward_backward, scratch.log_b, model, &scratch.dropped,
+                                    &scratch.scaled, &fb);
+      if (!status.ok()) {
         scratch.log_densities = component_log_densities(*cache, sequences[s]);
         state_log_likelihoods(model, scratch.log_densities, &scratch.log_b);
         r.pruned = 0;
         ++r.unpruned;
       }
     }
-    if (r.pruned == 0) fb = run_forward_backward(options.forward_backward, scratch.log_b, model);
-    if (!fb.ok()) {
-      r.status = Status::Error("sequence " + std::to_string(s) + ": " + fb.message());
+    if (r.pruned == 0)
+      status = run_forward_backward(options.forward_backward, scratch.log_b, model, nullptr, &scratch.scaled, &fb);
+    if (!status.ok()) {
+      r.status = Status::Error("sequence " + std::to_string(s) + ": " + status.message());
       return;
     }
-    r.log_likelihood = fb->log_likelihood;
-    r.first_posterior = fb->state_posteriors.row(0).transpose();
-    r.transition_counts = fb->transition_counts;
+    r.log_likelihood = fb.log_likelihood;
+    r.first_posterior = fb.state_posteriors.row(0).transpose();
+    r.transition_counts = fb.transition_counts;
     if (diagonal) {
-      SparsePosteriors& p = scratch.posteriors;
+      SparsePosteriors& p = work->sparse[s];
       p.clear();
       Eigen::Index row = 0;
-      component_posteriors(model, log_weights, fb->state_posteriors, scratch.log_densities, scratch.log_b,
+      component_posteriors(model, log_weights, fb.state_posteriors, scratch.log_densities, scratch.log_b,
                            options.min_posterior, [&](Eigen::Index t, int k, double v) {
                              for (; row < t; ++row) p.row_start.push_back(static_cast<Eigen::Index>(p.gamma.size()));
                              p.component.push_back(k);
@@ -186,9 +200,14 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
       for (; row < sequences[s].rows(); ++row) p.row_start.push_back(static_cast<Eigen::Index>(p.gamma.size()));
     } else {
       auto rows = work->posteriors.middleRows(data.offsets[s], sequences[s].rows());
-      component_posteriors(model, log_weights, fb->state_posteriors, scratch.log_densities, scratch.log_b,
+      component_posteriors(model, log_weights, fb.state_posteriors, scratch.log_densities, scratch.log_b,
                            options.min_posterior, [&](Eigen::Index t, int k, double v) { rows(t, k) = v; });
     }
+  };
+  run_parallel(options.parallel_for, tasks, [&](int task) {
+    const int first = static_cast<int>(static_cast<long>(S) * task / tasks);
+    const int last = static_cast<int>(static_cast<long>(S) * (task + 1) / tasks);
+    for (int s = first; s < last; ++s) one_sequence(s, work->tasks[task]);
   });
 
   double log_likelihood = 0;
@@ -257,7 +276,7 @@ Result<double> expectation(const std::vector<Eigen::MatrixXd>& sequences, const 
     run_parallel(options.parallel_for, blocks, [&](int b) {
       const int k_begin = b * per_block, k_end = std::min(K, k_begin + per_block);
       for (int s = 0; s < S; ++s)
-        accumulate_posterior_moments(work->sequences[s].posteriors,
+        accumulate_posterior_moments(work->sparse[s],
                                      data.transposed.middleCols(data.offsets[s], sequences[s].rows()), k_begin,
                                      k_end, work->moments, stats->occupancy.data(), used.data(), options.kernel);
     });
@@ -349,9 +368,10 @@ Result<double> sequence_log_likelihood(const GmmHmm& model, const Eigen::Ref<con
   auto cache = make_gaussian_cache(model);
   if (!cache.ok()) return cache.status();
   const Eigen::MatrixXd log_b = state_log_likelihoods(model, component_log_densities(*cache, X));
-  auto fb = run_forward_backward(kind, log_b, model);
-  if (!fb.ok()) return fb.status();
-  return fb->log_likelihood;
+  ScaledScratch scratch;
+  ForwardBackward fb;
+  AVHMM_RETURN_IF_ERROR(run_forward_backward(kind, log_b, model, nullptr, &scratch, &fb));
+  return fb.log_likelihood;
 }
 
 }  // namespace avhmm

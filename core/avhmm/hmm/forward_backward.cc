@@ -1,6 +1,7 @@
 #include "avhmm/hmm/forward_backward.h"
 
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -302,26 +303,41 @@ Status scaled_forward(const Eigen::Ref<const Eigen::MatrixXd>& shape, const Eige
 
 namespace {
 
-Result<ForwardBackward> scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, const Eigen::VectorXd& initial,
-                               const Eigen::MatrixXd& transition, const Eigen::MatrixXd* dropped) {
+Status scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, const Eigen::VectorXd& initial,
+              const Eigen::MatrixXd& transition, const Eigen::MatrixXd* dropped, ScaledScratch& w,
+              ForwardBackward* out) {
   AVHMM_RETURN_IF_ERROR(check_inputs("forward_backward_scaled", log_emission, initial, transition));
+  if (dropped != nullptr && (dropped->rows() != log_emission.rows() || dropped->cols() != log_emission.cols()))
+    return Status::Error("forward_backward_scaled: dropped is " + std::to_string(dropped->rows()) + "x" +
+                         std::to_string(dropped->cols()) + ", expected the log_emission's " +
+                         std::to_string(log_emission.rows()) + "x" + std::to_string(log_emission.cols()));
   const Eigen::Index T = log_emission.rows(), N = initial.size();
-  const Eigen::MatrixXd offset = log_emission.transpose();  // [N, T]
-  const Eigen::MatrixXd shape = (offset.array() > kLogZero).cast<double>();
-  const Eigen::MatrixXd at = transition.transpose();
-  Eigen::MatrixXd b(N, T), alpha(N, T), beta(N, T);  // b: b_j(o_t) / exp(m_t)
-  Eigen::VectorXd scale(T), frame_offset(T), predicted(N), lost(T);
-  AVHMM_RETURN_IF_ERROR(scaled_forward(shape, offset, initial, at, b, alpha, scale, frame_offset, predicted, lost));
+  w.offset = log_emission.transpose();  // [N, T]
+  w.shape = (w.offset.array() > kLogZero).cast<double>();
+  w.transition_transposed = transition.transpose();
+  const Eigen::MatrixXd& offset = w.offset;
+  const Eigen::MatrixXd& at = w.transition_transposed;
+  Eigen::MatrixXd &b = w.linear, &alpha = w.alpha, &beta = w.beta;  // b: b_j(o_t) / exp(m_t)
+  b.resize(N, T);
+  alpha.resize(N, T);
+  beta.resize(N, T);
+  Eigen::VectorXd &scale = w.scale, &frame_offset = w.frame_offset, &predicted = w.predicted, &lost = w.lost;
+  scale.resize(T);
+  frame_offset.resize(T);
+  predicted.resize(N);
+  lost.resize(T);
+  AVHMM_RETURN_IF_ERROR(scaled_forward(w.shape, offset, initial, at, b, alpha, scale, frame_offset, predicted, lost));
   // Backward with the same scale factors: β̂_t = A (b_{t+1} ∘ β̂_{t+1}) / c_{t+1}.
   beta.col(T - 1).setOnes();
-  Eigen::MatrixXd weighted(N, T);  // b_t ∘ β̂_t / c_t, reused for ξ
+  Eigen::MatrixXd& weighted = w.weighted;  // b_t ∘ β̂_t / c_t [N, T], reused for ξ
+  weighted.resize(N, T);
   weighted.col(T - 1) = b.col(T - 1) / scale[T - 1];
   for (Eigen::Index t = T - 2; t >= 0; --t) {
     multiply_by_columns(transition, &weighted(0, t + 1), &beta(0, t));
     weighted.col(t) = b.col(t).cwiseProduct(beta.col(t)) / scale[t];
   }
-  ForwardBackward out;
-  Eigen::MatrixXd gamma = alpha.cwiseProduct(beta);
+  Eigen::MatrixXd& gamma = w.gamma;
+  gamma = alpha.cwiseProduct(beta);
   const double unnormalised_loss = backward_loss(N, 1.0);  // β̂ carries the forward factors
   double certificate = 0;
   for (Eigen::Index t = 0; t < T; ++t) {
@@ -342,15 +358,23 @@ Result<ForwardBackward> scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emis
     }
   }
   if (!(certificate <= kPosteriorTolerance)) return certificate_exceeded(certificate);
-  out.state_posteriors = gamma.transpose();
+  out->state_posteriors = gamma.transpose();
   // Σ_t ξ_t = A ∘ (Σ_t α̂_t (b_{t+1} ∘ β̂_{t+1} / c_{t+1})ᵀ): one matrix product.
   if (T > 1)
-    out.transition_counts =
+    out->transition_counts =
         transition.cwiseProduct(alpha.leftCols(T - 1) * weighted.rightCols(T - 1).transpose());
   else
-    out.transition_counts = Eigen::MatrixXd::Zero(N, N);
-  if (!out.transition_counts.allFinite()) return underflow_at(T - 1, 0.0);
-  out.log_likelihood = scale.array().log().sum() + frame_offset.sum();
+    out->transition_counts = Eigen::MatrixXd::Zero(N, N);
+  if (!out->transition_counts.allFinite()) return underflow_at(T - 1, 0.0);
+  out->log_likelihood = scale.array().log().sum() + frame_offset.sum();
+  return Status::Ok();
+}
+
+Result<ForwardBackward> scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, const Eigen::VectorXd& initial,
+                               const Eigen::MatrixXd& transition, const Eigen::MatrixXd* dropped) {
+  ScaledScratch scratch;
+  ForwardBackward out;
+  AVHMM_RETURN_IF_ERROR(scaled(log_emission, initial, transition, dropped, scratch, &out));
   return out;
 }
 
@@ -366,11 +390,14 @@ Result<ForwardBackward> forward_backward_scaled_pruned(const Eigen::Ref<const Ei
                                                        const Eigen::VectorXd& initial,
                                                        const Eigen::MatrixXd& transition,
                                                        const Eigen::MatrixXd& dropped) {
-  if (dropped.rows() != log_emission.rows() || dropped.cols() != log_emission.cols())
-    return Status::Error("forward_backward_scaled: dropped is " + std::to_string(dropped.rows()) + "x" +
-                         std::to_string(dropped.cols()) + ", expected the log_emission's " +
-                         std::to_string(log_emission.rows()) + "x" + std::to_string(log_emission.cols()));
   return scaled(log_emission, initial, transition, &dropped);
+}
+
+Status forward_backward_scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, const Eigen::VectorXd& initial,
+                               const Eigen::MatrixXd& transition, const Eigen::MatrixXd* dropped,
+                               ScaledScratch* scratch, ForwardBackward* out) {
+  assert(scratch != nullptr && out != nullptr);
+  return scaled(log_emission, initial, transition, dropped, *scratch, out);
 }
 
 Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>& shape,

@@ -60,6 +60,20 @@ Result<ForwardBackward> forward_backward_scaled_pruned(const Eigen::Ref<const Ei
                                                        const Eigen::MatrixXd& transition,
                                                        const Eigen::MatrixXd& dropped);
 
+// Buffers of forward_backward_scaled, kept by a caller that runs it on many sequences
+// (Baum-Welch) so that, once the sizes settle, a call allocates nothing: all scratch, [N, T]
+// or [T] (frames are columns), overwritten by every call.
+struct ScaledScratch {
+  Eigen::MatrixXd offset, shape, linear, alpha, beta, weighted, gamma, transition_transposed;
+  Eigen::VectorXd scale, frame_offset, predicted, lost;
+};
+
+// forward_backward_scaled (dropped null) or forward_backward_scaled_pruned (dropped [T, N])
+// into *out with the caller's scratch: the same numbers and failures.
+Status forward_backward_scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, const Eigen::VectorXd& initial,
+                               const Eigen::MatrixXd& transition, const Eigen::MatrixXd* dropped,
+                               ScaledScratch* scratch, ForwardBackward* out);
+
 // Scratch and results of forward_backward_scaled_emissions, kept by the caller so that
 // repeated E-steps (HMM inversion's EM, streaming windows) allocate nothing once sizes settle.
 struct ScaledRecursions {
