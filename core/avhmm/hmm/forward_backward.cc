@@ -8,6 +8,7 @@
 #include <string>
 
 #include "avhmm/common/log_math.h"
+#include "avhmm/hmm/avx2_kernel.h"
 
 namespace avhmm {
 namespace {
@@ -127,10 +128,49 @@ Result<ForwardBackward> forward_backward_log_posteriors(const Eigen::Ref<const E
 
 namespace {
 
+#if AVHMM_AVX2_KERNEL
+// The portable loop below with the rows in V registers of four (the last one masked), held
+// there over all columns: per row the same products and sums in the same order, each
+// rounded once (no FMA), so the same bits on any CPU; only fewer instructions and no
+// store-to-load chain through out. Chosen by the CPU, not by ProjectionKernel, for that reason.
+template <int V>
+__attribute__((target("avx2"))) void multiply_by_columns_avx2(const double* matrix, Eigen::Index n,
+                                                             Eigen::Index cols, const double* v, double* out) {
+  __m256d acc[V];
+  for (int r = 0; r < V; ++r) acc[r] = _mm256_setzero_pd();
+  const long long tail = static_cast<long long>(n) - 4 * (V - 1);  // 1…4 rows in the last register
+  const __m256i mask = _mm256_cmpgt_epi64(_mm256_set1_epi64x(tail), _mm256_setr_epi64x(0, 1, 2, 3));
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    const double x = v[j];
+    if (x == 0) continue;
+    const double* column = matrix + j * n;
+    const __m256d xv = _mm256_set1_pd(x);
+    for (int r = 0; r + 1 < V; ++r)
+      acc[r] = _mm256_add_pd(acc[r], _mm256_mul_pd(xv, _mm256_loadu_pd(column + 4 * r)));
+    acc[V - 1] = _mm256_add_pd(acc[V - 1], _mm256_mul_pd(xv, _mm256_maskload_pd(column + 4 * (V - 1), mask)));
+  }
+  for (int r = 0; r + 1 < V; ++r) _mm256_storeu_pd(out + 4 * r, acc[r]);
+  _mm256_maskstore_pd(out + 4 * (V - 1), mask, acc[V - 1]);
+}
+#endif
+
 // out = matrix · v [N], column by column, skipping v's zeros. At N ≈ 2–20 Eigen's general
 // GEMV spends more on blocking than on the products; this loop vectorises over the rows.
 void multiply_by_columns(const Eigen::MatrixXd& matrix, const double* v, double* out) {
   const Eigen::Index n = matrix.rows();
+#if AVHMM_AVX2_KERNEL
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2 && n >= 1 && n <= 24) {
+    switch ((n + 3) / 4) {
+      case 1: return multiply_by_columns_avx2<1>(matrix.data(), n, matrix.cols(), v, out);
+      case 2: return multiply_by_columns_avx2<2>(matrix.data(), n, matrix.cols(), v, out);
+      case 3: return multiply_by_columns_avx2<3>(matrix.data(), n, matrix.cols(), v, out);
+      case 4: return multiply_by_columns_avx2<4>(matrix.data(), n, matrix.cols(), v, out);
+      case 5: return multiply_by_columns_avx2<5>(matrix.data(), n, matrix.cols(), v, out);
+      default: return multiply_by_columns_avx2<6>(matrix.data(), n, matrix.cols(), v, out);
+    }
+  }
+#endif
   for (Eigen::Index i = 0; i < n; ++i) out[i] = 0;
   for (Eigen::Index j = 0; j < matrix.cols(); ++j) {
     const double x = v[j];
