@@ -133,6 +133,8 @@ namespace {
 // there over all columns: per row the same products and sums in the same order, each
 // rounded once (no FMA), so the same bits on any CPU; only fewer instructions and no
 // store-to-load chain through out. Chosen by the CPU, not by ProjectionKernel, for that reason.
+// The matrix is finite (a validated model's transition probabilities), so a zero of v
+// adds +0 · finite = +0, which leaves every sum as the portable loop's skip does.
 template <int V>
 __attribute__((target("avx2"))) void multiply_by_columns_avx2(const double* matrix, Eigen::Index n,
                                                              Eigen::Index cols, const double* v, double* out) {
@@ -141,10 +143,8 @@ __attribute__((target("avx2"))) void multiply_by_columns_avx2(const double* matr
   const long long tail = static_cast<long long>(n) - 4 * (V - 1);  // 1…4 rows in the last register
   const __m256i mask = _mm256_cmpgt_epi64(_mm256_set1_epi64x(tail), _mm256_setr_epi64x(0, 1, 2, 3));
   for (Eigen::Index j = 0; j < cols; ++j) {
-    const double x = v[j];
-    if (x == 0) continue;
-    const double* column = matrix + j * n;
-    const __m256d xv = _mm256_set1_pd(x);
+    const double* column = matrix + j * n;  // x = 0 adds +0: no branch (the matrix is finite)
+    const __m256d xv = _mm256_set1_pd(v[j]);
     for (int r = 0; r + 1 < V; ++r)
       acc[r] = _mm256_add_pd(acc[r], _mm256_mul_pd(xv, _mm256_loadu_pd(column + 4 * r)));
     acc[V - 1] = _mm256_add_pd(acc[V - 1], _mm256_mul_pd(xv, _mm256_maskload_pd(column + 4 * (V - 1), mask)));
