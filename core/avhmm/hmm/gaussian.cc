@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 
 #include "avhmm/common/log_math.h"
+#include "avhmm/hmm/avx2_kernel.h"
 
 namespace avhmm {
 namespace {
@@ -157,6 +158,79 @@ Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const Gaussi
   return out;
 }
 
+namespace {
+
+// The branch-free passes of state_log_likelihoods over one state's M columns [T]: mx = max_m
+// of the terms c_m + w_m, best = how many equal it, second = the largest of the others
+// (-Inf if none). AVX2 where the CPU has it: additions, comparisons and selections only,
+// which are exact, so the same bits as the portable loops.
+#if AVHMM_AVX2_KERNEL
+__attribute__((target("avx2"))) void mixture_extremes_avx2(const double* first_column, Eigen::Index stride,
+                                                         const double* log_weight, int M, Eigen::Index T, double* mx,
+                                                         double* second, double* best) {
+  const __m256d zero_log = _mm256_set1_pd(kLogZero), one = _mm256_set1_pd(1.0);
+  Eigen::Index t = 0;
+  for (; t + 4 <= T; t += 4) {
+    __m256d top = zero_log;
+    for (int m = 0; m < M; ++m) {  // std::max(top, term) = term > top ? term : top
+      const __m256d term = _mm256_add_pd(_mm256_loadu_pd(first_column + m * stride + t), _mm256_set1_pd(log_weight[m]));
+      top = _mm256_max_pd(term, top);
+    }
+    __m256d other = zero_log, count = _mm256_setzero_pd();
+    for (int m = 0; m < M; ++m) {
+      const __m256d term = _mm256_add_pd(_mm256_loadu_pd(first_column + m * stride + t), _mm256_set1_pd(log_weight[m]));
+      const __m256d below = _mm256_cmp_pd(term, top, _CMP_LT_OQ);
+      other = _mm256_max_pd(_mm256_blendv_pd(zero_log, term, below), other);
+      count = _mm256_add_pd(count, _mm256_andnot_pd(below, one));
+    }
+    _mm256_storeu_pd(mx + t, top);
+    _mm256_storeu_pd(second + t, other);
+    _mm256_storeu_pd(best + t, count);
+  }
+  for (; t < T; ++t) {
+    double top = kLogZero, other = kLogZero, count = 0;
+    for (int m = 0; m < M; ++m) top = std::max(top, first_column[m * stride + t] + log_weight[m]);
+    for (int m = 0; m < M; ++m) {
+      const double term = first_column[m * stride + t] + log_weight[m];
+      other = std::max(other, term < top ? term : kLogZero);
+      count += term < top ? 0.0 : 1.0;
+    }
+    mx[t] = top;
+    second[t] = other;
+    best[t] = count;
+  }
+}
+
+const bool kHasAvx2 = __builtin_cpu_supports("avx2");
+#endif
+
+void mixture_extremes(const double* first_column, Eigen::Index stride, const double* log_weight, int M, Eigen::Index T,
+                      double* mx, double* second, double* best) {
+#if AVHMM_AVX2_KERNEL
+  if (kHasAvx2) return mixture_extremes_avx2(first_column, stride, log_weight, M, T, mx, second, best);
+#endif
+  std::fill(mx, mx + T, kLogZero);
+  for (int m = 0; m < M; ++m) {
+    const double* column = first_column + m * stride;
+    const double w = log_weight[m];
+    for (Eigen::Index t = 0; t < T; ++t) mx[t] = std::max(mx[t], column[t] + w);
+  }
+  std::fill(second, second + T, kLogZero);
+  std::fill(best, best + T, 0.0);
+  for (int m = 0; m < M; ++m) {
+    const double* column = first_column + m * stride;
+    const double w = log_weight[m];
+    // term ≤ mx always, so term < mx is "not a best term" (GCC vectorises < but not ==).
+    for (Eigen::Index t = 0; t < T; ++t) {
+      const double term = column[t] + w;
+      second[t] = std::max(second[t], term < mx[t] ? term : kLogZero);
+      best[t] += term < mx[t] ? 0.0 : 1.0;
+    }
+  }
+}
+
+}  // namespace
+
 Eigen::MatrixXd state_log_likelihoods(const GmmHmm& model,
                                       const Eigen::Ref<const Eigen::MatrixXd>& component_log_densities) {
   Eigen::MatrixXd out;
@@ -181,24 +255,7 @@ void state_log_likelihoods(const GmmHmm& model, const Eigen::Ref<const Eigen::Ma
     double* mx = out->col(j).data();  // max_m of the terms, then log b_j
     // Branch-free passes over the frames (they vectorise): the best term, how many terms
     // equal it, and the largest of the others.
-    std::fill(mx, mx + T, kLogZero);
-    for (int m = 0; m < M; ++m) {
-      const double* column = first_column + m * stride;
-      const double w = log_weight[m];
-      for (Eigen::Index t = 0; t < T; ++t) mx[t] = std::max(mx[t], column[t] + w);
-    }
-    std::fill(second.begin(), second.end(), kLogZero);
-    std::fill(best.begin(), best.end(), 0.0);
-    for (int m = 0; m < M; ++m) {
-      const double* column = first_column + m * stride;
-      const double w = log_weight[m];
-      // term ≤ mx always, so term < mx is "not a best term" (GCC vectorises < but not ==).
-      for (Eigen::Index t = 0; t < T; ++t) {
-        const double term = column[t] + w;
-        second[t] = std::max(second[t], term < mx[t] ? term : kLogZero);
-        best[t] += term < mx[t] ? 0.0 : 1.0;
-      }
-    }
+    mixture_extremes(first_column, stride, log_weight.data(), M, T, mx, second.data(), best.data());
     for (Eigen::Index t = 0; t < T; ++t) {
       if (mx[t] == kLogZero) continue;  // log b = -Inf
       if (second[t] - mx[t] < negligible) {  // also when second is -Inf
