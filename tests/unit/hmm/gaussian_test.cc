@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -103,6 +104,45 @@ Eigen::MatrixXd frames_from(const GmmHmm& model, int T, unsigned seed) {
 // below the frame's best, with the dropped mass bounded per state; with that bound the
 // scaled forward-backward certifies the result, and the state posteriors and log P(O | λ)
 // agree with the unpruned ones to rounding.
+// The shortcuts of state_log_likelihoods (no exp where the other mixtures are negligible,
+// the count of tied best terms, -Inf) against the literal log Σ_m c_jm N_jm in long
+// double, at frame counts that leave every remainder of a 4-frame register.
+TEST(StateLogLikelihoods, ShortcutsEqualTheLiteralMixtureSum) {
+  GmmHmm model;
+  model.initial = Eigen::VectorXd::Constant(2, 0.5);
+  model.weights.resize(2, 3);
+  model.weights << 0.5, 0.3, 0.2, 0.0, 0.6, 0.4;  // state 1's first mixture has weight 0
+  const double log_weight[2][3] = {{std::log(0.5), std::log(0.3), std::log(0.2)},
+                                   {kLogZero, std::log(0.6), std::log(0.4)}};
+  // Per frame, the three mixtures' terms c_jm + log N_jm relative to a base: far apart, tied,
+  // close, impossible.
+  const double patterns[][3] = {{0, -60, -800}, {-45, 0, -39}, {0, 0, -100},   {-3, 0, -1},
+                                {kLogZero, kLogZero, kLogZero}, {-20, kLogZero, 0}, {0, -38.5, -41}};
+  for (int T : {1, 3, 4, 5, 7, 8, 9}) {
+    SCOPED_TRACE("T=" + std::to_string(T));
+    Eigen::MatrixXd densities(T, 6);
+    for (int t = 0; t < T; ++t)
+      for (int j = 0; j < 2; ++j)
+        for (int m = 0; m < 3; ++m) {
+          const double term = -1234.5 + 7 * t + patterns[(t + 3 * j) % 7][m];
+          densities(t, 3 * j + m) = m == 0 && j == 1 ? -50.0 : term - log_weight[j][m];
+        }
+    const Eigen::MatrixXd got = state_log_likelihoods(model, densities);
+    for (int t = 0; t < T; ++t)
+      for (int j = 0; j < 2; ++j) {
+        long double mx = -INFINITY, sum = 0;
+        for (int m = 0; m < 3; ++m) mx = std::max<long double>(mx, densities(t, 3 * j + m) + log_weight[j][m]);
+        if (mx == -INFINITY) {
+          EXPECT_EQ(got(t, j), kLogZero) << "t=" << t << " j=" << j;
+          continue;
+        }
+        for (int m = 0; m < 3; ++m) sum += std::exp(static_cast<long double>(densities(t, 3 * j + m) + log_weight[j][m]) - mx);
+        EXPECT_NEAR(got(t, j), static_cast<double>(mx + std::log(sum)), 1e-12) << "t=" << t << " j=" << j;
+        if (sum < 1 + 1e-16L) EXPECT_EQ(got(t, j), static_cast<double>(mx)) << "t=" << t << " j=" << j;  // one best by far
+      }
+  }
+}
+
 TEST(PrunedDensities, PruneOnlyBeyondTheBeamBoundTheDroppedMassAndKeepPosteriors) {
   GmmHmm model = random_model(3, 2, 12, CovarianceType::kFull, 8);
   model.means *= 3.0;  // components hundreds of nats apart
