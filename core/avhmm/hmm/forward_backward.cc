@@ -1,12 +1,14 @@
 #include "avhmm/hmm/forward_backward.h"
 
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
 
 #include "avhmm/common/log_math.h"
+#include "avhmm/hmm/avx2_kernel.h"
 
 namespace avhmm {
 namespace {
@@ -126,10 +128,49 @@ Result<ForwardBackward> forward_backward_log_posteriors(const Eigen::Ref<const E
 
 namespace {
 
+#if AVHMM_AVX2_KERNEL
+// The portable loop below with the rows in V registers of four (the last one masked), held
+// there over all columns: per row the same products and sums in the same order, each
+// rounded once (no FMA), so the same bits on any CPU; only fewer instructions and no
+// store-to-load chain through out. Chosen by the CPU, not by ProjectionKernel, for that reason.
+// The matrix is finite (a validated model's transition probabilities), so a zero of v
+// adds +0 · finite = +0, which leaves every sum as the portable loop's skip does.
+template <int V>
+__attribute__((target("avx2"))) void multiply_by_columns_avx2(const double* matrix, Eigen::Index n,
+                                                             Eigen::Index cols, const double* v, double* out) {
+  __m256d acc[V];
+  for (int r = 0; r < V; ++r) acc[r] = _mm256_setzero_pd();
+  const long long tail = static_cast<long long>(n) - 4 * (V - 1);  // 1…4 rows in the last register
+  const __m256i mask = _mm256_cmpgt_epi64(_mm256_set1_epi64x(tail), _mm256_setr_epi64x(0, 1, 2, 3));
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    const double* column = matrix + j * n;  // x = 0 adds +0: no branch (the matrix is finite)
+    const __m256d xv = _mm256_set1_pd(v[j]);
+    for (int r = 0; r + 1 < V; ++r)
+      acc[r] = _mm256_add_pd(acc[r], _mm256_mul_pd(xv, _mm256_loadu_pd(column + 4 * r)));
+    acc[V - 1] = _mm256_add_pd(acc[V - 1], _mm256_mul_pd(xv, _mm256_maskload_pd(column + 4 * (V - 1), mask)));
+  }
+  for (int r = 0; r + 1 < V; ++r) _mm256_storeu_pd(out + 4 * r, acc[r]);
+  _mm256_maskstore_pd(out + 4 * (V - 1), mask, acc[V - 1]);
+}
+#endif
+
 // out = matrix · v [N], column by column, skipping v's zeros. At N ≈ 2–20 Eigen's general
 // GEMV spends more on blocking than on the products; this loop vectorises over the rows.
 void multiply_by_columns(const Eigen::MatrixXd& matrix, const double* v, double* out) {
   const Eigen::Index n = matrix.rows();
+#if AVHMM_AVX2_KERNEL
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2 && n >= 1 && n <= 24) {
+    switch ((n + 3) / 4) {
+      case 1: return multiply_by_columns_avx2<1>(matrix.data(), n, matrix.cols(), v, out);
+      case 2: return multiply_by_columns_avx2<2>(matrix.data(), n, matrix.cols(), v, out);
+      case 3: return multiply_by_columns_avx2<3>(matrix.data(), n, matrix.cols(), v, out);
+      case 4: return multiply_by_columns_avx2<4>(matrix.data(), n, matrix.cols(), v, out);
+      case 5: return multiply_by_columns_avx2<5>(matrix.data(), n, matrix.cols(), v, out);
+      default: return multiply_by_columns_avx2<6>(matrix.data(), n, matrix.cols(), v, out);
+    }
+  }
+#endif
   for (Eigen::Index i = 0; i < n; ++i) out[i] = 0;
   for (Eigen::Index j = 0; j < matrix.cols(); ++j) {
     const double x = v[j];
@@ -302,26 +343,41 @@ Status scaled_forward(const Eigen::Ref<const Eigen::MatrixXd>& shape, const Eige
 
 namespace {
 
-Result<ForwardBackward> scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, const Eigen::VectorXd& initial,
-                               const Eigen::MatrixXd& transition, const Eigen::MatrixXd* dropped) {
+Status scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, const Eigen::VectorXd& initial,
+              const Eigen::MatrixXd& transition, const Eigen::MatrixXd* dropped, ScaledScratch& w,
+              ForwardBackward* out) {
   AVHMM_RETURN_IF_ERROR(check_inputs("forward_backward_scaled", log_emission, initial, transition));
+  if (dropped != nullptr && (dropped->rows() != log_emission.rows() || dropped->cols() != log_emission.cols()))
+    return Status::Error("forward_backward_scaled: dropped is " + std::to_string(dropped->rows()) + "x" +
+                         std::to_string(dropped->cols()) + ", expected the log_emission's " +
+                         std::to_string(log_emission.rows()) + "x" + std::to_string(log_emission.cols()));
   const Eigen::Index T = log_emission.rows(), N = initial.size();
-  const Eigen::MatrixXd offset = log_emission.transpose();  // [N, T]
-  const Eigen::MatrixXd shape = (offset.array() > kLogZero).cast<double>();
-  const Eigen::MatrixXd at = transition.transpose();
-  Eigen::MatrixXd b(N, T), alpha(N, T), beta(N, T);  // b: b_j(o_t) / exp(m_t)
-  Eigen::VectorXd scale(T), frame_offset(T), predicted(N), lost(T);
-  AVHMM_RETURN_IF_ERROR(scaled_forward(shape, offset, initial, at, b, alpha, scale, frame_offset, predicted, lost));
+  w.offset = log_emission.transpose();  // [N, T]
+  w.shape = (w.offset.array() > kLogZero).cast<double>();
+  w.transition_transposed = transition.transpose();
+  const Eigen::MatrixXd& offset = w.offset;
+  const Eigen::MatrixXd& at = w.transition_transposed;
+  Eigen::MatrixXd &b = w.linear, &alpha = w.alpha, &beta = w.beta;  // b: b_j(o_t) / exp(m_t)
+  b.resize(N, T);
+  alpha.resize(N, T);
+  beta.resize(N, T);
+  Eigen::VectorXd &scale = w.scale, &frame_offset = w.frame_offset, &predicted = w.predicted, &lost = w.lost;
+  scale.resize(T);
+  frame_offset.resize(T);
+  predicted.resize(N);
+  lost.resize(T);
+  AVHMM_RETURN_IF_ERROR(scaled_forward(w.shape, offset, initial, at, b, alpha, scale, frame_offset, predicted, lost));
   // Backward with the same scale factors: β̂_t = A (b_{t+1} ∘ β̂_{t+1}) / c_{t+1}.
   beta.col(T - 1).setOnes();
-  Eigen::MatrixXd weighted(N, T);  // b_t ∘ β̂_t / c_t, reused for ξ
+  Eigen::MatrixXd& weighted = w.weighted;  // b_t ∘ β̂_t / c_t [N, T], reused for ξ
+  weighted.resize(N, T);
   weighted.col(T - 1) = b.col(T - 1) / scale[T - 1];
   for (Eigen::Index t = T - 2; t >= 0; --t) {
     multiply_by_columns(transition, &weighted(0, t + 1), &beta(0, t));
     weighted.col(t) = b.col(t).cwiseProduct(beta.col(t)) / scale[t];
   }
-  ForwardBackward out;
-  Eigen::MatrixXd gamma = alpha.cwiseProduct(beta);
+  Eigen::MatrixXd& gamma = w.gamma;
+  gamma = alpha.cwiseProduct(beta);
   const double unnormalised_loss = backward_loss(N, 1.0);  // β̂ carries the forward factors
   double certificate = 0;
   for (Eigen::Index t = 0; t < T; ++t) {
@@ -342,15 +398,23 @@ Result<ForwardBackward> scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emis
     }
   }
   if (!(certificate <= kPosteriorTolerance)) return certificate_exceeded(certificate);
-  out.state_posteriors = gamma.transpose();
+  out->state_posteriors = gamma.transpose();
   // Σ_t ξ_t = A ∘ (Σ_t α̂_t (b_{t+1} ∘ β̂_{t+1} / c_{t+1})ᵀ): one matrix product.
   if (T > 1)
-    out.transition_counts =
+    out->transition_counts =
         transition.cwiseProduct(alpha.leftCols(T - 1) * weighted.rightCols(T - 1).transpose());
   else
-    out.transition_counts = Eigen::MatrixXd::Zero(N, N);
-  if (!out.transition_counts.allFinite()) return underflow_at(T - 1, 0.0);
-  out.log_likelihood = scale.array().log().sum() + frame_offset.sum();
+    out->transition_counts = Eigen::MatrixXd::Zero(N, N);
+  if (!out->transition_counts.allFinite()) return underflow_at(T - 1, 0.0);
+  out->log_likelihood = scale.array().log().sum() + frame_offset.sum();
+  return Status::Ok();
+}
+
+Result<ForwardBackward> scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, const Eigen::VectorXd& initial,
+                               const Eigen::MatrixXd& transition, const Eigen::MatrixXd* dropped) {
+  ScaledScratch scratch;
+  ForwardBackward out;
+  AVHMM_RETURN_IF_ERROR(scaled(log_emission, initial, transition, dropped, scratch, &out));
   return out;
 }
 
@@ -366,11 +430,14 @@ Result<ForwardBackward> forward_backward_scaled_pruned(const Eigen::Ref<const Ei
                                                        const Eigen::VectorXd& initial,
                                                        const Eigen::MatrixXd& transition,
                                                        const Eigen::MatrixXd& dropped) {
-  if (dropped.rows() != log_emission.rows() || dropped.cols() != log_emission.cols())
-    return Status::Error("forward_backward_scaled: dropped is " + std::to_string(dropped.rows()) + "x" +
-                         std::to_string(dropped.cols()) + ", expected the log_emission's " +
-                         std::to_string(log_emission.rows()) + "x" + std::to_string(log_emission.cols()));
   return scaled(log_emission, initial, transition, &dropped);
+}
+
+Status forward_backward_scaled(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, const Eigen::VectorXd& initial,
+                               const Eigen::MatrixXd& transition, const Eigen::MatrixXd* dropped,
+                               ScaledScratch* scratch, ForwardBackward* out) {
+  assert(scratch != nullptr && out != nullptr);
+  return scaled(log_emission, initial, transition, dropped, *scratch, out);
 }
 
 Status forward_backward_scaled_emissions(const Eigen::Ref<const Eigen::MatrixXd>& shape,

@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 
 #include "avhmm/common/log_math.h"
+#include "avhmm/hmm/avx2_kernel.h"
 
 namespace avhmm {
 namespace {
@@ -250,34 +251,119 @@ Eigen::MatrixXd pruned_component_log_densities(const GmmHmm& model, const Gaussi
   return out;
 }
 
-Eigen::MatrixXd state_log_likelihoods(const GmmHmm& model,
-                                      const Eigen::Ref<const Eigen::MatrixXd>& component_log_densities) {
-  const int N = model.num_states(), M = model.num_mixtures();
-  assert(component_log_densities.cols() == N * M);
-  const Eigen::Index T = component_log_densities.rows();
-  Eigen::MatrixXd out(T, N);
-  Eigen::MatrixXd terms(T, M);
-  for (int j = 0; j < N; ++j) {
-    for (int m = 0; m < M; ++m)
-      terms.col(m) = component_log_densities.col(model.component(j, m)).array() +
-                     std::log(model.weights(j, m));
-    const Eigen::VectorXd mx = terms.rowwise().maxCoeff();
+namespace {
+
+// The branch-free passes of state_log_likelihoods over one state's M columns [T]: mx = max_m
+// of the terms c_m + w_m, best = how many equal it, second = the largest of the others
+// (-Inf if none). AVX2 where the CPU has it: additions, comparisons and selections only,
+// which are exact, so the same bits as the portable loops.
+#if AVHMM_AVX2_KERNEL
+__attribute__((target("avx2"))) void mixture_extremes_avx2(const double* first_column, Eigen::Index stride,
+                                                         const double* log_weight, int M, Eigen::Index T, double* mx,
+                                                         double* second, double* best) {
+  const __m256d zero_log = _mm256_set1_pd(kLogZero), one = _mm256_set1_pd(1.0);
+  Eigen::Index t = 0;
+  for (; t + 4 <= T; t += 4) {
+    __m256d top = zero_log;
+    for (int m = 0; m < M; ++m) {  // std::max(top, term) = term > top ? term : top
+      const __m256d term = _mm256_add_pd(_mm256_loadu_pd(first_column + m * stride + t), _mm256_set1_pd(log_weight[m]));
+      top = _mm256_max_pd(term, top);
+    }
+    __m256d other = zero_log, count = _mm256_setzero_pd();
+    for (int m = 0; m < M; ++m) {
+      const __m256d term = _mm256_add_pd(_mm256_loadu_pd(first_column + m * stride + t), _mm256_set1_pd(log_weight[m]));
+      const __m256d below = _mm256_cmp_pd(term, top, _CMP_LT_OQ);
+      other = _mm256_max_pd(_mm256_blendv_pd(zero_log, term, below), other);
+      count = _mm256_add_pd(count, _mm256_andnot_pd(below, one));
+    }
+    _mm256_storeu_pd(mx + t, top);
+    _mm256_storeu_pd(second + t, other);
+    _mm256_storeu_pd(best + t, count);
+  }
+  for (; t < T; ++t) {
+    double top = kLogZero, other = kLogZero, count = 0;
+    for (int m = 0; m < M; ++m) top = std::max(top, first_column[m * stride + t] + log_weight[m]);
+    for (int m = 0; m < M; ++m) {
+      const double term = first_column[m * stride + t] + log_weight[m];
+      other = std::max(other, term < top ? term : kLogZero);
+      count += term < top ? 0.0 : 1.0;
+    }
+    mx[t] = top;
+    second[t] = other;
+    best[t] = count;
+  }
+}
+
+const bool kHasAvx2 = __builtin_cpu_supports("avx2");
+#endif
+
+void mixture_extremes(const double* first_column, Eigen::Index stride, const double* log_weight, int M, Eigen::Index T,
+                      double* mx, double* second, double* best) {
+#if AVHMM_AVX2_KERNEL
+  if (kHasAvx2) return mixture_extremes_avx2(first_column, stride, log_weight, M, T, mx, second, best);
+#endif
+  std::fill(mx, mx + T, kLogZero);
+  for (int m = 0; m < M; ++m) {
+    const double* column = first_column + m * stride;
+    const double w = log_weight[m];
+    for (Eigen::Index t = 0; t < T; ++t) mx[t] = std::max(mx[t], column[t] + w);
+  }
+  std::fill(second, second + T, kLogZero);
+  std::fill(best, best + T, 0.0);
+  for (int m = 0; m < M; ++m) {
+    const double* column = first_column + m * stride;
+    const double w = log_weight[m];
+    // term ≤ mx always, so term < mx is "not a best term" (GCC vectorises < but not ==).
     for (Eigen::Index t = 0; t < T; ++t) {
-      if (mx[t] == kLogZero) {
-        out(t, j) = kLogZero;
-        continue;
-      }
-      // exp(0) = 1 and exp below kExpUnderflow = 0 exactly: no call for either (nearly hard
-      // mixtures make most terms one or the other).
-      double sum = 0;
-      for (int m = 0; m < M; ++m) {
-        const double d = terms(t, m) - mx[t];
-        sum += d == 0 ? 1.0 : d > kExpUnderflow ? std::exp(d) : 0.0;
-      }
-      out(t, j) = mx[t] + std::log(sum);
+      const double term = column[t] + w;
+      second[t] = std::max(second[t], term < mx[t] ? term : kLogZero);
+      best[t] += term < mx[t] ? 0.0 : 1.0;
     }
   }
+}
+
+}  // namespace
+
+Eigen::MatrixXd state_log_likelihoods(const GmmHmm& model,
+                                      const Eigen::Ref<const Eigen::MatrixXd>& component_log_densities) {
+  Eigen::MatrixXd out;
+  state_log_likelihoods(model, component_log_densities, &out);
   return out;
+}
+
+void state_log_likelihoods(const GmmHmm& model, const Eigen::Ref<const Eigen::MatrixXd>& component_log_densities,
+                           Eigen::MatrixXd* out) {
+  const int N = model.num_states(), M = model.num_mixtures();
+  assert(component_log_densities.cols() == N * M);
+  const Eigen::Index T = component_log_densities.rows(), stride = component_log_densities.outerStride();
+  out->resize(T, N);
+  // A term below this (relative to the frame's best) is < 2^-54 / M: added to the sum of
+  // the terms that equal the best (an integer ≥ 1), all of them round away, so the sum is
+  // that count exactly. Nearly hard mixtures make this the common case, with no exp or log.
+  const double negligible = std::log(0x1p-54 / M) - 1;
+  std::vector<double> log_weight(static_cast<size_t>(M)), second(static_cast<size_t>(T)), best(static_cast<size_t>(T));
+  for (int j = 0; j < N; ++j) {
+    for (int m = 0; m < M; ++m) log_weight[m] = std::log(model.weights(j, m));
+    const double* first_column = component_log_densities.data() + model.component(j, 0) * stride;
+    double* mx = out->col(j).data();  // max_m of the terms, then log b_j
+    // Branch-free passes over the frames (they vectorise): the best term, how many terms
+    // equal it, and the largest of the others.
+    mixture_extremes(first_column, stride, log_weight.data(), M, T, mx, second.data(), best.data());
+    for (Eigen::Index t = 0; t < T; ++t) {
+      if (mx[t] == kLogZero) continue;  // log b = -Inf
+      if (second[t] - mx[t] < negligible) {  // also when second is -Inf
+        mx[t] += best[t] == 1 ? 0.0 : std::log(best[t]);  // log 1 = 0: no call
+        continue;
+      }
+      // exp(0) = 1 and exp below kExpUnderflow = 0 exactly: no call for either.
+      double sum = 0;
+      for (int m = 0; m < M; ++m) {
+        const double d = first_column[m * stride + t] + log_weight[m] - mx[t];
+        sum += d == 0 ? 1.0 : d > kExpUnderflow ? std::exp(d) : 0.0;
+      }
+      mx[t] += std::log(sum);
+    }
+  }
 }
 
 Status validate(const GmmHmm& model) {
