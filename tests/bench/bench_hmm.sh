@@ -84,6 +84,9 @@ for CFG in "4 2 full" "19 3 diag"; do
     for B in "${BENCHES[@]}"; do
       name=${B%%:*}; ours=$(per_iter "$OUT/${TAG}_avhmm_$name.log")
       for BL in $BLAS; do
+        p=$(per_iter "$OUT/${TAG}_numpy_$BL.log")
+        [ -n "$p" ] && [ -n "$ours" ] &&
+          awk -v n="$name" -v b="$BL" -v p="$p" -v o="$ours" 'BEGIN { printf "  avhmm %s vs hmm_numpy.py (%s): %.1fx faster\n", n, b, p / o }'
         p=$(per_iter "$OUT/${TAG}_pomegranate_$BL.log")
         [ -n "$p" ] && [ -n "$ours" ] &&
           awk -v n="$name" -v b="$BL" -v p="$p" -v o="$ours" 'BEGIN { printf "  avhmm %s vs pomegranate (%s): %.1fx faster\n", n, b, p / o }'

@@ -1,7 +1,8 @@
 // Baum-Welch seconds per iteration, native CLI vs wasm trainModel, on the same corpus and
 // the same model (not a test): for each configuration, `avhmm train` with the portable
-// kernel on one thread (the arithmetic wasm runs), with AVX2 on one thread, and on all
-// cores, then trainModel in this node process. Means over the iterations (each is one E-step
+// kernel on one thread (the arithmetic wasm runs), with AVX2 and with the fastest kernel
+// (AVX-512 where the CPU has it) on one thread, and on all cores, then trainModel in this
+// node process. Means over the iterations (each is one E-step
 // + one M-step; iteration 0 included). Prints one line per run and nothing is asserted.
 //
 //   node tests/bench/training_bench_wasm.mjs [CORPUS_DIR]   (env ITERATIONS, default 3)
@@ -52,6 +53,7 @@ console.log(`corpus ${corpusDir}: ${corpus.utterances.length} utterances, ${fram
 for (const c of configurations) {
   const runs = [
     ['native portable, 1 thread', () => native(c.flags, 'portable', 1)],
+    ['native avx2 kernel, 1 thread', () => native(c.flags, 'avx2', 1)],
     ['native auto kernel, 1 thread', () => native(c.flags, 'auto', 1)],
     [`native auto kernel, all threads`, () => native(c.flags, 'auto', 0)],
     ['wasm portable (node, 1 thread)', () => avhmm.trainModel(corpus, { ...c.options, iterations, tolerance: 0,
