@@ -7,7 +7,8 @@
 // updates), then the M-step with floors and repairs, each counted in the report.
 //
 // Parallelism: the caller passes parallel_for; the core starts no threads (wasm has none).
-// The E-step runs in parallel over sequences, the accumulation over components; every
+// The E-step runs in parallel over runs of consecutive sequences (at most 32 tasks, each
+// with its own buffers), the accumulation over components (diagonal: blocks of 8); every
 // result slot is written by one task and reduced in a fixed order, so the numbers do not
 // depend on the number of threads.
 #pragma once
