@@ -161,6 +161,8 @@ Result<TakeOptions> parse_take_options(const val& js) {
     else if (key == "heldOutFraction") s = read_number(js, k, where, &o.held_out_fraction);
     else if (key == "minSeconds") s = read_number(js, k, where, &o.min_seconds);
     else if (key == "minUtterances") s = read_number(js, k, where, &min_utterances);
+    else if (key == "maxClockDrift") s = read_number(js, k, where, &o.max_clock_drift);
+    else if (key == "minDriftSpanS") s = read_number(js, k, where, &o.min_drift_span_s);
     else s = Status::Error(where + "'" + key + "' is unknown");
     if (!s.ok()) return s;
   }
@@ -181,6 +183,8 @@ val take_options_to_js(const TakeOptions& o) {
   out.set("heldOutFraction", o.held_out_fraction);
   out.set("minSeconds", o.min_seconds);
   out.set("minUtterances", o.min_utterances);
+  out.set("maxClockDrift", o.max_clock_drift);
+  out.set("minDriftSpanS", o.min_drift_span_s);
   return out;
 }
 
@@ -236,6 +240,14 @@ Result<Take> parse_take(const val& js) {
       return Status::Error(at + "start and end must be numbers (seconds on the take's clock; a sentence still being recorded has no end)");
     sentence.start_s = s["start"].as<double>();
     sentence.end_s = s["end"].as<double>();
+    // The same presses on the wall clock (performance.now(), s): optional, both or neither.
+    const val wall_start = s["wallStart"], wall_end = s["wallEnd"];
+    if (!wall_start.isUndefined() || !wall_end.isUndefined()) {
+      if (!wall_start.isNumber() || !wall_end.isNumber())
+        return Status::Error(at + "wallStart and wallEnd must both be numbers (seconds on the wall clock) or both absent");
+      sentence.wall_start_s = wall_start.as<double>();
+      sentence.wall_end_s = wall_end.as<double>();
+    }
     take.sentences.push_back(std::move(sentence));
   }
   return take;
@@ -274,6 +286,8 @@ val take_to_corpus_js(const val& take_js, const val& options_js) {
   out.set("seconds", corpus->seconds);
   out.set("heldOut", corpus->held_out);
   out.set("enough", corpus->enough);
+  out.set("clockDrift", std::isnan(corpus->clock_drift) ? val::null() : val(corpus->clock_drift));
+  out.set("inSync", corpus->in_sync);
   out.set("options", take_options_to_js(*options));
   return value_to_js(out);
 }

@@ -222,11 +222,15 @@ test('a take of 40 GRID clips through the fake webcam trains a model that opens 
     const take = await page.evaluate(() => {
       const t = window.avhmmApp.train.take;
       return { spans: t.spans.length, frames: t.frames.length, faces: t.frames.filter((f) => f.vertices).length,
-        seconds: t.spans.reduce((s, x) => s + x.end - x.start, 0), samples: t.blocks.reduce((n, b) => n + b.samples.length, 0), rate: t.sampleRate };
+        seconds: t.spans.reduce((s, x) => s + x.end - x.start, 0), samples: t.blocks.reduce((n, b) => n + b.samples.length, 0), rate: t.sampleRate,
+        // The audio clock against the wall clock over the take (take_corpus.h's drift check).
+        drift: (t.spans.at(-1).end - t.spans[0].start) / (t.spans.at(-1).wallEnd - t.spans[0].wallStart) - 1 };
     });
     console.log(`# take: ${take.spans} sentences, ${take.seconds.toFixed(1)} s, ${take.frames} video frames tracked ` +
-      `(${take.faces} with a face, ${(take.frames / take.seconds).toFixed(1)} per s of the take), ${(take.samples / take.rate).toFixed(1)} s of audio`);
+      `(${take.faces} with a face, ${(take.frames / take.seconds).toFixed(1)} per s of the take), ${(take.samples / take.rate).toFixed(1)} s of audio; ` +
+      `audio clock ${(100 * take.drift).toFixed(2)} % against the wall clock`);
     assert.equal(take.spans, 40);
+    assert.ok(Number.isFinite(take.drift), 'the page records each press on both clocks');
     assert.ok(take.faces > 0.5 * take.frames, 'the face is found in most frames');
 
     // Save recording after the cancel: the CLI imports the download into the page's corpus.

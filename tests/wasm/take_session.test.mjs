@@ -11,7 +11,7 @@
 //     audio as 16-bit PCM: the page's values rounded so are equal to the CLI's, exactly).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
+import { execFileSync, spawnSync } from 'node:child_process';
 import { existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
@@ -65,6 +65,8 @@ function madeUpTake() {
   for (let s = 0; s < sentences; s++) {
     spans.push({ id: `s${String(s + 1).padStart(2, '0')}`, text: `Sentence ${s + 1}.`, start: start + s * seconds + 0.013 * s, end: start + (s + 1) * seconds });
   }
+  // The presses on the wall clock too (performance.now(), s), here from 500 s at the audio clock's rate.
+  for (const span of spans) Object.assign(span, { wallStart: span.start + 490, wallEnd: span.end + 490 });
   return { sampleRate: RATE, blocks, frames, spans };
 }
 
@@ -156,6 +158,30 @@ test('takeToCorpus refuses a take it cannot read, naming the field', () => {
   assert.throws(() => buildCorpus(avhmm, { ...take, frames: take.frames.map((f) => ({ time: f.time, vertices: null })) }), /No face was found in the recording/);
 });
 
+// The wall clock running at `rate` times the audio clock's, from the first press on.
+const withWallRate = (t, rate) => ({ ...t, spans: t.spans.map((x) => ({ ...x,
+  wallStart: 500 + (x.start - t.spans[0].start) * rate, wallEnd: 500 + (x.end - t.spans[0].start) * rate })) });
+
+test('a take whose audio clock drifted against the wall clock is refused, saying by how much', () => {
+  assert.ok(Math.abs(buildCorpus(avhmm, take).clockDrift) < 1e-12, 'in step');
+  assert.equal(buildCorpus(avhmm, withWallRate(take, 1 / 0.995)).clockDrift.toFixed(6), '-0.005000', 'within the 1 % allowed');
+  assert.throws(() => buildCorpus(avhmm, withWallRate(take, 1 / 0.95)), /The sound ran 5\.0 % slower than the camera during this take/);
+  assert.throws(() => buildCorpus(avhmm, withWallRate(take, 1 / 1.03)), /The sound ran 3\.0 % faster than the camera/);
+  const core = avhmm.takeToCorpus(takeInput(withWallRate(take, 1 / 0.95)));
+  assert.equal(core.inSync, false);
+  assert.equal(core.enough, true, 'enough speech: only the clocks refuse it');
+  // Not judged without the wall times (a session saved before them) or with a looser bound.
+  const none = avhmm.takeToCorpus(takeInput({ ...take, spans: take.spans.map(({ wallStart, wallEnd, ...x }) => x) }));
+  assert.equal(none.clockDrift, null);
+  assert.equal(none.inSync, true);
+  assert.equal(avhmm.takeToCorpus(takeInput(withWallRate(take, 1 / 0.95)), { maxClockDrift: 0.06 }).inSync, true);
+  const input = takeInput(take);
+  assert.throws(() => avhmm.takeToCorpus({ ...input, sentences: input.sentences.map((x, i) => (i === 3 ? { ...x, wallEnd: 'late' } : x)) }),
+    /sentences\[3\]\.wallStart and wallEnd must both be numbers/);
+  assert.throws(() => avhmm.takeToCorpus({ ...input, sentences: input.sentences.map((x, i) => (i === 2 ? { id: x.id, start: x.start, end: x.end } : x)) }),
+    /sentence 2 \(s03\) has no wall-clock times but sentence 0 has them/);
+});
+
 test('crc32 is zip\'s', () => {
   assert.equal(crc32(new TextEncoder().encode('123456789')), 0xCBF43926);
 });
@@ -182,6 +208,17 @@ test('the saved session imports with the CLI into the page\'s corpus', { skip: c
     const run = (...args) => execFileSync(cliPath, ['corpus', 'import', 'session', ...args], { stdio: 'pipe' });
     run(dir, '-o', path.join(work, 'train'), '--held-out', path.join(work, 'held'));
     run(zip, '-o', path.join(work, 'train-zip'));
+    assert.deepEqual(Object.keys(manifest.sentences[0]), ['id', 'text', 'start_s', 'end_s', 'wall_start_s', 'wall_end_s']);
+    assert.equal(manifest.options.max_clock_drift, 0.01);
+    // A take whose audio fell behind: the page refuses it; the CLI imports it, warning.
+    const drifted = path.join(work, 'drifted');
+    mkdirSync(drifted);
+    for (const f of sessionFiles(withWallRate(take, 1 / 0.95), { name: 'me', options: avhmm.takeOptions() }).files) {
+      writeFileSync(path.join(drifted, f.name), f.bytes);
+    }
+    const warned = spawnSync(cliPath, ['corpus', 'import', 'session', drifted, '-o', path.join(work, 'drifted-corpus')], { encoding: 'utf8' });
+    assert.equal(warned.status, 0, warned.stderr);
+    assert.match(warned.stderr, /warning: the take's audio clock ran 5\.0 % slower than the page's wall clock/);
     for (const f of readdirSync(path.join(work, 'train'))) {
       assert.ok(readFileSync(path.join(work, 'train', f)).equals(readFileSync(path.join(work, 'train-zip', f))), `${f}: zip and folder give the same corpus`);
     }

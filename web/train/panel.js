@@ -173,9 +173,14 @@ export function createTrainPanel({ container, avhmm, useModel }) {
   }
 
   const beginSpan = () => {
-    panel.take.spans.push({ id: `s${String(panel.sentence + 1).padStart(2, '0')}`, text: HARVARD_SENTENCES[panel.sentence], start: panel.context.currentTime, end: null });
+    panel.take.spans.push({ id: `s${String(panel.sentence + 1).padStart(2, '0')}`, text: HARVARD_SENTENCES[panel.sentence],
+      start: panel.context.currentTime, end: null, wallStart: performance.now() / 1000, wallEnd: null });
   };
-  const endSpan = () => { panel.take.spans[panel.take.spans.length - 1].end = panel.context.currentTime; };
+  const endSpan = () => {
+    const span = panel.take.spans[panel.take.spans.length - 1];
+    span.end = panel.context.currentTime;
+    span.wallEnd = performance.now() / 1000;  // against the audio clock: take_corpus.h's drift check
+  };
 
   function record() {
     if (panel.take && !confirm(`Discard the current take (${panel.take.spans.length} sentences) and record a new one?`)) return;

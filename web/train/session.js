@@ -4,7 +4,8 @@
 // (no compression: the samples and vertices are floats, which barely compress) and written
 // here, CRC-32 and all, so the page needs no zip library:
 //   session.json   the manifest: format "avhmm-session", version 1, the audio's rate and
-//                  start frame, the frame count, the sentences {id, text, start_s, end_s},
+//                  start frame, the frame count, the sentences {id, text, start_s, end_s,
+//                  wall_start_s, wall_end_s},
 //                  the take options the page used
 //   audio.wav      mono IEEE float 32-bit WAV at the AudioContext's rate, the take's samples
 //                  from its first block on (zeros where a block is missing)
@@ -109,13 +110,17 @@ export function sessionFiles(take, { name = 'my-voice', options, created = new D
     audio: { file: 'audio.wav', sample_rate_hz: input.sampleRateHz, start_frame: input.audioStartFrame, samples: input.samples.length },
     frames: { file: 'frames.csv', count: frames },
     vertices: { file: 'vertices.f32', encoding: 'float32le', shape: [frames, 468, 3], units: 'px, y down; z scaled like x' },
-    sentences: input.sentences.map((s) => ({ id: s.id, text: s.text, start_s: s.start, end_s: s.end })),
+    sentences: input.sentences.map((s) => ({
+      id: s.id, text: s.text, start_s: s.start, end_s: s.end,
+      ...('wallStart' in s ? { wall_start_s: s.wallStart, wall_end_s: s.wallEnd } : {}),
+    })),
   };
   if (options) {
     manifest.options = {
       frame_rate_hz: options.frameRateHz, max_gap_s: options.maxGapS, min_face_fraction: options.minFaceFraction,
       neutral_frames: options.neutralFrames, held_out_fraction: options.heldOutFraction,
       min_seconds: options.minSeconds, min_utterances: options.minUtterances,
+      max_clock_drift: options.maxClockDrift, min_drift_span_s: options.minDriftSpanS,
     };
   }
   const encoder = new TextEncoder();

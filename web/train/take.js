@@ -1,7 +1,7 @@
 // A take of the training panel → trainModel's corpus. The take holds what was recorded,
 // on the audio clock (capture.js): the recorder's sample blocks, every tracked video frame
-// {time, vertices | null}, and the sentences as spans {id, text, start, end} (Record/Next/
-// Stop boundaries). The rules that turn it into utterances (marks from the vertices, 25 fps
+// {time, vertices | null}, and the sentences as spans {id, text, start, end, wallStart,
+// wallEnd} (Record/Next/Stop boundaries, on the audio clock and on performance.now()'s, s). The rules that turn it into utterances (marks from the vertices, 25 fps
 // from each sentence's start with NaN over gaps and where no face was found, the audio cut
 // to the same span, the quietest frames as the neutral face, sentences with too few face
 // frames left out, the held-out split) are the core's take_to_corpus
@@ -38,13 +38,17 @@ export function takeInput(take) {
   return {
     sampleRateHz: take.sampleRate, audioStartFrame: audio.startFrame, samples: audio.samples,
     frameTimes: tracking.times, vertices: tracking.vertices,
-    sentences: take.spans.map((s) => ({ id: s.id, text: s.text, start: s.start, end: s.end })),
+    sentences: take.spans.map((s) => ({
+      id: s.id, text: s.text, start: s.start, end: s.end,
+      ...(typeof s.wallStart === 'number' && typeof s.wallEnd === 'number' ? { wallStart: s.wallStart, wallEnd: s.wallEnd } : {}),
+    })),
   };
 }
 
 /**
- * The take → {train: corpus, heldOut: corpus, seconds, used, left: [ids without a face]}.
- * Throws a message for the panel when there is no face or too little speech to train.
+ * The take → {train: corpus, heldOut: corpus, seconds, used, left: [ids without a face], clockDrift}.
+ * Throws a message for the panel when there is no face, too little speech to train, or the
+ * audio clock drifted against the camera's (take_corpus.h: sound and lips would not line up).
  */
 export function buildCorpus(avhmm, take, name = 'my-voice') {
   const c = avhmm.takeToCorpus(takeInput(take));
@@ -60,9 +64,16 @@ export function buildCorpus(avhmm, take, name = 'my-voice') {
       `training needs at least ${minSeconds} s in ${minUtterances} sentences (a full take of all sentences is about 2 minutes). ` +
       'Discard and record a longer take.');
   }
+  if (!c.inSync) {
+    const percent = Math.abs(100 * c.clockDrift).toFixed(1);
+    throw new Error(`The sound ran ${percent} % ${c.clockDrift < 0 ? 'slower' : 'faster'} than the camera during this take ` +
+      `(the computer was too busy to keep up; at most ${(100 * c.options.maxClockDrift).toFixed(0)} % is accepted), so sound and lips ` +
+      'would not line up and the model would follow your voice poorly. Close other programs and tabs, then Discard and record again ' +
+      '(Save recording keeps this take).');
+  }
   return {
     train: { name, layout: c.layout, utterances: kept.slice(0, kept.length - c.heldOut) },
     heldOut: { name: `${name}-held-out`, layout: c.layout, utterances: kept.slice(kept.length - c.heldOut) },
-    seconds: c.seconds, used: kept.length, left: c.left,
+    seconds: c.seconds, used: kept.length, left: c.left, clockDrift: c.clockDrift,
   };
 }

@@ -48,6 +48,13 @@ Status validate_take(const Take& take, Eigen::Index width) {
     if (!(std::isfinite(x.start_s) && std::isfinite(x.end_s) && x.end_s >= x.start_s))
       return Status::Error(at + ": span " + number(x.start_s) + " .. " + number(x.end_s) +
                            " s, expected finite times with end >= start");
+    const bool has_wall = !std::isnan(x.wall_start_s) || !std::isnan(x.wall_end_s);
+    if (has_wall && !(std::isfinite(x.wall_start_s) && std::isfinite(x.wall_end_s) && x.wall_end_s >= x.wall_start_s))
+      return Status::Error(at + ": wall-clock span " + number(x.wall_start_s) + " .. " + number(x.wall_end_s) +
+                           " s, expected finite times with end >= start (or neither)");
+    if (has_wall != !std::isnan(take.sentences[0].wall_start_s))
+      return Status::Error(at + (has_wall ? " has" : " has no") + " wall-clock times but sentence 0 " +
+                           (has_wall ? "has none" : "has them") + ": expected them on every sentence or none");
   }
   return Status::Ok();
 }
@@ -94,6 +101,8 @@ Status validate(const TakeOptions& o) {
     return Status::Error("take options: held-out fraction " + number(o.held_out_fraction) + " is not in [0, 1)");
   if (o.neutral_frames < 1) return Status::Error("take options: neutral frames " + std::to_string(o.neutral_frames) + ", expected at least 1");
   if (!(o.min_seconds >= 0) || o.min_utterances < 0) return Status::Error("take options: min seconds and min utterances must not be negative");
+  if (!(o.max_clock_drift >= 0)) return Status::Error("take options: max clock drift " + number(o.max_clock_drift) + " is not a number >= 0");
+  if (!(o.min_drift_span_s > 0)) return Status::Error("take options: min drift span " + number(o.min_drift_span_s) + " s is not a positive number");
   return Status::Ok();
 }
 
@@ -150,6 +159,12 @@ Result<TakeCorpus> take_to_corpus(const Take& take, const TakeOptions& options) 
   if (kept >= 2)
     out.held_out = std::min(kept - 1, std::max(1, static_cast<int>(std::lround(options.held_out_fraction * kept))));
   out.enough = out.seconds >= options.min_seconds && kept >= options.min_utterances;
+  if (!take.sentences.empty() && !std::isnan(take.sentences[0].wall_start_s)) {
+    const TakeSentence &first = take.sentences.front(), &last = take.sentences.back();
+    const double wall = last.wall_end_s - first.wall_start_s;
+    if (wall >= options.min_drift_span_s) out.clock_drift = (last.end_s - first.start_s) / wall - 1;
+  }
+  out.in_sync = !(std::abs(out.clock_drift) > options.max_clock_drift);
   return out;
 }
 

@@ -8,7 +8,8 @@
 //             / sample_rate_hz s; time outside [0, S) counts as silence (zeros)
 //   frames    every tracked video frame: times t_0 < t_1 < … [T] and its marks [T, P·2]
 //             (face_mesh_to_marks of its face-mesh vertices; NaN rows: no face found)
-//   sentences what was read, {id, text, start_s, end_s} (the Record / Next / Stop presses)
+//   sentences what was read, {id, text, start_s, end_s} (the Record / Next / Stop presses),
+//             optionally also the presses on the wall clock (performance.now(), seconds)
 // Each sentence becomes one utterance of K = floor((end − start) · frame_rate_hz) frames
 // (sentences with K < 2 or no tracked frame within max_gap_s of it are left out):
 //   faces     resample_tracked_frames of the frames with start − gap ≤ t ≤ end + gap, their
@@ -25,9 +26,20 @@
 // A sentence with a face in fewer than min_face_fraction of its K frames is left out. The
 // last held_out = max(1, round(held_out_fraction · kept)) kept sentences are the page's
 // held-out set (scored, not trained on), when at least two are kept.
+//
+// Clock drift: the page places each video frame on the audio clock through their offset
+// (web/train/capture.js), which assumes the two clocks run at one rate. When the audio thread
+// is starved (an overloaded machine) the audio clock falls behind: the sound then slides
+// against the lips and a model trained on it follows the voice poorly. Over the take, first
+// press to last,
+//   drift = (end_s(last) − start_s(first)) / (wall_end_s(last) − wall_start_s(first)) − 1
+// (NaN when the wall times are absent or span under min_drift_span_s: each press is read to
+// an audio callback, ~10 ms, so a short take cannot tell). A take is in sync unless
+// |drift| > max_clock_drift; real devices drift by ~1e-4.
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -42,6 +54,9 @@ struct TakeSentence {
   std::string id;    // a plain file stem, unique in the take ("s01")
   std::string text;  // what was read (informative)
   double start_s = 0, end_s = 0;
+  // The same presses on the wall clock; NaN: not recorded (a session saved before they were).
+  double wall_start_s = std::numeric_limits<double>::quiet_NaN();
+  double wall_end_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Take {
@@ -63,6 +78,8 @@ struct TakeOptions {
   double held_out_fraction = 0.2;    // the last ~20 % of the kept sentences score the model
   double min_seconds = 30;           // the page refuses to train on less speech with a face…
   int min_utterances = 5;            // …or fewer sentences (at least 4 to train on and 1 to score)
+  double max_clock_drift = 0.01;     // …or on a take whose audio clock drifted more (see above)
+  double min_drift_span_s = 10;      // the drift is judged over a take of at least this wall time
 };
 
 // Fails naming the bad value (frame rate or gap not positive, fraction outside [0, 1], …).
@@ -79,10 +96,15 @@ struct TakeCorpus {
   int held_out = 0;                   // the last held_out utterances are the page's held-out set (0 if < 2 kept)
   // Whether the page trains on it: seconds ≥ min_seconds and at least min_utterances kept.
   bool enough = false;
+  double clock_drift = std::numeric_limits<double>::quiet_NaN();  // see above; NaN: not measured
+  // Whether the page trains on it as far as the clocks go: |clock_drift| ≤ max_clock_drift or
+  // not measured.
+  bool in_sync = true;
 };
 
 // Fails naming the field: marks not [T, 60] or rows ≠ times, times not strictly increasing
-// or not finite, a sentence with end < start or a non-finite time, duplicate or empty ids, a
+// or not finite, a sentence with end < start or a non-finite time (its wall times: both NaN,
+// or finite with end ≥ start, and on all sentences or none), duplicate or empty ids, a
 // sample rate not positive, non-finite samples; and what the core's resampling and front end
 // report.
 Result<TakeCorpus> take_to_corpus(const Take& take, const TakeOptions& options = {});

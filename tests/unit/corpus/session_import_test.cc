@@ -69,7 +69,9 @@ struct Sentence {
 };
 const Sentence kSentences[] = {{"s01", 10.1, 11.3}, {"s02", 11.3, 12.52}, {"s03", 12.52, 13.9}, {"s04", 13.9, 13.95}};
 
-std::string manifest(int version = 1, int frames = kFrames, int samples = 64000) {
+// wall_rate > 0: each press also on a wall clock running wall_rate times as fast as the audio
+// clock, and the drift judged from 1 s of take on (the test's take is 3.85 s long).
+std::string manifest(int version = 1, int frames = kFrames, int samples = 64000, double wall_rate = 0) {
   std::ostringstream j;
   j.precision(17);
   j << "{\"format\": \"avhmm-session\", \"version\": " << version << ", \"name\": \"me\", \"created\": \"2026-12-22T14:00:00Z\",\n"
@@ -80,9 +82,14 @@ std::string manifest(int version = 1, int frames = kFrames, int samples = 64000)
     << "\"sentences\": [";
   for (size_t s = 0; s < std::size(kSentences); ++s)
     j << (s ? ", " : "") << "{\"id\": \"" << kSentences[s].id << "\", \"text\": \"Sentence " << s + 1
-      << ".\", \"start_s\": " << kSentences[s].start << ", \"end_s\": " << kSentences[s].end << "}";
+      << ".\", \"start_s\": " << kSentences[s].start << ", \"end_s\": " << kSentences[s].end
+      << (wall_rate > 0 ? ", \"wall_start_s\": " + std::to_string(500 + (kSentences[s].start - 10.1) * wall_rate) +
+                              ", \"wall_end_s\": " + std::to_string(500 + (kSentences[s].end - 10.1) * wall_rate)
+                        : std::string())
+      << "}";
   j << "],\n\"options\": {\"frame_rate_hz\": 25, \"max_gap_s\": 0.25, \"min_face_fraction\": 0.5, \"neutral_frames\": 6, "
-       "\"held_out_fraction\": 0.2, \"min_seconds\": 30, \"min_utterances\": 5}}\n";
+       "\"held_out_fraction\": 0.2, \"min_seconds\": 30, \"min_utterances\": 5"
+    << (wall_rate > 0 ? ", \"max_clock_drift\": 0.01, \"min_drift_span_s\": 1" : "") << "}}\n";
   return j.str();
 }
 
@@ -167,6 +174,29 @@ TEST(SessionImport, BuildsThePagesCorpus) {
   const Utterance h = read_utterance(held, held_info, 0).value();
   EXPECT_EQ(h.faces.rows(), 30);
   EXPECT_EQ(missing_frames(h.faces), std::vector<int>{29});
+}
+
+// The page refuses to train on a take whose audio clock fell behind the wall clock; the CLI
+// imports it with a warning that says so (and none for a take in sync).
+TEST(SessionImport, WarnsOfATakeWhoseAudioClockDrifted) {
+  TempDir tmp("session_drift");
+  const std::string session = tmp / "s";
+  fs::create_directories(session);
+  write_session(session);
+  auto notes_for = [&](double wall_rate, const std::string& out) {
+    EXPECT_TRUE(io::write_file_atomic(session + "/session.json", manifest(1, kFrames, 64000, wall_rate)).ok());
+    ImportReport report;
+    const Status s = import_session(session, tmp / out, false, SessionImportOptions(), &report);
+    EXPECT_TRUE(s.ok()) << s.message();
+    std::string notes;
+    for (const auto& n : report.notes) notes += n + "\n";
+    return notes;
+  };
+  const std::string slow = notes_for(1 / 0.9, "slow");
+  EXPECT_NE(slow.find("warning: the take's audio clock ran 10.0 % slower than the page's wall clock (the page accepts 1 %"),
+            std::string::npos) << slow;
+  const std::string in_sync = notes_for(1, "in_sync");
+  EXPECT_EQ(in_sync.find("audio clock"), std::string::npos) << in_sync;
 }
 
 TEST(SessionImport, TheCliWritesTheCorpusAndReportsIt) {

@@ -1,6 +1,6 @@
 // take_to_corpus (the page's take → corpus rules) on a take built in the test: frame counts,
 // the audio span on the clock (zeros outside the recording), the held-out split, the left-out
-// sentences, and errors naming the field. The whole rule set is compared with the page's JS
+// sentences, the audio clock's drift against the wall clock, and errors naming the field. The whole rule set is compared with the page's JS
 // it replaced in tests/wasm/take_session.test.mjs, and through `corpus import session` in
 // tests/unit/corpus/session_import_test.cc.
 #include "avhmm/training/take_corpus.h"
@@ -61,6 +61,51 @@ TEST(TakeCorpus, AudioOutsideTheRecordingIsSilenceAndFacelessSentencesAreLeftOut
   EXPECT_EQ(s0[4000], take.samples[0]);
 }
 
+// Each press also on a wall clock that runs `wall_rate` times as fast as the take's audio
+// clock, from 1000 s.
+Take with_wall_clock(Take take, double wall_rate) {
+  const double t0 = take.sentences.front().start_s;
+  for (TakeSentence& s : take.sentences) {
+    s.wall_start_s = 1000 + (s.start_s - t0) * wall_rate;
+    s.wall_end_s = 1000 + (s.end_s - t0) * wall_rate;
+  }
+  return take;
+}
+
+TEST(TakeCorpus, ClockDriftIsTheAudioClocksRateAgainstTheWallClocksOverTheTake) {
+  // 40 s of take on the audio clock; the wall clock saw 40 / 0.95 s: the audio fell 5 % behind.
+  auto slow = take_to_corpus(with_wall_clock(make_take(40), 1 / 0.95));
+  ASSERT_TRUE(slow.ok()) << slow.message();
+  EXPECT_NEAR(slow->clock_drift, -0.05, 1e-12);
+  EXPECT_FALSE(slow->in_sync);
+  EXPECT_TRUE(slow->enough);  // the speech is enough; only the clocks refuse it
+  auto fast = take_to_corpus(with_wall_clock(make_take(40), 1 / 1.02));
+  ASSERT_TRUE(fast.ok()) << fast.message();
+  EXPECT_NEAR(fast->clock_drift, 0.02, 1e-12);
+  EXPECT_FALSE(fast->in_sync);
+  // Within the 1 % allowed, and a real device's ~1e-4.
+  auto close = take_to_corpus(with_wall_clock(make_take(40), 1 / 0.995));
+  ASSERT_TRUE(close.ok()) << close.message();
+  EXPECT_NEAR(close->clock_drift, -0.005, 1e-12);
+  EXPECT_TRUE(close->in_sync);
+  TakeOptions strict;
+  strict.max_clock_drift = 0.001;
+  EXPECT_FALSE(take_to_corpus(with_wall_clock(make_take(40), 1 / 0.995), strict)->in_sync);
+}
+
+TEST(TakeCorpus, ClockDriftIsNotJudgedWithoutWallTimesOrOverAShortTake) {
+  auto none = take_to_corpus(make_take(40));  // a session saved before the wall times
+  ASSERT_TRUE(none.ok()) << none.message();
+  EXPECT_TRUE(std::isnan(none->clock_drift));
+  EXPECT_TRUE(none->in_sync);
+  // 6 s on the audio clock, 9 s on the wall clock (a drift of −33 %), but under
+  // min_drift_span_s (10 s), where a press read to ~10 ms is 0.2 %: not judged.
+  auto short_take = take_to_corpus(with_wall_clock(make_take(6), 1.5));
+  ASSERT_TRUE(short_take.ok()) << short_take.message();
+  EXPECT_TRUE(std::isnan(short_take->clock_drift));
+  EXPECT_TRUE(short_take->in_sync);
+}
+
 TEST(TakeCorpus, ErrorsNameTheField) {
   Take take = make_take(2);
   take.frame_times_s[3] = take.frame_times_s[2];
@@ -71,6 +116,18 @@ TEST(TakeCorpus, ErrorsNameTheField) {
   take = make_take(2);
   take.marks.conservativeResize(Eigen::NoChange, 59);
   EXPECT_NE(take_to_corpus(take).message().find("expected one row of 60"), std::string::npos);
+  take = with_wall_clock(make_take(3), 1);
+  take.sentences[1].wall_end_s = NAN;
+  EXPECT_NE(take_to_corpus(take).message().find("sentence 1 (s1): wall-clock span"), std::string::npos);
+  take = with_wall_clock(make_take(3), 1);
+  take.sentences[2].wall_start_s = take.sentences[2].wall_end_s = NAN;
+  EXPECT_NE(take_to_corpus(take).message().find("on every sentence or none"), std::string::npos);
+  take = with_wall_clock(make_take(3), 1);
+  std::swap(take.sentences[0].wall_start_s, take.sentences[0].wall_end_s);
+  EXPECT_NE(take_to_corpus(take).message().find("end >= start (or neither)"), std::string::npos);
+  TakeOptions drift;
+  drift.max_clock_drift = -1;
+  EXPECT_NE(take_to_corpus(make_take(2), drift).message().find("max clock drift -1"), std::string::npos);
   TakeOptions options;
   options.min_face_fraction = 2;
   EXPECT_NE(take_to_corpus(make_take(2), options).message().find("min face fraction 2"), std::string::npos);

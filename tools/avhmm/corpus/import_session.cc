@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -165,7 +166,9 @@ Status read_options(const Json& j, const std::string& p, TakeOptions* o) {
                                                      {"max_gap_s", &o->max_gap_s},
                                                      {"min_face_fraction", &o->min_face_fraction},
                                                      {"held_out_fraction", &o->held_out_fraction},
-                                                     {"min_seconds", &o->min_seconds}};
+                                                     {"min_seconds", &o->min_seconds},
+                                                     {"max_clock_drift", &o->max_clock_drift},
+                                                     {"min_drift_span_s", &o->min_drift_span_s}};
   for (const auto& [key, field] : numbers)
     if (opts.contains(key)) AVHMM_ASSIGN(*field, mj::read_number(opts, op, key));
   std::int64_t n = 0;
@@ -304,6 +307,11 @@ Result<Session> read_session(const std::string& path) {
     if (s.contains("text")) AVHMM_ASSIGN(sentence.text, mj::read_string(s, at, "text"));
     AVHMM_ASSIGN(sentence.start_s, mj::read_number(s, at, "start_s"));
     AVHMM_ASSIGN(sentence.end_s, mj::read_number(s, at, "end_s"));
+    // Optional (both or neither): the presses on the page's wall clock, for the drift check.
+    if (s.contains("wall_start_s") || s.contains("wall_end_s")) {
+      AVHMM_ASSIGN(sentence.wall_start_s, mj::read_number(s, at, "wall_start_s"));
+      AVHMM_ASSIGN(sentence.wall_end_s, mj::read_number(s, at, "wall_end_s"));
+    }
     take.sentences.push_back(std::move(sentence));
   }
   return session;
@@ -384,6 +392,15 @@ Status import_session(const std::string& path, const std::string& out, bool over
     for (const auto& u : held_info.utterances) ids += (ids.empty() ? "" : ", ") + u.id;
     local.notes.push_back("held out (the page scores on them" +
                           (held_writer ? ", written to " + options.held_out_dir : std::string(", not written: --held-out DIR")) + "): " + ids);
+  }
+  if (!take.in_sync) {
+    char drift[32];
+    std::snprintf(drift, sizeof drift, "%.1f %%", 100 * std::abs(take.clock_drift));
+    local.notes.push_back(std::string("warning: the take's audio clock ran ") + drift + (take.clock_drift < 0 ? " slower" : " faster") +
+                          " than the page's wall clock (the page accepts " +
+                          std::to_string(static_cast<int>(std::lround(100 * session.options.max_clock_drift))) +
+                          " % and refuses to train on this take): sound and lips may not line up; "
+                          "check with `avhmm eval --opening --scan-offsets`");
   }
   if (!take.enough)
     local.notes.push_back("warning: " + std::to_string(static_cast<int>(std::lround(take.seconds))) + " s in " + std::to_string(kept) +
