@@ -212,7 +212,11 @@ test('a take of 40 GRID clips through the fake webcam trains a model that opens 
     // Cancel stops training and keeps the take.
     // (Train first waits for the tracker to reach every recorded frame, with a progress bar.)
     await page.click(panel('train'));
-    await page.waitForFunction(() => window.avhmmApp.train.state === 'training', null, { timeout: 45 * 60 * 1000 });
+    // Training starts, unless the page refuses the take (e.g. its audio clock drifted: the
+    // machine was too busy), which fails here with the page's own message.
+    await page.waitForFunction(() => window.avhmmApp.train.state === 'training' || window.avhmmApp.train.error !== '', null,
+      { timeout: 45 * 60 * 1000 });
+    assert.equal(await panelError(page), '', 'the page trains on the take');
     const trackingS = (Date.now() - stopped) / 1000;
     await page.waitForFunction(() => /Training: /.test(document.querySelector('#train-panel [data-id="result"]').textContent), null, { timeout: 600000 });
     await page.click(panel('cancel'));
