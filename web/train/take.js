@@ -1,7 +1,8 @@
 // A take of the training panel → trainModel's corpus. The take holds what was recorded,
 // on the audio clock (capture.js): the recorder's sample blocks, every tracked video frame
 // {time, vertices | null}, and the sentences as spans {id, text, start, end, wallStart,
-// wallEnd} (Record/Next/Stop boundaries, on the audio clock and on performance.now()'s, s). The rules that turn it into utterances (marks from the vertices, 25 fps
+// wallEnd} (Record/Next/Stop boundaries, on the audio clock and on performance.now()'s,
+// s). The rules that turn it into utterances (marks from the vertices, 25 fps
 // from each sentence's start with NaN over gaps and where no face was found, the audio cut
 // to the same span, the quietest frames as the neutral face, sentences with too few face
 // frames left out, the held-out split) are the core's take_to_corpus
@@ -40,7 +41,7 @@ export function takeInput(take) {
     frameTimes: tracking.times, vertices: tracking.vertices,
     sentences: take.spans.map((s) => ({
       id: s.id, text: s.text, start: s.start, end: s.end,
-      ...(typeof s.wallStart === 'number' && typeof s.wallEnd === 'number' ? { wallStart: s.wallStart, wallEnd: s.wallEnd } : {}),
+      ...(s.wallStart !== undefined ? { wallStart: s.wallStart, wallEnd: s.wallEnd } : {}),  // checked by the core
     })),
   };
 }
