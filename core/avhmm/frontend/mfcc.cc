@@ -159,6 +159,12 @@ Status make_filterbank(const MfccOptions& o, int nfft, std::vector<int>& begin, 
       w.resize(k - begin[j] + 1, 0.0);  // a triangle's bins are contiguous
       w[k - begin[j]] = weight;
     }
+    // Filters wholly above the Nyquist frequency (band-limited input, MfccOptions) see no
+    // energy: an empty filter, floored like a silent band.
+    if (begin[j] < 0 && mel_to_hz(centre[j]) >= 0.5 * fs / o.warp_factor - fs / nfft) {
+      begin[j] = 0;
+      continue;
+    }
     if (begin[j] < 0) {
       return Status::Error("mfcc: mel filter " + std::to_string(j + 1) + " of " + std::to_string(nf) + " (" +
                            num(mel_to_hz(centre[j])) + ".." + num(mel_to_hz(centre[j + 2])) +

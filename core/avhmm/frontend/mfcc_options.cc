@@ -43,7 +43,12 @@ Status validate(const MfccOptions& o) {
   if (!std::isfinite(o.low_freq_hz) || o.low_freq_hz < 0.0) return bad("low_freq_hz", o.low_freq_hz, ">= 0 Hz");
   if (!std::isfinite(o.high_freq_hz) || o.high_freq_hz <= o.low_freq_hz)
     return bad("high_freq_hz", o.high_freq_hz, "above low_freq_hz " + num(o.low_freq_hz) + " Hz");
-  if (o.sample_rate_hz < 2.0 * o.high_freq_hz)
+  if (o.accept_band_limited_input && o.sample_rate_hz < 1.4 * o.high_freq_hz)
+    return Status::Error("mfcc: sample_rate_hz " + num(o.sample_rate_hz) + " is below 1.4 times high_freq_hz " +
+                         num(o.high_freq_hz) + " (band-limited input: its Nyquist frequency " + num(o.sample_rate_hz / 2) +
+                         " Hz would leave too little of the filterbank's band; at least " + num(0.7 * o.high_freq_hz) +
+                         " Hz)");
+  if (!o.accept_band_limited_input && o.sample_rate_hz < 2.0 * o.high_freq_hz)
     return Status::Error("mfcc: sample_rate_hz " + num(o.sample_rate_hz) + " is below twice high_freq_hz " +
                          num(o.high_freq_hz) + " (the top mel edge must not exceed the Nyquist frequency " +
                          num(o.sample_rate_hz / 2) + " Hz)");

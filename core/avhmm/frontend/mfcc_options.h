@@ -24,7 +24,7 @@ enum class WindowType {
 
 struct MfccOptions {
   // Rate of the input samples; any rate in [8000, 96000] Hz, as long as it is at least
-  // twice high_freq_hz.
+  // twice high_freq_hz (or 1.4 times with accept_band_limited_input).
   double sample_rate_hz = 11025.0;
   // Frames per second = the video frame rate (30 for the paper, 25 for GRID). Frame t is
   // centred on t / frame_rate_hz seconds, so audio frame t lines up with video frame t.
@@ -78,6 +78,14 @@ struct MfccOptions {
   // one's would be. 1 = off. Training augmentation only (`train --augment-warp`): models
   // store 1 and the file format has no field for it. α < 1 reads up to high_freq_hz / α.
   double warp_factor = 1.0;
+  // Input whose Nyquist frequency is below high_freq_hz. false: refused (a front end set up
+  // for its own audio should cover its band). true (a model's front end applied to whatever
+  // arrives, e.g. 8 kHz telephone audio; mfcc_at_rate and AudioObservationStream set it): the
+  // filters above the Nyquist frequency get no energy, so their log energy is the floor, as a
+  // band-limited channel leaves them; down to a Nyquist frequency of 0.7 · high_freq_hz (5512.5
+  // Hz: 3859 Hz, so 8 kHz input is taken), below which too little of the band would be left.
+  // A run-time choice: not in the model file.
+  bool accept_band_limited_input = false;
 };
 
 // Checks every field; the message names the field, its value and what was expected, e.g.

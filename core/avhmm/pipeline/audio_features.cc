@@ -6,6 +6,7 @@ namespace avhmm {
 
 Result<Eigen::MatrixXd> mfcc_at_rate(const float* samples, size_t n, double sample_rate_hz, MfccOptions options) {
   options.sample_rate_hz = sample_rate_hz;
+  options.accept_band_limited_input = true;  // a model's front end takes 8 kHz audio (mfcc_options.h)
   return compute_mfcc(samples, n, options);
 }
 
@@ -27,6 +28,7 @@ Result<AudioObservationStream> AudioObservationStream::Create(MfccOptions option
                                                               std::optional<FeatureNormalization> normalization,
                                                               ContextWindow context, std::optional<FeatureProjection> projection) {
   options.sample_rate_hz = sample_rate_hz;
+  options.accept_band_limited_input = true;
   auto mfcc = MfccStream::Create(options);
   if (!mfcc.ok()) return mfcc.status();
   std::optional<RunningNormalizer> normalizer;

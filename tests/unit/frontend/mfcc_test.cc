@@ -218,5 +218,48 @@ TEST(MfccWarp, WarpingByAlphaEqualsReadingTheSamplesAtAlphaTimesTheRate) {
   EXPECT_NE(s.message().find("Nyquist"), std::string::npos) << s.message();
 }
 
+// A model's front end applied to 8 kHz audio (accept_band_limited_input): the filters above
+// 4 kHz get the floor, the rest see what they would see at 16 kHz. Independent expectation:
+// the same band-limited sound (a vowel-like harmonic tone, all of it below 3 kHz) computed at
+// 8 and at 16 kHz follows the same course in c0..c2, which the low bands dominate; the higher
+// cepstra differ by what the 16 kHz window leaks above 4 kHz, where 8 kHz has the floor.
+TEST(Mfcc, BandLimitedInputFloorsTheFiltersAboveNyquist) {
+  const auto tone = [](double rate) {
+    std::vector<float> x(static_cast<size_t>(2 * rate));
+    for (size_t i = 0; i < x.size(); ++i) {
+      // Harmonics of 120 Hz up to 3 kHz under a moving formant-like envelope.
+      const double t = static_cast<double>(i) / rate, formant = 700 + 500 * std::sin(2 * M_PI * 1.5 * t);
+      double v = 0;
+      for (int h = 1; h * 120 <= 3000; ++h) v += std::sin(2 * M_PI * h * 120 * t) / (1 + std::pow((h * 120 - formant) / 300, 2));
+      x[i] = static_cast<float>(0.1 * v * (0.6 + 0.4 * std::sin(2 * M_PI * 3 * t)));
+    }
+    return x;
+  };
+  MfccOptions o;
+  o.frame_rate_hz = 25;
+  o.include_c0 = true;
+  o.sample_rate_hz = 8000;
+  const std::vector<float> x8 = tone(8000), x16 = tone(16000);
+  EXPECT_FALSE(compute_mfcc(x8.data(), x8.size(), o).ok());  // refused unless asked for
+  o.accept_band_limited_input = true;
+  Result<Eigen::MatrixXd> at8 = compute_mfcc(x8.data(), x8.size(), o);
+  ASSERT_TRUE(at8.ok()) << at8.message();
+  o.sample_rate_hz = 16000;
+  Result<Eigen::MatrixXd> at16 = compute_mfcc(x16.data(), x16.size(), o);
+  ASSERT_TRUE(at16.ok()) << at16.message();
+  ASSERT_EQ(at8->rows(), at16->rows());
+  ASSERT_TRUE(at8->allFinite());
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::VectorXd a = at8->col(c).array() - at8->col(c).mean(), b = at16->col(c).array() - at16->col(c).mean();
+    const double r = a.dot(b) / std::sqrt(a.squaredNorm() * b.squaredNorm());
+    EXPECT_GT(r, 0.9) << "c" << (c == 0 ? 0 : c) << (c == 0 ? " (c0)" : "");
+  }
+  // A Nyquist frequency below 0.7 of the top edge (4000 Hz of 6000) would leave too little: refused.
+  o.sample_rate_hz = 8000;
+  o.high_freq_hz = 6000;
+  Status low = validate(o);
+  EXPECT_NE(low.message().find("below 1.4 times high_freq_hz"), std::string::npos) << low.message();
+}
+
 }  // namespace
 }  // namespace avhmm
