@@ -43,5 +43,6 @@ void add_corpus_import_video(CLI::App* import);
 void add_sweep_command(CLI::App& app);
 void add_plot_command(CLI::App& app);
 void add_adapt_command(CLI::App& app);
+void add_degrade_command(CLI::App& app);
 
 }  // namespace avhmm::cli

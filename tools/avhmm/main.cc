@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   avhmm::cli::add_sweep_command(app);
   avhmm::cli::add_plot_command(app);
   avhmm::cli::add_adapt_command(app);
+  avhmm::cli::add_degrade_command(app);
 
   try {
     app.parse(argc, argv);
