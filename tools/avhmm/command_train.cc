@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <iostream>
 
+#include "avhmm/augment/condition.h"
 #include "avhmm/io/model_file.h"
+#include "avhmm/io/voice_bank.h"
 #include "avhmm/io/thread_pool.h"
 #include "avhmm/io/model_date.h"
 #include "avhmm/pipeline/dataset.h"
@@ -58,6 +60,7 @@ void add_train_command(CLI::App& app) {
     bool adapt_mean_only = false;
     std::string notice;
     std::vector<double> augment_warp;
+    std::string augment, augment_mode = "per-condition", voices;
     int streaming_lag = -1, streaming_history = -1, streaming_iterations = -1;
     double smoothing = 0;
     std::string preset;
@@ -102,7 +105,11 @@ void add_train_command(CLI::App& app) {
   command->add_option("--window", flags->mfcc.window_length_s, "MFCC analysis window in s (0 = two frame hops)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  command->add_option("--high-freq", flags->mfcc.high_freq_hz, "Upper edge of the mel filterbank (Hz)")
+  command->add_option("--high-freq", flags->mfcc.high_freq_hz,
+                      "Upper edge of the mel filterbank (Hz); at most half the lowest input rate the model should take "
+                      "(4000 for 8 kHz audio)")
+      ->capture_default_str();
+  command->add_option("--low-freq", flags->mfcc.low_freq_hz, "Lower edge of the mel filterbank (Hz)")
       ->capture_default_str();
   command->add_flag("--adapt-mean-only", flags->adapt_mean_only, "Adapt the mean only (CMN), keep the training variances");
   command->add_option("--streaming-lag", flags->streaming_lag,
@@ -125,6 +132,27 @@ void add_train_command(CLI::App& app) {
                       "e.g. 0.9,1.1): the same faces heard as from longer and shorter vocal tracts")
       ->delimiter(',')
       ->check(CLI::Range(0.7, 1.4));
+  std::string recipes;
+  for (const NamedRecipe& recipe : kNamedRecipes)
+    recipes += std::string(recipes.empty() ? "" : "; ") + recipe.name + " = " + recipe.conditions;
+  command->add_option("--augment", flags->augment,
+                      "Also train on copies of the corpus under acoustic conditions, one copy per condition, numbers "
+                      "drawn per utterance (docs/robustness.md): pink:SNR, babble:SNR[:TALKERS], room:RT60[:DRR], phone, "
+                      "band:LOW-HIGH, gain:DB, dc:OFFSET, any number as LOW..HIGH, comma-separated; or a named recipe (" +
+                          recipes + ")");
+  command->add_option("--augment-mode", flags->augment_mode,
+                      "How the copies train, all but own on their clean twin's state posteriors (keeps each state's "
+                      "meaning): per-condition, a Gaussian of their own per condition and state; one-component, one "
+                      "more per state for all; shared, into the clean Gaussians; own, plain extra utterances")
+      ->check(CLI::IsMember({"per-condition", "one-component", "shared", "own"}))
+      ->capture_default_str();
+  command->add_option("--augment-weight", flags->configuration.twin_weight,
+                      "How much a copy's frames count against its clean twin's (twin posteriors)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  command->add_option("--voices", flags->voices,
+                      "Folder of other talkers' speech (.wav/.flac, one file per speaker used) that --augment's babble "
+                      "is made of");
   command->add_option("--notice", flags->notice,
                       "Attribution and licence of the training data, stored in the model's provenance");
   command->add_flag("--quiet,-q", flags->quiet, "No progress on stderr");
@@ -163,6 +191,12 @@ void add_train_command(CLI::App& app) {
     options.adapt_prior_seconds = flags->adapt_prior_seconds;
     options.adapt_mean_only = flags->adapt_mean_only;
     options.augment_warp = flags->augment_warp;
+    options.augment = flags->augment;
+    using Mode = TrainingOptions::AugmentMode;
+    options.augment_mode = flags->augment_mode == "own"             ? Mode::kOwn
+                           : flags->augment_mode == "shared"        ? Mode::kShared
+                           : flags->augment_mode == "one-component" ? Mode::kOneComponent
+                                                                    : Mode::kPerCondition;
     options.streaming_lag = flags->streaming_lag;
     options.streaming_history = flags->streaming_history;
     options.streaming_iterations = flags->streaming_iterations;
@@ -179,6 +213,18 @@ void add_train_command(CLI::App& app) {
     const auto info = check(corpus::read_corpus_info(flags->corpus));
     std::vector<int> selected;
     const TrainingCorpus corpus = check(pipeline::read_training_corpus(flags->corpus, info, selection, &selected));
+    if (!flags->voices.empty()) {
+      io::VoiceBankFolder voices = check(io::VoiceBankFolder::Create(flags->voices));
+      double rate = 0;  // babble is made at the corpus's one rate
+      for (const TrainingUtterance& u : corpus.utterances) {
+        if (u.samples.empty()) continue;
+        if (rate > 0 && u.sample_rate_hz != rate)
+          throw CommandFailure{"--voices: the corpus's utterances have more than one sample rate (" + u.id + "), "
+                               "babble is made at one"};
+        rate = u.sample_rate_hz;
+      }
+      if (rate > 0) options.augment_voices = *check(voices.at_rate(rate));
+    }
     TrainingSummary summary;
     const auto progress = [&, quiet = flags->quiet](const TrainingProgress& p) {
       if (quiet) return true;

@@ -5,6 +5,8 @@
 #include <numeric>
 #include <sstream>
 
+#include "avhmm/augment/condition.h"
+#include "avhmm/common/random.h"
 #include "avhmm/inversion/trajectory.h"
 #include "avhmm/inversion/visual_smoothing.h"
 
@@ -35,6 +37,14 @@ Status validate_training_options(const TrainingOptions& o) {
     return bad("adaptPriorSeconds " + std::to_string(o.adapt_prior_seconds) + ", expected at most 3600");
   for (double w : o.augment_warp)
     if (!(w >= 0.7 && w <= 1.4)) return bad("augmentWarp " + std::to_string(w) + ", expected 0.7..1.4");
+  if (!o.augment.empty()) {
+    auto ranges = parse_condition_ranges(o.augment);
+    if (!ranges.ok()) return bad("augment: " + ranges.message());
+    if (needs_voices(*ranges) && o.augment_voices.empty())
+      return bad("augment '" + o.augment + "' has babble, expected voices to make it of (--voices)");
+  }
+  if (!(o.hmm.twin_weight >= 0 && o.hmm.twin_weight <= 10))
+    return bad("augmentWeight " + std::to_string(o.hmm.twin_weight) + ", expected 0..10");
   if (o.streaming_lag > kMaxModelLagFrames)
     return bad("streamingLag " + std::to_string(o.streaming_lag) + ", expected at most " + std::to_string(kMaxModelLagFrames));
   if (o.streaming_history > kMaxModelLagFrames)
@@ -53,6 +63,9 @@ Result<Model> train_corpus(const TrainingCorpus& corpus, const std::vector<int>&
                            const TrainingOptions& options, const TrainingProgressFn& progress,
                            TrainingSummary* summary) {
   AVHMM_RETURN_IF_ERROR(validate_training_options(options));
+  HmmConfiguration configuration = options.hmm;
+  configuration.twin_components = options.augment_mode == TrainingOptions::AugmentMode::kPerCondition ||
+                                  options.augment_mode == TrainingOptions::AugmentMode::kOneComponent;
   TrainingSummary local;
   if (!summary) summary = &local;
   bool cancelled = false;
@@ -69,7 +82,9 @@ Result<Model> train_corpus(const TrainingCorpus& corpus, const std::vector<int>&
   MfccOptions mfcc = options.mfcc;
   mfcc.frame_rate_hz = options.frame_rate_hz > 0 ? options.frame_rate_hz : corpus.layout.frame_rate_hz;
 
-  const int passes = 1 + static_cast<int>(options.augment_warp.size());
+  std::vector<ConditionRange> conditions;
+  if (!options.augment.empty()) AVHMM_ASSIGN(conditions, parse_condition_ranges(options.augment));
+  const int passes = 1 + static_cast<int>(options.augment_warp.size() + conditions.size());
   const int per_pass = static_cast<int>(selected.size());
   int pass = 0;
   const auto feature_progress = [&](int done, int) { return report(TrainingStage::kFeatures, pass * per_pass + done, passes * per_pass); };
@@ -91,6 +106,34 @@ Result<Model> train_corpus(const TrainingCorpus& corpus, const std::vector<int>&
     if (!copy.ok()) return copy.status();
     for (UtteranceFeatures& u : copy->utterances) {
       u.id += "@warp" + factor.str();
+      features->utterances.push_back(std::move(u));
+    }
+  }
+
+  // Acoustic conditions: the same utterances heard through noise, rooms and channels, each
+  // paired with the faces (and, unless asked otherwise, the posteriors) of its clean twin.
+  std::string condition_names;
+  for (size_t c = 0; c < conditions.size(); ++c) {
+    ++pass;
+    TrainingCorpus degraded = corpus;
+    for (size_t i = 0; i < selected.size(); ++i) {
+      TrainingUtterance& u = degraded.utterances[static_cast<size_t>(selected[i])];
+      // Per utterance and condition: its draw of the range and its noise, from the seed.
+      Random random(options.hmm.seed * 0x9E3779B97F4A7C15ull + 1000003ull * (c + 1) + i);
+      const AcousticCondition condition = draw_condition(conditions[c], random.uniform());
+      auto samples = apply_condition(u.samples, u.sample_rate_hz, condition, random.below(1ull << 62), &options.augment_voices);
+      if (!samples.ok()) return Status::Error("augment, utterance " + u.id + ": " + samples.message());
+      u.samples = std::move(samples).value();
+    }
+    condition_names += (condition_names.empty() ? "" : ", ") + condition_range_name(conditions[c]);
+    auto copy = corpus_features(degraded, selected, mfcc, nullptr, feature_progress);
+    if (cancelled) return Status::Error(kTrainingCancelled);
+    if (!copy.ok()) return copy.status();
+    for (size_t i = 0; i < copy->utterances.size(); ++i) {
+      UtteranceFeatures& u = copy->utterances[i];
+      u.id += "@" + condition_range_name(conditions[c]);
+      u.twin_of = options.augment_mode == TrainingOptions::AugmentMode::kOwn ? -1 : static_cast<int>(i);
+      u.twin_group = options.augment_mode == TrainingOptions::AugmentMode::kPerCondition ? static_cast<int>(c) : 0;
       features->utterances.push_back(std::move(u));
     }
   }
@@ -126,7 +169,10 @@ Result<Model> train_corpus(const TrainingCorpus& corpus, const std::vector<int>&
   };
   std::string corpus_name = corpus.name;
   if (!warps.empty()) corpus_name += " + copies with the filterbank warped by " + warps;
-  auto model = train_model(*prepared, options.hmm, baum_welch, corpus_name, options.date, &summary->report);
+  if (!condition_names.empty())
+    corpus_name += " + copies under " + condition_names +
+                   (options.augment_mode == TrainingOptions::AugmentMode::kOwn ? "" : " on their clean twins' posteriors");
+  auto model = train_model(*prepared, configuration, baum_welch, corpus_name, options.date, &summary->report);
   if (!model.ok()) return model.status();
   if (cancelled) return Status::Error(kTrainingCancelled);
   model->provenance.notice = options.notice;

@@ -4,7 +4,8 @@
 // their defaults (docs/cli.md), progress per stage and cancellation.
 //
 // Stages, in order, each reported as (stage, done, total):
-//   features    one step per utterance and copy (1 + augment_warp.size() passes)
+//   features    one step per utterance and copy (1 + augment_warp.size() + the number of
+//               --augment conditions passes)
 //   basis       0/1 then 1/1: head-normalised deformations → PCA + FastICA, normalisation
 //   baum-welch  0/max_iterations before the first iteration, then after every iteration
 // A progress callback that returns false cancels: training stops at the next check
@@ -48,6 +49,20 @@ struct TrainingOptions {
   double adapt_prior_seconds = -1;  // --adapt-prior-seconds: < 0 = adapt_seconds
   bool adapt_mean_only = false;     // --adapt-mean-only
   std::vector<double> augment_warp;  // --augment-warp: filterbank-warped copies of the audio (VTLN)
+  // --augment: acoustic conditions (augment/condition.h: ranges or a named recipe), one copy
+  // of every utterance per condition, its numbers drawn per utterance from hmm.seed; each copy
+  // is trained on its clean twin's posteriors (hmm/twin_reestimation.h; twin weight in
+  // hmm.twin_weight, --augment-weight) as augment_mode says. "" = none.
+  std::string augment;
+  // --augment-mode: kPerCondition, Gaussians of their own per condition and state (M grows
+  // by the number of conditions); kOneComponent, one more Gaussian per state for all of
+  // them; kShared, accumulated into the clean Gaussians; kOwn, plain extra utterances with
+  // their own posteriors (for comparison: it lets the states specialise on conditions).
+  enum class AugmentMode { kPerCondition, kOneComponent, kShared, kOwn };
+  AugmentMode augment_mode = AugmentMode::kPerCondition;
+  // --voices: the other talkers babble is made of, at the corpus's sample rate (the CLI reads
+  // and resamples them); needed when `augment` has babble.
+  std::vector<std::vector<float>> augment_voices;
   int streaming_lag = -1;            // --streaming-lag: < 0 = not stored
   int streaming_history = -1;        // --streaming-history: < 0 = not stored
   int streaming_iterations = -1;     // --streaming-iterations: < 1 = not stored

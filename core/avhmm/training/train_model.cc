@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "avhmm/hmm/initialize.h"
+#include "avhmm/hmm/twin_reestimation.h"
 #include "avhmm/inversion/trajectory.h"
 #include "avhmm/pipeline/audio_features.h"
 #include "avhmm/version.h"
@@ -55,9 +56,9 @@ Result<PreparedTraining> prepare_training(CorpusFeatures corpus, const MfccOptio
                                   &out.basis_report);
   if (!basis.ok()) return basis.status();
   out.basis = std::move(basis).value();
-  std::vector<Eigen::MatrixXd> mfcc_frames;
+  std::vector<Eigen::MatrixXd> mfcc_frames;  // of the clean utterances: the copies' twins set the statistics
   for (const UtteranceFeatures& u : corpus.utterances) {
-    mfcc_frames.push_back(u.mfcc);
+    if (u.twin_of < 0) mfcc_frames.push_back(u.mfcc);
     auto visual = visual_coefficients(out.basis, u);
     if (!visual.ok()) return Status::Error("utterance " + u.id + ": " + visual.message());
     out.visual.push_back(std::move(visual).value());
@@ -116,13 +117,47 @@ Result<Model> train_model(const PreparedTraining& prepared, const HmmConfigurati
       with_deltas.push_back(observations.transpose());
     }
   }
-  auto sequences = joint_sequences(*audio, configuration.visual_deltas > 0 ? with_deltas : prepared.visual, ids);
+  std::vector<int> utterance_of;
+  auto sequences =
+      joint_sequences(*audio, configuration.visual_deltas > 0 ? with_deltas : prepared.visual, ids, 2, &utterance_of);
   if (!sequences.ok()) return sequences.status();
-  auto hmm = initialize_model(*sequences, configuration.states, configuration.mixtures, configuration.covariance,
-                              configuration.seed);
+  // Copies trained on their clean twins' posteriors stay out of Baum-Welch and come in by
+  // one re-estimation at the end (hmm/twin_reestimation.h). A copy has its twin's faces, so
+  // the same missing frames cut both into the same pieces: piece k of a copy is the twin of
+  // piece k of its clean utterance.
+  const std::vector<UtteranceFeatures>& utterances = prepared.corpus.utterances;
+  std::vector<int> first_piece(utterances.size(), -1), twin_of, twin_group;
+  std::vector<Eigen::MatrixXd> clean;
+  for (size_t i = 0; i < sequences->size(); ++i) {
+    const int u = utterance_of[i];
+    if (first_piece[static_cast<size_t>(u)] < 0) first_piece[static_cast<size_t>(u)] = static_cast<int>(i);
+    const int twin = utterances[static_cast<size_t>(u)].twin_of;
+    twin_group.push_back(utterances[static_cast<size_t>(u)].twin_group);
+    if (twin < 0) {
+      twin_of.push_back(-1);
+      clean.push_back((*sequences)[i]);
+      continue;
+    }
+    const int piece = static_cast<int>(i) - first_piece[static_cast<size_t>(u)];
+    const int twin_first = first_piece[static_cast<size_t>(twin)];
+    if (twin_first < 0 || twin_first + piece >= static_cast<int>(sequences->size()) ||
+        utterance_of[static_cast<size_t>(twin_first + piece)] != twin)
+      return Status::Error("utterance " + utterances[static_cast<size_t>(u)].id + ": its frames do not match its clean twin " +
+                           utterances[static_cast<size_t>(twin)].id + "'s");
+    twin_of.push_back(twin_first + piece);
+  }
+  const bool has_twins = clean.size() < sequences->size();
+  auto hmm = initialize_model(has_twins ? clean : *sequences, configuration.states, configuration.mixtures,
+                              configuration.covariance, configuration.seed);
   if (!hmm.ok()) return hmm.status();
-  auto trained = baum_welch(*sequences, options, &hmm.value());
+  auto trained = baum_welch(has_twins ? clean : *sequences, options, &hmm.value());
   if (!trained.ok()) return trained.status();
+  if (has_twins) {
+    auto twins = configuration.twin_components
+                     ? add_condition_components(*sequences, twin_of, twin_group, configuration.twin_weight, options, &hmm.value())
+                     : reestimate_with_twins(*sequences, twin_of, configuration.twin_weight, options, &hmm.value());
+    if (!twins.ok()) return twins.status();
+  }
   if (report) *report = *trained;
 
   Model model;

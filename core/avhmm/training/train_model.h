@@ -42,6 +42,12 @@ struct HmmConfiguration {
   ContextWindow context = ContextWindow::symmetric(5);
   std::uint64_t seed = 1;
   int visual_deltas = 0;  // 1: the AV-HMM sees [o_vt; Δo_vt], 2: also ΔΔo_vt (AvHmm::visual_deltas)
+  // Augmented copies on their clean twins' posteriors (hmm/twin_reestimation.h): how much one
+  // copy's frames count against its twin's, and whether they get Gaussians of their own
+  // (one per UtteranceFeatures::twin_group; M grows by the number of groups) or are
+  // accumulated into the clean ones.
+  double twin_weight = 1.0;
+  bool twin_components = true;
   int audio_dims = 0;  // > 0: PCA of the stacked audio to this many dimensions (frontend/feature_projection.h)
 };
 

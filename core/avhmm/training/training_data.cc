@@ -66,8 +66,10 @@ Result<Eigen::MatrixXd> visual_coefficients(const VisualBasis& basis, const Utte
 
 Result<std::vector<Eigen::MatrixXd>> joint_sequences(const std::vector<Eigen::MatrixXd>& audio,
                                                      const std::vector<Eigen::MatrixXd>& visual,
-                                                     const std::vector<std::string>& ids, int min_length) {
+                                                     const std::vector<std::string>& ids, int min_length,
+                                                     std::vector<int>* utterance_of) {
   std::vector<Eigen::MatrixXd> out;
+  if (utterance_of) utterance_of->clear();
   for (size_t u = 0; u < audio.size(); ++u) {
     const Eigen::Index frames = std::min(audio[u].rows(), visual[u].rows());
     if (std::abs(audio[u].rows() - visual[u].rows()) > 1) {
@@ -82,6 +84,7 @@ Result<std::vector<Eigen::MatrixXd>> joint_sequences(const std::vector<Eigen::Ma
         Eigen::MatrixXd joint(t - start, audio[u].cols() + visual[u].cols());
         joint << audio[u].middleRows(start, t - start), visual[u].middleRows(start, t - start);
         out.push_back(std::move(joint));
+        if (utterance_of) utterance_of->push_back(static_cast<int>(u));
       }
       start = t + 1;
     }

@@ -23,6 +23,10 @@ struct UtteranceFeatures {
   Eigen::VectorXd level;    // log RMS energy at the same frame times [T_a] (frontend/frame_energy.h)
   Eigen::MatrixXd faces;    // [T_v, P·dim], head-normalised; NaN rows = missing frames; empty if audio-only
   Eigen::VectorXd neutral;  // this utterance's f_0 [P·dim]; empty if audio-only
+  // An augmented copy (train --augment): the index, in the same CorpusFeatures, of the clean
+  // utterance whose state posteriors it is trained on (hmm/twin_reestimation.h); -1: its own.
+  int twin_of = -1;
+  int twin_group = 0;  // the copy's condition group, for Gaussians of its own (train_model.h)
 };
 
 struct CorpusFeatures {
@@ -50,9 +54,11 @@ Result<Eigen::MatrixXd> visual_coefficients(const VisualBasis& basis, const Utte
 
 // Audio observations [T_a, Da] and visual coefficients [T_v, K] aligned to T = min(T_a, T_v)
 // (the corpus guarantees |T_a − T_v| ≤ 1) and cut at missing frames into joint sequences
-// [T_i, Da + K] of at least min_length frames.
+// [T_i, Da + K] of at least min_length frames. utterance_of (may be null): the utterance
+// each sequence was cut from, in order.
 Result<std::vector<Eigen::MatrixXd>> joint_sequences(const std::vector<Eigen::MatrixXd>& audio,
                                                      const std::vector<Eigen::MatrixXd>& visual,
-                                                     const std::vector<std::string>& ids, int min_length = 2);
+                                                     const std::vector<std::string>& ids, int min_length = 2,
+                                                     std::vector<int>* utterance_of = nullptr);
 
 }  // namespace avhmm

@@ -179,6 +179,41 @@ TEST(TrainCorpus, AProgressCallbackReturningFalseCancels) {
   }
 }
 
+// --augment: copies under acoustic conditions, cut at the same missing frame as their clean
+// twins. Per condition, each state gains one Gaussian (M = 1 + 2 here); shared keeps M and
+// moves the Gaussians; the provenance names the conditions; babble without voices is refused.
+TEST(TrainCorpus, AugmentedCopiesTrainOnTheirCleanTwins) {
+  const TrainingCorpus corpus = synthetic_corpus();
+  TrainingOptions o = small_options();
+  auto clean = train_corpus(corpus, {}, o);
+  ASSERT_TRUE(clean.ok()) << clean.message();
+  o.augment = "pink:10..20,room:0.3";
+  auto per_condition = train_corpus(corpus, {}, o);
+  ASSERT_TRUE(per_condition.ok()) << per_condition.message();
+  EXPECT_EQ(per_condition->av.hmm.num_mixtures(), 3);
+  EXPECT_NE(per_condition->provenance.corpus.find("copies under pink:10..20, room:0.3 on their clean twins' posteriors"),
+            std::string::npos)
+      << per_condition->provenance.corpus;
+  // The clean Gaussians are kept as they were, their weights scaled by the clean share.
+  const GmmHmm& a = clean->av.hmm;
+  const GmmHmm& b = per_condition->av.hmm;
+  for (int j = 0; j < a.num_states(); ++j) {
+    EXPECT_LT((b.means.row(b.component(j, 0)) - a.means.row(a.component(j, 0))).cwiseAbs().maxCoeff(), 1e-9) << j;
+    EXPECT_GT(b.weights(j, 1) + b.weights(j, 2), 0.0) << j;
+  }
+  o.augment_mode = TrainingOptions::AugmentMode::kShared;
+  auto shared = train_corpus(corpus, {}, o);
+  ASSERT_TRUE(shared.ok()) << shared.message();
+  EXPECT_EQ(shared->av.hmm.num_mixtures(), 1);
+  EXPECT_GT((shared->av.hmm.means - a.means).cwiseAbs().maxCoeff(), 1e-6);  // the copies moved them
+  o.augment = "babble:10";
+  auto refused = train_corpus(corpus, {}, o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("voices"), std::string::npos) << refused.message();
+  o.augment = "pink:oops";
+  EXPECT_NE(validate_training_options(o).message().find("augment"), std::string::npos);
+}
+
 TEST(TrainCorpus, RefusesBadInputNamingTheUtteranceAndField) {
   const auto message = [](TrainingCorpus corpus, TrainingOptions options = small_options()) {
     auto model = train_corpus(corpus, {}, options);
