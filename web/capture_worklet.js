@@ -3,7 +3,7 @@
 // worker drains, and keeps the block peak for the level meter. Allocates nothing per block.
 //
 // Ring layout (see web/app/ring.js): Int32 [0] samples written (wraps), [1] samples read,
-// [2] armed (1 = capture on), [3] wake-at: the reader's next due count of samples written;
+// [2] armed (1 = capture on; 2 = done: the processor ends, so a disposed node can be freed), [3] wake-at: the reader's next due count of samples written;
 // Float64 [2] context frame of the first captured sample (−1 until then),
 // [3] peak |x| since the main thread last reset it; then Float32 samples [capacity].
 //
@@ -24,8 +24,10 @@ class CaptureProcessor extends AudioWorkletProcessor {
   }
 
   process(inputs) {
+    const armed = Atomics.load(this.index, 2);
+    if (armed === 2) return false;
     const channel = inputs[0]?.[0];
-    if (!channel || Atomics.load(this.index, 2) !== 1) return true;
+    if (!channel || armed !== 1) return true;
     if (!this.started) {
       this.started = true;
       this.times[2] = currentFrame;

@@ -2,6 +2,7 @@
 // SharedArrayBuffer ring → the engine worker → frames back here. In file mode the sound is
 // also played, delayed by the engine's algorithmic latency, so face and sound line up.
 import { createRing, ringViews } from './ring.js';
+import { addCaptureWorklet } from './worklet.js';
 
 /** Throws an Error naming what this browser lacks for live lip sync, or returns nothing. */
 export function checkSupport() {
@@ -34,18 +35,13 @@ export async function openMicrophone() {
   }
 }
 
-const worklets = new WeakSet();
-
 /**
  * Starts capture → engine. `source`: a MediaStream or an AudioBuffer (played from its start).
  * Returns a session: {latencySeconds, onFrame(cb), onEnd(cb), stats, startTime (context s of
  * sample 0, NaN until known), takePeak(), stop()}.
  */
 export async function startSession({ context, model, source, lag, tapSeconds = 0, onError }) {
-  if (!worklets.has(context)) {
-    await context.audioWorklet.addModule('/capture_worklet.js');
-    worklets.add(context);
-  }
+  await addCaptureWorklet(context);
   const ring = createRing();
   const views = ringViews(ring);
   const worker = new Worker('/engine_worker.js', { type: 'module' });
