@@ -17,6 +17,9 @@
 // npm package (tools/package/), which lays the files out the same way, in a page and in Node.
 import { loadAvhmm } from './wasm/avhmm.mjs';
 
+// Lip sync of a page's audio (a stream, a media element, pushed PCM) as one Web Audio node: lipsync.js.
+export { createLipSync, LipSync, LipSyncEvent, playModelUrl, liveModelUrl } from './lipsync.js';
+
 const isNode = typeof process === 'object' && typeof process.versions?.node === 'string';
 
 let avhmmPromise = null;
