@@ -9,12 +9,15 @@
 // ?rate=Hz (the AudioContext rate in microphone mode; default the device's) ·
 // ?tap=S (keep the first S seconds the engine gets: avhmmApp.session.tap(), diagnostics) ·
 // ?avatar=URL.glb (a glTF avatar driven by its ARKit or viseme morph targets instead of the
-// MPEG-4 face; also Open avatar… or a dropped .glb).
+// MPEG-4 face; also Open avatar… or a dropped .glb) ·
+// ?input=stream&src=URL (lip-sync a URL played by an <audio> element) · ?input=call (a WebRTC
+// loopback of the microphone): "Lip-sync a stream", createLipSync with its delayed output.
 // For tests and embedding: window.avhmmApp (see docs/web.md, "The page").
 import { getAvhmm, loadModel, createEngine } from './engine.js';
 import { checkSupport, decodePcm16Wav, monoSamples, openMicrophone, playBuffer, startSession, wavSampleRate } from './app/audio.js';
 import { ScrollingPlot } from './app/plot.js';
 import { createTrainPanel } from './train/panel.js';
+import { startStream } from './app/stream.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -67,6 +70,7 @@ function showStatus() {
     mic: 'listening: speak, then Stop.',
     file: `playing ${app.file?.name ?? 'the file'}; Render offline replays it with batch inversion.`,
     offline: `playing ${app.file?.name ?? 'the file'} rendered offline.`,
+    stream: `lip-syncing ${app.stream?.what ?? 'a stream'}, its sound delayed by ${Math.round(1000 * (app.stream?.sync.latencySeconds ?? 0))} ms to keep step with the face.`,
   }[app.mode] ?? '';
   status.textContent = `${what} — ${next}`;
 }
@@ -122,6 +126,8 @@ function acceptFrame(frame) {
 }
 
 function stopInput() {
+  app.stream?.stop();
+  app.stream = null;
   app.session?.stop();
   app.session = null;
   app.playback?.stop();
@@ -201,6 +207,34 @@ async function openAudio(bytes, name) {
   }
 }
 
+/** "Lip-sync a stream": a URL through an <audio> element, or a WebRTC loopback (kind 'url' | 'call'). */
+app.startStream = async (kind, url) => {
+  try {
+    checkSupport();
+    if (!app.model) throw new Error('No model is loaded.');
+    stopInput();
+    resetFrames();
+    showMessage('');
+    const context = await audioContext();
+    // The file model (the default, look-ahead) for a played stream, unless the user chose one for every mode.
+    const stream = await startStream({
+      context, kind, url, model: app.model,
+      onEvent: (e) => showMessage(`Stream: ${e.message}`, e.type === 'error' ? 'error' : 'notice'),
+    });
+    app.stream = stream;
+    stream.sync.onFrame(acceptFrame);
+    $('latency').textContent = `${Math.round(1000 * stream.sync.latencySeconds)} ms delay applied to the sound (engine ${Math.round(1000 * stream.sync.engineLatencySeconds)} ms)`;
+    showModelInfo(app.model);
+    setMode('stream');
+    $('mode').textContent = stream.what;
+    return stream.sync;
+  } catch (error) {
+    showMessage(error.message);
+    setMode('idle');
+    return null;
+  }
+};
+
 /** Batch inversion of the open file (better accuracy), then plays it with the result. */
 app.renderOffline = async () => {
   if (!app.file) return null;
@@ -276,10 +310,19 @@ function animate() {
   const now = frames.length ? frames[frames.length - 1].time : 0;
   plots.visual.draw(now);
   plots.faps.draw(now);
-  if (!app.display || !(app.face || app.avatar)) return;
-  const t = app.display.time();
-  const faps = Number.isFinite(t) ? fapsAt(frames, t) : null;
-  if (!faps) return;
+  let faps;
+  if (app.stream && (app.face || app.avatar)) {  // createLipSync places the frame of the sound heard now
+    const f = app.stream.sync.frameNow();
+    if (!f?.faps) return;
+    faps = f.faps;
+    app.faceTime = f.time;
+    if (app.avatar) app.avatarWeights = { blendshapes: f.blendshapes, visemes: f.visemes };
+  } else {
+    if (!app.display || !(app.face || app.avatar)) return;
+    const t = app.display.time();
+    faps = Number.isFinite(t) ? fapsAt(frames, t) : null;
+    if (!faps) return;
+  }
   const key = JSON.stringify(faps);
   if (key === lastFapsKey) return;  // a still face is not re-rendered
   lastFapsKey = key;
@@ -415,6 +458,8 @@ const plots = {
 $('start').addEventListener('click', startMicrophone);
 $('stop').addEventListener('click', stopInput);
 $('offline').addEventListener('click', () => app.renderOffline().catch((error) => showMessage(error.message)));
+$('stream-play').addEventListener('click', () => app.startStream('url', $('stream-url').value.trim()));
+$('stream-call').addEventListener('click', () => app.startStream('call'));
 $('audio-file').addEventListener('change', async (event) => {
   const file = event.target.files[0];
   if (file) await openAudio(await file.arrayBuffer(), file.name);
@@ -479,6 +524,8 @@ async function main() {
   if (!app.model) return;
   const input = params.get('input');
   if (input === 'mic') await startMicrophone();
+  else if (input === 'stream' && params.get('src')) await app.startStream('url', params.get('src'));
+  else if (input === 'call') await app.startStream('call');
   else if (input === 'file' && params.get('src')) {
     const src = params.get('src');
     try {
