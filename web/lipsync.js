@@ -39,11 +39,15 @@ export class LipSyncEvent extends Event {
 
 const describe = (x) => (x === null ? 'null' : x === undefined ? 'undefined' : x?.constructor?.name ?? typeof x);
 
-/** A MediaStream whose audio comes from a local capture device (a microphone), not from the network. */
+/**
+ * A MediaStream whose audio comes from a local capture device (a microphone), not from the
+ * network: a device's track has a groupId (its physical device); a remote WebRTC track has a
+ * deviceId of its own but no groupId (Chromium).
+ */
 function isLocalCapture(stream) {
   const track = stream.getAudioTracks()[0];
   const settings = track?.getSettings?.() ?? {};
-  return Boolean(settings.deviceId) && !(typeof RTCRtpReceiver !== 'undefined' && track.remote);
+  return Boolean(settings.deviceId && settings.groupId);
 }
 
 function lerpObject(a, b, w) {
