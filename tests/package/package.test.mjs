@@ -207,6 +207,11 @@ test('the types name what the code has: the engine\'s methods, the drivers\' met
   const engineMethods = definedMethods(read('engine.js'), 'Engine');
   assert.ok(engineMethods.has('push') && engineMethods.has('invertOffline'), `engine.js Engine methods: ${[...engineMethods]}`);
   assert.deepEqual([...declaredMethods(index, 'Engine')].sort(), [...engineMethods].sort());
+  // createLipSync's LipSync likewise (addEventListener is EventTarget's, typed for its events).
+  const lipSyncMethods = definedMethods(read('lipsync.js'), 'LipSync');
+  assert.ok(lipSyncMethods.has('pushPcm') && lipSyncMethods.has('frameAt'), `lipsync.js LipSync methods: ${[...lipSyncMethods]}`);
+  assert.deepEqual([...declaredMethods(index, 'LipSync')].filter((m) => m !== 'addEventListener').sort(), [...lipSyncMethods].sort());
+  assert.match(index, /export function createLipSync\(context: AudioContext, options\?: LipSyncOptions\): Promise<LipSync>;/);
   // The drivers: what the types promise exists (their loaders' helpers are not API).
   const face = definedMethods(read('face/MpegFace.js'), 'MpegFace');
   for (const m of declaredMethods(read('face.d.ts'), 'MpegFace')) assert.ok(face.has(m), `face.d.ts: MpegFace.${m} is not in MpegFace.js`);
@@ -251,7 +256,7 @@ async function runPageExample(browser, url, file) {
   return result;
 }
 
-test("the README's page examples, served from the installed folder, drive the face and the avatar from the microphone", async (t) => {
+test("the README's page examples, served from the installed folder, drive the face and the avatar from the microphone; createLipSync on a MediaStream", async (t) => {
   // three is the app's (an optional peer): install the repository's pinned copy from npm's cache,
   // by its tarball's URL: npm resolves a version range only with the registry's full metadata,
   // which `npm ci` does not cache (docs/package.md). The lock file omits the default registry's URL.
@@ -266,6 +271,7 @@ test("the README's page examples, served from the installed folder, drive the fa
   const readme = readFileSync(path.join(app, 'node_modules/avhmm-lipsync/README.md'), 'utf8');
   writeFileSync(path.join(app, 'index.html'), readmeExample(readme, 'page'));
   writeFileSync(path.join(app, 'avatar.html'), readmeExample(readme, 'avatar'));
+  writeFileSync(path.join(app, 'stream.html'), readmeExample(readme, 'stream'));
   const { server, url } = await startServer({ port: 0, mounts: [['/', app]] });
   const browser = await launchBrowser({ fakeAudio: wav });
   t.after(async () => {
@@ -276,4 +282,7 @@ test("the README's page examples, served from the installed folder, drive the fa
   // The project's test avatar has ARKit morph targets, so they drive it (not the visemes).
   const avatar = await runPageExample(browser, url, 'avatar.html');
   assert.match(avatar.status, / {2}drives arkit {2}/);
+  // createLipSync on a MediaStream (the fake microphone: a local capture track, so the live model).
+  const stream = await runPageExample(browser, url, 'stream.html');
+  assert.match(stream.status, / {2}live {2}/);
 });

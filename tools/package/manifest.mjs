@@ -27,6 +27,8 @@ export const entries = [
   { path: 'wasm/avhmm_wasm.wasm' },              // fetched by wasm/avhmm_wasm.mjs, not imported
   { path: 'models/default.json' },
   { path: 'models/default.bin' },
+  { path: 'models/live.json' },                  // createLipSync's model for a microphone (use 'live')
+  { path: 'models/live.bin' },
   { path: 'face-data/canonical_face_mesh.json' },
   { glob: 'avatar/*.js' },                       // the glTF avatar driver (web/avatar/)
   { glob: 'avatar/*.d.ts' },                     // its types (template/avatar/)

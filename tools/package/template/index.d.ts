@@ -192,3 +192,114 @@ export function getAvhmm(): Promise<Avhmm>;
 
 /** WAV bytes (16/24/32-bit PCM or 32-bit float) → mono samples; throws naming the problem. */
 export function decodeWav(bytes: Uint8Array | ArrayBuffer): { samples: Float32Array; sampleRate: number };
+
+// ---- createLipSync (engine.js → lipsync.js): lip sync of what a page plays, as one Web Audio node ----
+
+/** What createLipSync listens to; absent: PCM chunks given to pushPcm. */
+export type LipSyncSource = MediaStream | HTMLMediaElement | AudioNode;
+
+export interface LipSyncOptions {
+  /** A MediaStream, an <audio>/<video> element, any AudioNode of the context; absent: sync.pushPcm. */
+  source?: LipSyncSource;
+  /**
+   * 'play': the sound is heard through sync.output (the default model, look-ahead); 'live': a
+   * microphone not played back (the live model, 80 ms). Default: 'live' for a MediaStream from a
+   * local capture device, else 'play'.
+   */
+  use?: 'play' | 'live';
+  /** A model or its URL (default: by use, playModelUrl or liveModelUrl). */
+  model?: LoadedModel | string | URL;
+  /** Lag L in frames (default: the model's own). */
+  lag?: number;
+  /** Delay beyond the engine's latency (default: 1 frame + 0.04 s for 'play', 0.01 s for 'live'). */
+  headroomSeconds?: number;
+  /** Seconds of digital silence before a 'stalled' event (default 2). */
+  stallSeconds?: number;
+  /** After an underrun, how far ahead of the context clock the next pushed chunk starts (default 0.05). */
+  pcmLeadSeconds?: number;
+  /** Seconds of frames kept for frameAt (default 60). */
+  keepSeconds?: number;
+}
+
+/** A frame as the engine made it (onFrame), with the context time at which sync.output plays its sound. */
+export interface LipSyncFrame extends Frame {
+  contextTime: number;
+}
+
+/** The frame of the sound at a context time (frameAt, frameNow), interpolated between two frames. */
+export interface InterpolatedFrame {
+  /** Fractional frame number. */
+  index: number;
+  /** Signal time in seconds (index / frameRateHz). */
+  time: number;
+  /** The context time asked for. */
+  contextTime: number;
+  /** Seconds the newest frame is behind contextTime (0 normally; > 0 on a busy machine, the newest then shown). */
+  late: number;
+  visual: number[];
+  faps: Faps | null;
+  blendshapes: Blendshapes | null;
+  visemes: Visemes | null;
+}
+
+export type LipSyncEventType = 'error' | 'ended' | 'stalled' | 'resumed' | 'underrun' | 'notice';
+
+/** An event of a LipSync: message says what happened; detail carries figures (underrun: gapSeconds). */
+export class LipSyncEvent extends Event {
+  readonly message: string;
+  readonly detail: Record<string, number>;
+}
+
+/** Something sync.drive can animate: a GltfAvatar (setWeights), an MpegFace (setFaps), or a function of the frame. */
+export type LipSyncAvatar =
+  | { setWeights(blendshapes: Partial<Blendshapes>, visemes: Partial<Visemes>): void }
+  | { setFaps(faps: Faps): void; options?: { fapTable?: unknown[] } }
+  | ((frame: InterpolatedFrame) => void);
+
+export class LipSync extends EventTarget {
+  readonly context: BaseAudioContext;
+  /** The source's sound delayed by exactly latencySeconds: connect it to the destination. */
+  readonly output: AudioNode;
+  /** Where the source enters (the delay and the capture read it). */
+  readonly input: AudioNode;
+  /** The delay of output: the engine's latency, one frame ('play') and headroom. */
+  readonly latencySeconds: number;
+  /** The engine's algorithmic latency alone. */
+  readonly engineLatencySeconds: number;
+  readonly frameRateHz: number;
+  readonly use: 'play' | 'live';
+  readonly modelUrl: string;
+  readonly sourceKind: 'stream' | 'element' | 'node' | 'pcm';
+  readonly state: 'starting' | 'running' | 'stopped' | 'disposed';
+  /** True between a 'stalled' event and the next 'resumed'. */
+  readonly stalled: boolean;
+  /** The context time of capture sample 0 (signal time 0); NaN before the first render quantum. */
+  readonly startTime: number;
+  /** Seconds of pushed PCM not yet played. */
+  readonly bufferedSeconds: number;
+  /** The engine worker's stats (as Engine.stats, plus overruns); null before the first frames. */
+  readonly stats: (EngineStats & { overruns: number }) | null;
+  /** Calls cb for every frame as made, ahead of its sound; returns a function that unsubscribes. */
+  onFrame(cb: (frame: LipSyncFrame) => void): () => void;
+  /** The frame of the sound sync.output plays at context time t; null before the first frame or once stopped. */
+  frameAt(t: number): InterpolatedFrame | null;
+  /** frameAt(currentTime − baseLatency − outputLatency): the sound reaching the speakers now. */
+  frameNow(): InterpolatedFrame | null;
+  /** Streamed mono PCM at rate Hz, played after the previous chunk (or after an underrun, pcmLeadSeconds from now). False once stopped. */
+  pushPcm(samples: Int16Array | Float32Array, rate: number): boolean;
+  /** Animates an avatar from frameNow() on every animation frame; returns a function that stops it. */
+  drive(avatar: LipSyncAvatar): () => void;
+  /** Lets the source go (its tracks stay the page's); output falls silent; frameAt gives null. */
+  stop(): void;
+  /** stop(), and frees the engine worker, its wasm memory and the nodes. */
+  dispose(): void;
+  addEventListener(type: LipSyncEventType, listener: (event: LipSyncEvent) => void, options?: boolean | AddEventListenerOptions): void;
+  addEventListener(type: string, listener: EventListenerOrEventListenerObject | null, options?: boolean | AddEventListenerOptions): void;
+}
+
+/** Lip sync of a MediaStream, a media element, an AudioNode or pushed PCM on an AudioContext (docs/js-api.md). Rejects naming the bad input. */
+export function createLipSync(context: AudioContext, options?: LipSyncOptions): Promise<LipSync>;
+
+/** The bundled models createLipSync picks: for a played source (default) and a microphone (live). */
+export const playModelUrl: string;
+export const liveModelUrl: string;
