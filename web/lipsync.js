@@ -208,7 +208,13 @@ export class LipSync extends EventTarget {
       this._cleanups.push(() => target.removeEventListener(type, handler));
     };
     if (this.sourceKind === 'stream') {
-      this._sourceNode = new MediaStreamAudioSourceNode(context, { mediaStream: source });
+      try {
+        this._sourceNode = new MediaStreamAudioSourceNode(context, { mediaStream: source });
+      } catch (error) {  // e.g. a browser that cannot resample a track to the context's rate
+        const rate = source.getAudioTracks()[0]?.getSettings?.().sampleRate;
+        throw new Error(`createLipSync: this browser cannot take the MediaStream${rate ? ` (${rate} Hz)` : ''} into an AudioContext at ${context.sampleRate} Hz: ${error.message}` +
+          (rate && rate !== context.sampleRate ? `; create the AudioContext with { sampleRate: ${rate} }` : ''));
+      }
       this._sourceNode.connect(this.input);
       // Chromium pulls a remote WebRTC track into Web Audio only while a media element plays it too.
       if (this.use === 'play' && typeof Audio !== 'undefined') {
