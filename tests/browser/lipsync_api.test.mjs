@@ -500,3 +500,59 @@ test('the demo page\'s "Lip-sync a stream": a URL through an <audio> element and
     await calling.close();
   }
 });
+
+test('sync.drive: the glTF avatar (ARKit morph targets), the MPEG-4 face (FAPs clamped to its table) and a function of the frame', { skip }, async () => {
+  const page = await harnessPage();
+  try {
+    const result = await page.evaluate(async () => {
+      const h = window.harness, context = new AudioContext();
+      await context.resume();
+      const { GltfAvatar } = await import('/avatar/GltfAvatar.js');
+      const { MpegFace } = await import('/face/MpegFace.js');
+      const { getAvhmm } = await import('/engine.js');
+      const fapTable = (await getAvhmm()).fapTable();
+      const canvas = (id) => Object.assign(document.body.appendChild(document.createElement('canvas')), { id, width: 320, height: 320 });
+      const avatar = new GltfAvatar(canvas('avatar'), { url: '/face-data/avhmm_test_avatar.glb' });
+      const face = new MpegFace(canvas('face'), { fapTable });
+      await Promise.all([avatar.ready, face.ready]);
+      const wav = h.decodePcm16Wav(await (await fetch('/test-audio/speech.wav')).arrayBuffer());
+      const sync = await h.createLipSync(context);
+      sync.output.connect(context.destination);
+      const seen = [];
+      const undrive = [sync.drive(avatar), sync.drive(face), sync.drive((f) => seen.push(f))];
+      const x = wav.getChannelData(0).subarray(0, Math.round(4.5 * wav.sampleRate));
+      sync.pushPcm(x.slice(), wav.sampleRate);
+      const samples = [];
+      const end = context.currentTime + 4.5 + sync.latencySeconds;
+      while (context.currentTime < end) {
+        samples.push({ jawOpen: avatar.influence('jawOpen'), fap3: face.faps[3] ?? NaN, faps: { ...face.faps } });
+        await new Promise((r) => setTimeout(r, 50));
+      }
+      undrive.forEach((u) => u());
+      const calls = seen.length;
+      await new Promise((r) => setTimeout(r, 300));
+      const out = { samples, calls, callsAfter: seen.length, drives: avatar.report.drives,
+        visemeSums: seen.slice(-50).map((f) => Object.values(f.visemes).reduce((a, b) => a + b, 0)), fapTable };
+      sync.dispose();
+      await context.close();
+      return out;
+    });
+    const jaw = result.samples.map((s) => s.jawOpen), fap3 = result.samples.map((s) => s.fap3).filter(Number.isFinite);
+    console.log(`drive: avatar drives ${result.drives}, jawOpen ${Math.min(...jaw).toFixed(2)}–${Math.max(...jaw).toFixed(2)}; face FAP 3 ${Math.min(...fap3).toFixed(0)}–${Math.max(...fap3).toFixed(0)}; function called ${result.calls} times`);
+    assert.equal(result.drives, 'arkit');
+    assert.ok(Math.max(...jaw) - Math.min(...jaw) > 0.2, `the avatar's jawOpen spans ${Math.min(...jaw)}–${Math.max(...jaw)}`);
+    assert.ok(fap3.length > 20 && Math.max(...fap3) - Math.min(...fap3) > 50, `the face's open_jaw spans ${Math.min(...fap3)}–${Math.max(...fap3)}`);
+    for (const s of result.samples) {
+      for (const fap of result.fapTable) {
+        const v = s.faps[fap.id];
+        if (v !== undefined) assert.ok(v <= fap.max + 1e-9 && v >= (fap.bidirectional ? fap.min : 0) - 1e-9, `FAP ${fap.id} = ${v} outside the face's range`);
+      }
+    }
+    assert.ok(result.calls > 30, `the function was called ${result.calls} times`);
+    assert.equal(result.callsAfter, result.calls, 'drive went on after its stop function was called');
+    result.visemeSums.forEach((sum) => assert.ok(Math.abs(sum - 1) < 1e-6, `visemes sum to ${sum}`));
+    assert.deepEqual(page.errors, []);
+  } finally {
+    await page.close();
+  }
+});
