@@ -375,6 +375,7 @@ export class LipSync extends EventTarget {
    * Throws a TypeError/RangeError naming a bad argument.
    */
   pushPcm(samples, rate) {
+    if (this.state === 'running' && this.context.state === 'closed') this._fail('the AudioContext was closed: lip sync stopped (create a new AudioContext and a new lip sync)');
     if (this.state !== 'running') {
       if (!this._reportedStopped) {
         this._reportedStopped = true;
