@@ -301,8 +301,10 @@ export class LipSync extends EventTarget {
 
   _fail(message) {
     if (this.state !== 'running') return;
-    this._event('error', message);
     this.stop();
+    this._worker?.terminate();  // nothing more will come of it: its wasm memory goes now, not at dispose()
+    this._worker = null;
+    this._event('error', message);
   }
 
   /** The context time of capture sample 0 (NaN until the first render quantum). */
