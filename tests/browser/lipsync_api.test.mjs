@@ -548,7 +548,7 @@ test('sync.drive: the glTF avatar (ARKit morph targets), the MPEG-4 face (FAPs c
         if (v !== undefined) assert.ok(v <= fap.max + 1e-9 && v >= (fap.bidirectional ? fap.min : 0) - 1e-9, `FAP ${fap.id} = ${v} outside the face's range`);
       }
     }
-    assert.ok(result.calls > 30, `the function was called ${result.calls} times`);
+    assert.ok(result.calls > 10, `the function was called ${result.calls} times`);  // 62–118 seen: rAF slows on a busy machine
     assert.equal(result.callsAfter, result.calls, 'drive went on after its stop function was called');
     result.visemeSums.forEach((sum) => assert.ok(Math.abs(sum - 1) < 1e-6, `visemes sum to ${sum}`));
     assert.deepEqual(page.errors, []);
