@@ -8,8 +8,9 @@ import assert from 'node:assert/strict';
 import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
+import { spawnSync } from 'node:child_process';
 
-import { importAvhmm, needsShared, root } from '../support/paths.mjs';
+import { cliPath, importAvhmm, needsShared, root } from '../support/paths.mjs';
 import { cliInvert, ensureGridModel, gridWav, readWav16 } from '../support/test_model.mjs';
 
 const skip = needsShared('data/grid_s1');
@@ -143,6 +144,29 @@ test('the shipped default model (adaptive normalisation): wasm streaming and bat
   const batch = avhmm.invertBatch(shipped, audio.samples, audio.sampleRateHz);
   assert.equal(batch.length, batchCli.visual.length);
   batch.forEach((f, t) => f.visual.forEach((v, k) => assertClosePrinted(v, batchCli.visual[t][k], `batch frame ${t} v${k + 1}`)));
+});
+
+// 8 kHz input (a telephone recording): the shipped default's filterbank reaches 5512.5 Hz; the
+// filters above 4 kHz read the floor (MfccOptions::accept_band_limited_input). The engine and
+// batch inversion take it and equal `avhmm invert` on the same 8 kHz file (made by the CLI).
+test('8 kHz input: the shipped default streams and inverts it in wasm as the CLI does', { skip }, () => {
+  const json = path.join(root, 'models/default.json');
+  const shipped = { json: readFileSync(json, 'utf8'), blob: new Uint8Array(readFileSync(path.join(root, 'models/default.bin'))) };
+  const wav8k = path.join(work, 'grid-8k.wav');
+  const made = spawnSync(cliPath, ['degrade', gridWav(), '-o', wav8k, '--condition', 'rate:8000'], { encoding: 'utf8' });
+  assert.equal(made.status, 0, made.stderr);
+  const audio8k = readWav16(wav8k);
+  assert.equal(audio8k.sampleRateHz, 8000);
+  const batchCli = cliInvert(json, wav8k, path.join(work, 'default-8k.csv'));
+  const batch = avhmm.invertBatch(shipped, audio8k.samples, 8000);
+  assert.equal(batch.length, batchCli.visual.length);
+  batch.forEach((f, t) => f.visual.forEach((v, k) => assertClosePrinted(v, batchCli.visual[t][k], `8 kHz batch frame ${t} v${k + 1}`)));
+  const engine = avhmm.createLipSyncEngine(shipped, 8000);
+  const frames = streamFrames(engine, audio8k.samples, 128);
+  engine.dispose();
+  const streamedCli = cliInvert(json, wav8k, path.join(work, 'default-8k-stream.csv'), ['--streaming']);
+  assert.equal(frames.length, streamedCli.visual.length);
+  frames.forEach((f, t) => f.visual.forEach((v, k) => assertClosePrinted(v, streamedCli.visual[t][k], `8 kHz streamed frame ${t} v${k + 1}`)));
 });
 
 // The shipped live model (3 past + 1 future frame, lag 0 stored in the model): the engine
