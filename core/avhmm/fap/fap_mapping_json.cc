@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "avhmm/model/json_fields.h"
+#include "avhmm/common/json_fields.h"
 
 namespace avhmm {
 namespace {

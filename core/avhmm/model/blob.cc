@@ -6,7 +6,7 @@
 #include <cstring>
 #include <limits>
 
-#include "avhmm/model/json_fields.h"
+#include "avhmm/common/json_fields.h"
 
 namespace avhmm::model_blob {
 namespace {

@@ -1,8 +1,8 @@
 // The "frontend" section: how audio becomes o_at — the MFCC options, the co-articulation
 // context (tc, or P past and F future frames) and (optionally) the feature normalisation statistics.
+#include "avhmm/common/json_fields.h"
 #include "avhmm/frontend/context.h"
 #include "avhmm/frontend/normalization.h"
-#include "avhmm/model/json_fields.h"
 #include "avhmm/model/sections.h"
 
 namespace avhmm::model_sections {

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <string>
 
+#include "avhmm/common/json_fields.h"
 #include "avhmm/hmm/gaussian.h"
 #include "avhmm/inversion/trajectory.h"
-#include "avhmm/model/json_fields.h"
 #include "avhmm/model/sections.h"
 
 namespace avhmm::model_sections {

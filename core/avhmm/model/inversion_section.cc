@@ -4,8 +4,8 @@
 // before it existed read and write as they were.
 #include <string>
 
+#include "avhmm/common/json_fields.h"
 #include "avhmm/inversion/visual_smoothing.h"
-#include "avhmm/model/json_fields.h"
 #include "avhmm/model/sections.h"
 
 namespace avhmm::model_sections {

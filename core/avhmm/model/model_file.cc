@@ -2,7 +2,7 @@
 // the format header and the blob's declared length, then hands each section to its reader.
 #include <string>
 
-#include "avhmm/model/json_fields.h"
+#include "avhmm/common/json_fields.h"
 #include "avhmm/model/model.h"
 #include "avhmm/model/sections.h"
 

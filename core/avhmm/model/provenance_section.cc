@@ -2,7 +2,7 @@
 // log-likelihood, tool version, date). Informational; only types are checked.
 #include <limits>
 
-#include "avhmm/model/json_fields.h"
+#include "avhmm/common/json_fields.h"
 #include "avhmm/model/sections.h"
 
 namespace avhmm::model_sections {

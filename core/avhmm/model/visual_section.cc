@@ -1,7 +1,7 @@
 // The "visual" section: the visual basis f = f_0 + U o_v — mark names and dimension, the
 // neutral face f_0, the components U and the head-motion reference used to normalise
 // tracked frames before fitting.
-#include "avhmm/model/json_fields.h"
+#include "avhmm/common/json_fields.h"
 #include "avhmm/model/sections.h"
 
 namespace avhmm::model_sections {

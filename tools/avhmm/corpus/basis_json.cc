@@ -2,7 +2,7 @@
 
 #include "avhmm/corpus/corpus.h"
 #include "avhmm/io/atomic_file.h"
-#include "avhmm/model/json_fields.h"
+#include "avhmm/common/json_fields.h"
 
 namespace avhmm::corpus {
 

@@ -11,7 +11,7 @@
 #include "avhmm/common/result.h"
 #include "avhmm/io/atomic_file.h"
 #include "avhmm/io/csv_table.h"
-#include "avhmm/model/json_fields.h"
+#include "avhmm/common/json_fields.h"
 
 namespace avhmm::corpus {
 

@@ -18,7 +18,7 @@
 #include "avhmm/io/atomic_file.h"
 #include "avhmm/io/audio_file.h"
 #include "avhmm/io/csv_table.h"
-#include "avhmm/model/json_fields.h"
+#include "avhmm/common/json_fields.h"
 #include "avhmm/training/face_mesh_marks.h"
 
 namespace avhmm::corpus {

@@ -1,5 +1,5 @@
 // Checked JSON field reads (see json_fields.h): type and range checks before every access.
-#include "avhmm/model/json_fields.h"
+#include "avhmm/common/json_fields.h"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,5 @@
-// Checked reads of JSON fields for the model loader: every accessor returns a Result whose
+// Checked reads of JSON fields, for every JSON file avhmm reads (the model file, the FAP
+// mapping, the tools' corpus.json and basis files): every accessor returns a Result whose
 // message names the field by its dotted path ("hmm.states is missing"). The core is built
 // without exceptions and nlohmann::json aborts on a type error under JSON_NOEXCEPTION, so
 // nothing here calls .at(), .get<T>() on an unchecked type, or anything else that throws.
