@@ -7,7 +7,6 @@
 // utterance or option.
 #include <emscripten/bind.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -16,13 +15,11 @@
 #include <Eigen/Core>
 
 #include "avhmm/engine/offline_lip_sync.h"
-#include "avhmm/fap/fap_mapping.h"
+#include "avhmm/evaluation/lip_opening_score.h"
 #include "avhmm/frontend/context.h"
-#include "avhmm/inversion/metrics.h"
 #include "avhmm/model/model.h"
 #include "avhmm/training/train_corpus.h"
 #include "avhmm/training/training_data.h"
-#include "avhmm/visual/lip_opening.h"
 #include "result_to_js.h"
 
 namespace avhmm::wasm {
@@ -356,20 +353,11 @@ val train_model_js(const val& corpus_js, const val& options_js, const val& progr
   return value_to_js(out);
 }
 
-// The lip midpoints of a mark set: its feature points (a corpus layout's, a model's FAP
-// mapping), else the names avhmm knows (fap_mapping.h).
-Result<LipOpeningMarks> opening_marks(const MarkLayout& marks, std::vector<std::pair<std::string, std::string>> points) {
-  if (points.empty()) points = known_feature_points(marks.names);
-  return find_lip_opening_marks(marks, points);
-}
-
 // The held-out score of a trained model on utterances with tracked marks, what `avhmm eval
-// --opening` computes (Pearson r of the lip opening, visual/lip_opening.h): the corpus's
-// features as the CLI loads a test corpus (corpus_features: the model's MFCC options, the
-// faces head-normalised to the model's reference when the marks are the model's), batch
-// inversion (lip_sync_offline, the model's options) → the opening of the estimated face
-// against the opening of the marks, frame for frame. The marks must be at the model's frame
-// rate (trainModel's frameRate default keeps the corpus's), so nothing is resampled.
+// --opening` computes (score_lip_opening, evaluation/lip_opening_score.h): the corpus's
+// features as the CLI loads a test corpus (the model's MFCC options and
+// lip_opening_head_reference), the model's own inversion options. The marks must be at the
+// model's frame rate (trainModel's frameRate default keeps the corpus's).
 // → {ok, value: {meanR, scored, utterances: [{id, r, frames}]}}; an unscorable utterance (a
 // still mouth) has r NaN and does not count in meanR.
 val lip_opening_score_js(const std::string& json, const val& blob, const val& corpus_js) {
@@ -382,50 +370,26 @@ val lip_opening_score_js(const std::string& json, const val& blob, const val& co
   if (std::abs(layout.frame_rate_hz - model->mfcc.frame_rate_hz) > 1e-9)
     return error_to_js(Status::Error("lipOpeningScore: corpus.layout.frameRateHz is " + std::to_string(layout.frame_rate_hz) +
                                      ", expected the model's frame rate " + std::to_string(model->mfcc.frame_rate_hz)));
-  std::vector<std::pair<std::string, std::string>> corpus_points, model_points;
-  for (const auto& [mark, feature_point] : layout.feature_points) corpus_points.emplace_back(feature_point, mark);
-  if (model->fap) {
-    for (const FeaturePointMark& p : model->fap->points) model_points.emplace_back(p.feature_point, p.mark);
-  }
-  auto measured_marks = opening_marks(layout.marks, corpus_points);
-  if (!measured_marks.ok()) return error_to_js(Status::Error("lipOpeningScore: corpus: " + measured_marks.message()));
-  auto estimated_marks = opening_marks(model->basis.marks, model_points);
-  if (!estimated_marks.ok()) return error_to_js(Status::Error("lipOpeningScore: model: " + estimated_marks.message()));
+  // The marks first: a corpus without lip midpoints fails before its audio is analysed.
+  auto marks = corpus_lip_opening_marks(corpus->name, layout);
+  if (!marks.ok()) return error_to_js(Status::Error("lipOpeningScore: " + marks.message()));
   std::vector<int> all(corpus->utterances.size());
   for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-  const bool same_marks = layout.marks.names == model->basis.marks.names && layout.marks.dim == model->basis.marks.dim;
-  auto features = corpus_features(*corpus, all, model->mfcc, same_marks ? &model->basis.head : nullptr);
+  auto features = corpus_features(*corpus, all, model->mfcc, lip_opening_head_reference(*model, layout));
   if (!features.ok()) return error_to_js(Status::Error("lipOpeningScore: " + features.message()));
-  auto conditional = make_conditional_model(model->av);
-  if (!conditional.ok()) return error_to_js(conditional.status());
-  OfflineLipSyncOptions options = OfflineLipSyncOptions::ForModel(*model);
-  options.compute_faps = false;  // the opening comes from the faces
+  auto score = score_lip_opening(*model, *features, {OfflineLipSyncOptions::ForModel(*model)});
+  if (!score.ok()) return error_to_js(Status::Error("lipOpeningScore: " + score.message()));
   val utterances = val::array();
-  double sum = 0;
-  int scored = 0;
-  for (const UtteranceFeatures& u : features->utterances) {
-    auto track = lip_sync_offline(*model, *conditional, u.mfcc, options);
-    if (!track.ok()) return error_to_js(Status::Error("utterance " + u.id + ": " + track.message()));
-    const Eigen::Index frames = std::min(track->faces.rows(), u.faces.rows());
-    const Eigen::VectorXd estimated = lip_opening(model->basis.marks, *estimated_marks, track->faces).head(frames);
-    const Eigen::VectorXd measured = lip_opening(layout.marks, *measured_marks, u.faces).head(frames);
-    int finite = 0;
-    for (Eigen::Index t = 0; t < frames; ++t) finite += std::isfinite(measured(t)) ? 1 : 0;
-    auto r = pearson_correlation(estimated, measured);
+  for (const UtteranceLipOpening& u : score->utterances) {
     val e = val::object();
     e.set("id", u.id);
-    e.set("frames", finite);
-    e.set("r", r.ok() ? *r : std::nan(""));
+    e.set("frames", u.frames);
+    e.set("r", u.r);
     utterances.call<void>("push", e);
-    if (r.ok()) {
-      sum += *r;
-      ++scored;
-    }
   }
-  if (scored == 0) return error_to_js(Status::Error("lipOpeningScore: no utterance could be scored (still mouths, or no tracked frames?)"));
   val out = val::object();
-  out.set("meanR", sum / scored);
-  out.set("scored", scored);
+  out.set("meanR", score->mean_r);
+  out.set("scored", score->scored);
   out.set("utterances", utterances);
   return value_to_js(out);
 }

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "avhmm/corpus/corpus.h"
+#include "avhmm/corpus/corpus_faces.h"
+#include "avhmm/evaluation/lip_opening_score.h"
 #include "avhmm/io/csv_table.h"
 #include "avhmm/io/model_file.h"
 #include "avhmm/pipeline/evaluate.h"
@@ -20,13 +22,12 @@ namespace {
 template <class Flags>
 void run_opening(const Model& model, const Flags& flags, const pipeline::UtteranceSelection& selection,
                  const pipeline::EvaluationOptions& options) {
-  // A corpus with the model's own marks is head-normalised as training did; any other
-  // (EMA sensors, another landmark set) with its own reference.
   const corpus::CorpusInfo info = check(corpus::read_corpus_info(flags.corpus));
-  check(pipeline::corpus_lip_opening_marks(info));  // before any audio is read
-  const bool same_marks = info.marks.names == model.basis.marks.names && info.marks.dim == model.basis.marks.dim;
-  const auto test = check(pipeline::load_corpus(flags.corpus, selection, model.mfcc, same_marks ? &model.basis.head : nullptr));
-  auto result = check(pipeline::evaluate_opening(model, test, options));
+  if (info.audio_only) check(Status::Error(info.name + " is audio-only: --opening needs lip marks"));
+  const CorpusLayout layout = corpus::corpus_layout(info);
+  check(corpus_lip_opening_marks(info.name, layout));  // before any audio is read
+  const auto test = check(pipeline::load_corpus(flags.corpus, selection, model.mfcc, lip_opening_head_reference(model, layout)));
+  auto result = check(score_lip_opening(model, test, {options}));
   const double frame_ms = 1000 / model.mfcc.frame_rate_hz;
   if (flags.scan_offsets_ms > 0) {
     // Both columns at every offset: the level meter's does not depend on the model, so a
@@ -37,7 +38,7 @@ void run_opening(const Model& model, const Flags& flags, const pipeline::Utteran
     std::printf("A/V offset scan on %s (+ = the sound comes after the lips): mean r over utterances\n", flags.corpus.c_str());
     std::printf("  offset_ms   model   level meter\n");
     for (int k = -reach; k <= reach; ++k) {
-      check(pipeline::score_opening(&result, k));
+      check(rescore_lip_opening(&result, k));
       std::printf("  %+9.0f  %+.3f  %+.3f\n", k * frame_ms, result.mean_r, result.mean_level_r);
       if (result.mean_r > peak_model) peak_model = result.mean_r, best_model = k;
       if (result.mean_level_r > peak_level) peak_level = result.mean_level_r, best_level = k;
@@ -47,7 +48,7 @@ void run_opening(const Model& model, const Flags& flags, const pipeline::Utteran
     return;
   }
   const int offset = static_cast<int>(std::lround(flags.av_offset_ms / frame_ms));
-  if (offset != 0) check(pipeline::score_opening(&result, offset));
+  if (offset != 0) check(rescore_lip_opening(&result, offset));
   const char* measured = result.measured_inner ? "inner" : "outer";
   if (!flags.dump.empty()) {
     std::filesystem::create_directories(flags.dump);

@@ -14,7 +14,6 @@
 #include "avhmm/model/model.h"
 #include "avhmm/pipeline/dataset.h"
 #include "avhmm/engine/offline_lip_sync.h"
-#include "avhmm/visual/lip_opening.h"
 
 namespace avhmm::pipeline {
 
@@ -39,40 +38,5 @@ struct Evaluation {
 
 // `test` must have been loaded with the model's MFCC options and head reference.
 Result<Evaluation> evaluate(const Model& model, const LoadedCorpus& test, const EvaluationOptions& options);
-
-// The lip-opening score (visual/lip_opening.h), which compares a model with any corpus that
-// has lip midpoints, whatever its marks, speakers or frame rate. Per utterance: Pearson r
-// between the opening of the estimated face f_0 + U o and the measured opening resampled
-// (linearly) to the model's frame times, and beside it r between the level meter (log RMS
-// energy, 25 ms) and the measured opening on the same frames.
-struct UtteranceOpening {
-  std::string id;
-  int frames = 0;            // frames with a measured opening
-  double r = 0, level_r = 0;  // NaN when unscored (a still mouth or too few frames)
-  Eigen::VectorXd measured, estimated, level;  // [T_a] at the model's frame times (NaN: none)
-};
-
-struct OpeningEvaluation {
-  bool measured_inner = true;  // false: the corpus has only outer-lip midpoints
-  bool estimated_inner = true;
-  double mean_r = 0, mean_level_r = 0;  // over the scored utterances
-  int scored = 0;
-  std::vector<UtteranceOpening> utterances;
-};
-
-// The lip midpoints of a corpus's marks (its feature_points, else the names avhmm knows);
-// fails naming what is missing. Cheap: callers check a corpus with it before loading it.
-Result<LipOpeningMarks> corpus_lip_opening_marks(const corpus::CorpusInfo& info);
-
-// `test` loaded with the model's MFCC options (any head reference). Fails naming what is
-// missing when the model's or the corpus's marks have no lip midpoints.
-Result<OpeningEvaluation> evaluate_opening(const Model& model, const LoadedCorpus& test, const EvaluationOptions& options);
-
-// Rescores `evaluation` (r, level_r, frames, the means) at an A/V offset of k frames: the
-// estimated and level tracks at t + k against the measured opening at t, over the frames
-// both have. k > 0 is a recording whose sound comes k frames after the lips that made it
-// (a delayed sound track); the level meter's r peaks there whatever the model, so a scan
-// over k is a model-free check of a corpus's sync. Fails when no utterance can be scored.
-Status score_opening(OpeningEvaluation* evaluation, int offset_frames);
 
 }  // namespace avhmm::pipeline
