@@ -3,7 +3,7 @@
 file(GLOB AVHMM_WASM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(avhmm_wasm ${AVHMM_WASM_SOURCES})
 set_target_properties(avhmm_wasm PROPERTIES SUFFIX ".mjs")
-target_link_libraries(avhmm_wasm PRIVATE avhmm::core)
+target_link_libraries(avhmm_wasm PRIVATE avhmm::core avhmm_json)
 target_compile_options(avhmm_wasm PRIVATE -fno-exceptions)
 set(AVHMM_NODE_SHIM ${CMAKE_CURRENT_SOURCE_DIR}/node_esm_shim.js)
 target_link_options(avhmm_wasm PRIVATE
