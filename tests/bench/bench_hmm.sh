@@ -72,7 +72,7 @@ for CFG in "4 2 full" "19 3 diag"; do
     echo "$TAG ($ITERS iterations, seconds per iteration, one core)"
     for B in "${BENCHES[@]}"; do
       name=${B%%:*}; log=$OUT/${TAG}_avhmm_$name.log
-      printf "  avhmm %-13s %8s s   GEMM %6s GFLOP/s   accumulation %6s GFLOP/s = %s of GEMM   LL vs numpy(ref): %s\n" \
+      printf "  avhmm %-13s %8s s   GEMM %6s GFLOP/s   accumulation %6s GFLOP/s (pairs accumulated) = %s of GEMM   LL vs numpy(ref): %s\n" \
         "$name" "$(per_iter "$log")" "$(field "$log" gemm_gflops)" "$(field "$log" accumulation_gflops)" \
         "$(field "$log" accumulation_fraction)" "$(ll_diff "$OUT/${TAG}_numpy_ref.log" "$log" 2>/dev/null || echo n/a)"
     done

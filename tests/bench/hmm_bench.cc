@@ -1,8 +1,8 @@
 // Baum-Welch speed on the peers' data (../shared/peers, make_data.sh): seconds per
 // iteration from the peers' initial-model JSON, the LL trajectory in hmm_numpy.py's format
-// (so that bench_hmm.sh can check agreement), and the full-covariance accumulation as a
-// fraction of this machine's Eigen GEMM rate measured in the same process. One core: the
-// core is run without a parallel_for.
+// (so that bench_hmm.sh can check agreement), and the accumulation's rate, counted on the
+// (frame, component) pairs it accumulates, as a fraction of this machine's Eigen GEMM rate
+// measured in the same process. One core: the core is run without a parallel_for.
 //
 //   avhmm_hmm_bench --init INIT.json --sequences DIR [--iterations 10]
 #include <algorithm>
@@ -107,21 +107,26 @@ int main(int argc, char** argv) {
   }
   const double n_it = std::max<size_t>(1, report->iterations.size());
   const double gemm = gemm_gflops(1024);
-  // Flops the accumulation actually does per iteration. Full: per accumulated frame and
-  // component, the lower triangle of √γx (√γx)ᵀ (D(D+1)/2 multiply-adds) and Σ γ x (D);
-  // diagonal: the [K, T] × [T, 2D] product.
-  const double acc_flops = full ? frames / n_it * (double(D) * (D + 1) + 2.0 * D) : 2.0 * K * T * 2.0 * D;
+  // Flops the accumulation does per iteration, over the (frame, component) pairs it
+  // accumulates (statistics_frames), not the dense K·T: a figure one core can reach. Full:
+  // per pair the lower triangle of √γx (√γx)ᵀ (D(D+1)/2 multiply-adds) and Σ γ x (D);
+  // diagonal: per pair γ x and γ x∘x (2D multiply-adds), the K·T·4D of a dense
+  // [K, T] × [T, 2D] product only when every pair is kept.
+  const double acc_flops = frames / n_it * (full ? double(D) * (D + 1) + 2.0 * D : 4.0 * D);
   const double acc_gflops = acc_flops / (acc / n_it) * 1e-9;
   if (full)
     std::printf("accumulation used %.1f %% of the frame-component pairs (min_posterior %.0e)\n",
                 100.0 * frames / n_it / (double(K) * T), options.min_posterior);
+  else
+    std::printf("accumulation used %.1f %% of the frame-component pairs (those the E-step kept)\n",
+                100.0 * frames / n_it / (double(K) * T));
   if (full)
     std::printf("E-step pruned %.1f %% of the frame-component densities (density_beam %g), "
                 "%d sequence-iterations not certified and done in full\n",
                 100.0 * pruned / n_it / (double(K) * T), options.density_beam, uncertified);
   std::printf("GEMM 1024^3: %.2f GFLOP/s (Eigen, this build, one core)\n", gemm);
-  std::printf("accumulation: %.4f s/iter, %.2f GFLOP/s = %.0f %% of GEMM; E-step %.4f s/iter\n", acc / n_it,
-              acc_gflops, 100.0 * acc_gflops / gemm, e / n_it);
+  std::printf("accumulation: %.4f s/iter, %.2f GFLOP/s on the pairs accumulated = %.0f %% of GEMM; E-step %.4f s/iter\n",
+              acc / n_it, acc_gflops, 100.0 * acc_gflops / gemm, e / n_it);
   std::printf("TIMING peer=avhmm N=%d M=%d cov=%s frames=%ld D=%d iters=%zu total_s=%.3f per_iter_s=%.4f "
               "frames_per_s=%.0f gemm_gflops=%.2f accumulation_gflops=%.2f accumulation_fraction=%.3f\n",
               N, M, full ? "full" : "diag", T, D, report->iterations.size(), total, total / n_it,
