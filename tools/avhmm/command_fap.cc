@@ -13,8 +13,8 @@
 //   MAPPING.json a mapping file written by `avhmm fap mapping`, or a model file with a
 //                "fap_mapping" section (the marks must then be in the model's head frame).
 // MARKS.csv has columns NAME_x, NAME_y(, NAME_z) per mark (other columns such as t_s or
-// frame are ignored; leading '#' lines are comments), e.g. a corpus's ID.marks.csv or
-// ../shared/data/grid_s1/mouth/ID.csv. Axes (--axes): 2-D marks default to image axes
+// frame are ignored; leading '#' lines are comments), e.g. a corpus's ID.marks.csv
+// (docs/corpus.md). Axes (--axes): 2-D marks default to image axes
 // (x right, y down), 3-D to the EMA importer's (x anterior, y left, z up).
 #include <cmath>
 #include <filesystem>

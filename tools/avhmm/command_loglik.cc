@@ -1,5 +1,5 @@
 // `avhmm loglik MODEL.json FEATURES.csv|DIR …`: log P(O | λ) of each feature sequence under
-// the model's HMM, for checks against peers (../shared/peers). One CSV = one sequence of
+// the model's HMM, for checks against peers (tests/bench/bench_hmm.sh). One CSV = one sequence of
 // rows o_t [T, D] (D = the model's dim, already normalised and stacked as the model
 // expects); a folder stands for its seq_*.csv in name order (the peers' layout). A header
 // row is optional: a first row of numbers is data. Prints "file,frames,log_likelihood".

@@ -1,5 +1,5 @@
 // Facial animation parameter units (FAPU): distances measured on the neutral face, in
-// which FAP values are expressed (ISO/IEC 14496-2 Annex C; ../shared/fap.md):
+// which FAP values are expressed (ISO/IEC 14496-2 Annex C; docs/blendshapes.md):
 //   IRISD0 = 3.1.y − 3.3.y    ES0 = 3.5.x − 3.6.x    ENS0 = 3.5.y − 9.15.y
 //   MNS0   = 9.15.y − 2.2.y   MW0 = 8.3.x − 8.4.x    (unit = distance / 1024; AU = 1e-5 rad)
 // Positions are in the MPEG-4 face frame (+x the face's left, +y up, +z toward the viewer)

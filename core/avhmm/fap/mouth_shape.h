@@ -4,7 +4,7 @@
 // Everything stays in FAPU (MNS for vertical and depth, MW for lateral), so it does not
 // depend on the face's size; docs/blendshapes.md has the table and the reasons.
 //
-// Geometry (../shared/fap.md; +y up, lower-lip FAPs 5, 10, 11, 52, 57, 58 are relative to
+// Geometry (docs/blendshapes.md; +y up, lower-lip FAPs 5, 10, 11, 52, 57, 58 are relative to
 // the jaw, fap_compute.h): the inner lip gap opens by the jaw drop and closes as the upper
 // lip comes down and the lower lip comes up on the jaw:
 //   gap = FAP3 − upper_lip_down − lower_lip_up        (e.g. mid: FAP3 − FAP4 − FAP5)   (1)

@@ -1,6 +1,6 @@
 // The AV-HMM rewritten for inversion: every Gaussian (j, m) as an audio marginal times a
 // visual conditional, log N([o_a; o_v]) = log N(o_a; μ^a, Σ^a) + log N(o_v; E[o_v|o_a], Σ^v|a)
-// (exact; ../shared/method.md). The audio term and the conditional means depend on the
+// (exact: a joint Gaussian factored into marginal and conditional). The audio term and the conditional means depend on the
 // audio only, so they are computed once per utterance (AudioTerms); each EM iteration of
 // HMM inversion then needs only K-dimensional work per Gaussian and frame.
 //

@@ -1,7 +1,7 @@
 // From a corpus's tracked marks to the faces the visual basis works on: every utterance's
 // marks head-normalised with one HeadReference, and each utterance's neutral face chosen as
 // the layout's NeutralSpec says (a per-utterance neutral removes between-utterance offsets
-// such as head pitch, which audio cannot predict; ../shared/method.md).
+// such as head pitch, which audio cannot predict; docs/corpus.md, "neutral").
 #pragma once
 
 #include <vector>

@@ -2,7 +2,7 @@
 // utterance's visual track from its audio alone, compare with the track fitted to its
 // marks, and report AMSE ε and ACC ρ (eqs. 11, 12) pooled over all test frames — the
 // paper's headline figures — and per utterance (each normalised by its own σ; not
-// comparable to the pooled ones, see ../shared/method.md).
+// comparable to the pooled ones, see docs/accuracy.md).
 #pragma once
 
 #include <string>
