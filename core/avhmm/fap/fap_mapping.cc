@@ -119,7 +119,7 @@ std::vector<std::pair<std::string, std::string>> known_feature_points(const std:
       {"lower_lip_inner_left", "2.8"}, {"lower_lip_inner_right", "2.9"},
       {"upper_lip_peak_right", "8.9"}, {"upper_lip_peak_left", "8.10"},
       {"chin", "2.1"}, {"chin_boss", "2.10"}, {"nose_base", "9.15"}, {"subnasale", "9.15"},
-      // GRID mouth subset (docs/corpus.md, `corpus import grid`): iBUG 54, 48, 51, 57, 62, 66, 8.
+      // GRID mouth subset (the mouth/ID.csv files beside its landmarks): iBUG 54, 48, 51, 57, 62, 66, 8.
       {"lcorner_L", "8.3"}, {"lcorner_R", "8.4"}, {"ulip_outer", "8.1"}, {"llip_outer", "8.2"},
       {"ulip_inner", "2.2"}, {"llip_inner", "2.3"},
   };
