@@ -366,13 +366,18 @@ export async function loadAvhmm(options = {}) {
      * take_corpus.h; the same code as `avhmm corpus import session`).
      * take: {sampleRateHz, audioStartFrame (the clock's sample frame of samples[0]), samples:
      *   Float32Array, frameTimes: [T] s (increasing), vertices: Float32Array [T·468·3] (NaN
-     *   for a frame without a face), sentences: [{id, text, start, end}] (s)}.
+     *   for a frame without a face; with wall times: on the camera's clock), sentences: [{id,
+     *   text, start, end, wallStart?, wallEnd?}] (s; the presses on the audio clock and on
+     *   performance.now()'s)}.
      * options (the defaults of TakeOptions): frameRateHz 25, maxGapS 0.25, minFaceFraction
-     *   0.5, neutralFrames 6, heldOutFraction 0.2, minSeconds 30, minUtterances 5.
+     *   0.5, neutralFrames 6, heldOutFraction 0.2, minSeconds 30, minUtterances 5,
+     *   maxClockDrift 0.15, minDriftSpanS 10, driftToleranceS 0.02, maxSentenceS 60.
      * → {layout (faceMeshLayout), utterances: [{id, text, sampleRateHz, samples, faces,
      *   frames, neutralFrames, faceFraction}] (the kept sentences in take order), left: [ids],
      *   seconds, heldOut (the last heldOut utterances score the model), enough (the page
-     *   trains on it), options (those used, in full)}.
+     *   trains on it), clockDrift (null: not measured), inSync, clockCorrected, clockPieces,
+     *   clockShiftS (the audio put on the camera's clock: take_corpus.h), options (those used,
+     *   in full)}.
      */
     takeToCorpus: (take, options = {}) => unwrap(raw.takeToCorpus(take, options)),
     /** The take options in full: the defaults with `options` over them; throws on a bad value. */

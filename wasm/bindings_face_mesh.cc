@@ -163,6 +163,8 @@ Result<TakeOptions> parse_take_options(const val& js) {
     else if (key == "minUtterances") s = read_number(js, k, where, &min_utterances);
     else if (key == "maxClockDrift") s = read_number(js, k, where, &o.max_clock_drift);
     else if (key == "minDriftSpanS") s = read_number(js, k, where, &o.min_drift_span_s);
+    else if (key == "driftToleranceS") s = read_number(js, k, where, &o.drift_tolerance_s);
+    else if (key == "maxSentenceS") s = read_number(js, k, where, &o.max_sentence_s);
     else s = Status::Error(where + "'" + key + "' is unknown");
     if (!s.ok()) return s;
   }
@@ -185,6 +187,8 @@ val take_options_to_js(const TakeOptions& o) {
   out.set("minUtterances", o.min_utterances);
   out.set("maxClockDrift", o.max_clock_drift);
   out.set("minDriftSpanS", o.min_drift_span_s);
+  out.set("driftToleranceS", o.drift_tolerance_s);
+  out.set("maxSentenceS", o.max_sentence_s);
   return out;
 }
 
@@ -288,6 +292,9 @@ val take_to_corpus_js(const val& take_js, const val& options_js) {
   out.set("enough", corpus->enough);
   out.set("clockDrift", std::isnan(corpus->clock_drift) ? val::null() : val(corpus->clock_drift));
   out.set("inSync", corpus->in_sync);
+  out.set("clockCorrected", corpus->clock_corrected);
+  out.set("clockPieces", corpus->clock_pieces);
+  out.set("clockShiftS", corpus->clock_shift_s);
   out.set("options", take_options_to_js(*options));
   return value_to_js(out);
 }

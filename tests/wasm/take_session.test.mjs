@@ -162,19 +162,34 @@ test('takeToCorpus refuses a take it cannot read, naming the field', () => {
 const withWallRate = (t, rate) => ({ ...t, spans: t.spans.map((x) => ({ ...x,
   wallStart: 500 + (x.start - t.spans[0].start) * rate, wallEnd: 500 + (x.end - t.spans[0].start) * rate })) });
 
-test('a take whose audio clock drifted against the wall clock is refused, saying by how much', () => {
-  assert.ok(Math.abs(buildCorpus(avhmm, take).clockDrift) < 1e-12, 'in step');
-  assert.equal(buildCorpus(avhmm, withWallRate(take, 1 / 0.995)).clockDrift.toFixed(6), '-0.005000', 'within the 1 % allowed');
-  assert.throws(() => buildCorpus(avhmm, withWallRate(take, 1 / 0.95)), /The sound ran 5\.0 % slower than the camera during this take/);
-  assert.throws(() => buildCorpus(avhmm, withWallRate(take, 1 / 1.03)), /The sound ran 3\.0 % faster than the camera/);
+test('a take whose audio clock drifted is put on the camera\'s clock and says so; far beyond, it is refused', () => {
+  const inStep = buildCorpus(avhmm, take);
+  assert.ok(Math.abs(inStep.clockDrift) < 1e-12, 'in step');
+  assert.equal(inStep.clockNote, '', 'nothing to say');
+  const slow = buildCorpus(avhmm, withWallRate(take, 1 / 0.95));
+  assert.equal(slow.clockDrift.toFixed(6), '-0.050000');
+  // 12 sentences of 3.04 s on the audio clock, / 0.95 on the wall clock: the last press moved 1.92 s.
+  assert.equal(slow.clockNote, 'The sound ran 5.0 % slower than the camera during this take (a busy computer); ' +
+    'it was put back in step with the lips (moved by up to 1.92 s).');
+  assert.match(buildCorpus(avhmm, withWallRate(take, 1 / 1.03)).clockNote, /^The sound ran 3\.0 % faster than the camera/);
   const core = avhmm.takeToCorpus(takeInput(withWallRate(take, 1 / 0.95)));
-  assert.equal(core.inSync, false);
-  assert.equal(core.enough, true, 'enough speech: only the clocks refuse it');
+  assert.equal(core.inSync, true);
+  assert.equal(core.clockCorrected, true);
+  assert.equal(core.clockPieces, 1);
+  // On the camera's clock each sentence is 1 / 0.95 as long (its wall span): more frames.
+  const wall = withWallRate(take, 1 / 0.95).spans[1];
+  assert.equal(core.utterances[1].frames, Math.floor((wall.wallEnd - wall.wallStart) * 25));
+  assert.equal(avhmm.takeToCorpus(takeInput(take)).utterances[1].frames, Math.floor((take.spans[1].end - take.spans[1].start) * 25));
+  assert.throws(() => buildCorpus(avhmm, withWallRate(take, 1 / 0.8)), /The sound ran 20\.0 % slower than the camera during this take .*up to 15 % is corrected/);
+  const starved = avhmm.takeToCorpus(takeInput(withWallRate(take, 1 / 0.8)));
+  assert.equal(starved.inSync, false);
+  assert.equal(starved.enough, true, 'enough speech: only the clocks refuse it');
   // Not judged without the wall times (a session saved before them) or with a looser bound.
   const none = avhmm.takeToCorpus(takeInput({ ...take, spans: take.spans.map(({ wallStart, wallEnd, ...x }) => x) }));
   assert.equal(none.clockDrift, null);
   assert.equal(none.inSync, true);
-  assert.equal(avhmm.takeToCorpus(takeInput(withWallRate(take, 1 / 0.95)), { maxClockDrift: 0.06 }).inSync, true);
+  assert.equal(none.clockCorrected, false);
+  assert.equal(avhmm.takeToCorpus(takeInput(withWallRate(take, 1 / 0.8)), { maxClockDrift: 0.25 }).inSync, true);
   const input = takeInput(take);
   assert.throws(() => avhmm.takeToCorpus({ ...input, sentences: input.sentences.map((x, i) => (i === 3 ? { ...x, wallEnd: 'late' } : x)) }),
     /sentences\[3\]\.wallStart and wallEnd must both be numbers/);
@@ -209,7 +224,8 @@ test('the saved session imports with the CLI into the page\'s corpus', { skip: c
     run(dir, '-o', path.join(work, 'train'), '--held-out', path.join(work, 'held'));
     run(zip, '-o', path.join(work, 'train-zip'));
     assert.deepEqual(Object.keys(manifest.sentences[0]), ['id', 'text', 'start_s', 'end_s', 'wall_start_s', 'wall_end_s']);
-    assert.equal(manifest.options.max_clock_drift, 0.01);
+    assert.equal(manifest.options.max_clock_drift, 0.15);
+    assert.equal(manifest.options.max_sentence_s, 60);
     // A take whose audio fell behind: the page refuses it; the CLI imports it, warning.
     const drifted = path.join(work, 'drifted');
     mkdirSync(drifted);

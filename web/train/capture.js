@@ -13,6 +13,11 @@
 // stale. A video frame captured at performance time p (frame_worker.js's capture time, else
 // the preview's captureTime or presentationTime) is then at p + offset on the audio clock.
 // The microphone's own input latency (a few ms, the same for every frame) is not corrected.
+// While a take is recorded the offset is pinned (pin() at Record, to the Record press's own
+// two readings): its frames are then on the camera's clock (performance.now() + that offset)
+// even when the audio clock
+// drifts (a starved audio thread), and the core puts the audio on that clock from the
+// presses read on both (take_corpus.h, "Clock drift").
 import { MICROPHONE_CONSTRAINTS } from '../app/audio.js';
 import { MESH_OPTIONS, meshVertices } from './mesh.js';
 
@@ -81,6 +86,7 @@ export async function loadFaceMesh() {
 /** The audio clock seen from performance.now() (see the assumption at the top). */
 export function createClock(context) {
   const samples = [];  // [performance ms, offset s]
+  let pinned = null;   // the offset while a take is recorded
   const sample = () => {
     const now = performance.now();
     samples.push([now, context.currentTime - now / 1000]);
@@ -91,9 +97,16 @@ export function createClock(context) {
     sample,
     /** Context time of performance time `ms`. */
     audioTime(ms) {
+      if (pinned !== null) return ms / 1000 + pinned;
       if (!samples.length) sample();
       return ms / 1000 + Math.max(...samples.map((s) => s[1]));
     },
+    /**
+     * Holds the offset at `offset` s (Record: the first press's context time − its
+     * performance time, the c of take_corpus.h) until unpin() (Stop, Discard).
+     */
+    pin(offset) { pinned = offset; },
+    unpin() { pinned = null; },
     stop: () => clearInterval(timer),
   };
 }

@@ -193,6 +193,8 @@ export function createTrainPanel({ container, avhmm, useModel }) {
     panel.recorder.start();
     panel.keeper?.start();
     beginSpan();
+    const first = panel.take.spans[0];
+    panel.clock.pin(first.start - first.wallStart);  // frames on the camera's clock (capture.js)
     setState('recording');
   }
 
@@ -212,10 +214,12 @@ export function createTrainPanel({ container, avhmm, useModel }) {
     setState('stopping');
     panel.keeper?.stop();
     await panel.recorder.stop();
+    panel.clock?.unpin();
     setState('recorded');
   }
 
   function discard() {
+    panel.clock?.unpin();
     panel.keeper?.clear();
     panel.take = null;
     panel.result = null;
@@ -285,7 +289,8 @@ export function createTrainPanel({ container, avhmm, useModel }) {
           const r = data.score.meanR;
           el.result.textContent = `Held-out lip-opening r = ${r.toFixed(2)} on ${data.score.scored} sentence${data.score.scored === 1 ? '' : 's'} ` +
             `(trained on ${panel.result.trained} sentences, ${corpus.seconds.toFixed(0)} s of the take, in ${data.seconds.toFixed(0)} s)` +
-            (corpus.left.length ? `; left out for lack of a face: ${corpus.left.join(', ')}` : '') + '.';
+            (corpus.left.length ? `; left out for lack of a face: ${corpus.left.join(', ')}` : '') + '.' +
+            (corpus.clockNote ? ` ${corpus.clockNote}` : '');
           el.result.dataset.r = String(r);
           finish('trained');
         }

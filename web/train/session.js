@@ -121,6 +121,7 @@ export function sessionFiles(take, { name = 'my-voice', options, created = new D
       neutral_frames: options.neutralFrames, held_out_fraction: options.heldOutFraction,
       min_seconds: options.minSeconds, min_utterances: options.minUtterances,
       max_clock_drift: options.maxClockDrift, min_drift_span_s: options.minDriftSpanS,
+      drift_tolerance_s: options.driftToleranceS, max_sentence_s: options.maxSentenceS,
     };
   }
   const encoder = new TextEncoder();

@@ -47,9 +47,20 @@ export function takeInput(take) {
 }
 
 /**
- * The take → {train: corpus, heldOut: corpus, seconds, used, left: [ids without a face], clockDrift}.
- * Throws a message for the panel when there is no face, too little speech to train, or the
- * audio clock drifted against the camera's (take_corpus.h: sound and lips would not line up).
+ * What the clock-drift correction did, for the panel ('' when the clocks agreed to 0.05 % or
+ * were not compared): the audio put on the camera's clock (take_corpus.h) from c, takeToCorpus's result.
+ */
+export function clockNote(c) {
+  if (!c.clockCorrected || !(Math.abs(c.clockDrift) >= 0.0005)) return '';
+  return `The sound ran ${Math.abs(100 * c.clockDrift).toFixed(1)} % ${c.clockDrift < 0 ? 'slower' : 'faster'} than the camera ` +
+    `during this take (a busy computer); it was put back in step with the lips (moved by up to ${c.clockShiftS.toFixed(2)} s).`;
+}
+
+/**
+ * The take → {train: corpus, heldOut: corpus, seconds, used, left: [ids without a face],
+ * clockDrift, clockNote (clockNote above)}. Throws a message for the panel when there is no
+ * face, too little speech to train, or the audio clock drifted against the camera's beyond
+ * what correction handles (take_corpus.h: sound and lips would not line up).
  */
 export function buildCorpus(avhmm, take, name = 'my-voice') {
   const c = avhmm.takeToCorpus(takeInput(take));
@@ -68,13 +79,13 @@ export function buildCorpus(avhmm, take, name = 'my-voice') {
   if (!c.inSync) {
     const percent = Math.abs(100 * c.clockDrift).toFixed(1);
     throw new Error(`The sound ran ${percent} % ${c.clockDrift < 0 ? 'slower' : 'faster'} than the camera during this take ` +
-      `(the computer was too busy to keep up; at most ${(100 * c.options.maxClockDrift).toFixed(0)} % is accepted), so sound and lips ` +
+      `(the computer was too busy to keep up; up to ${(100 * c.options.maxClockDrift).toFixed(0)} % is corrected), so sound and lips ` +
       'would not line up and the model would follow your voice poorly. Close other programs and tabs, then Discard and record again ' +
       '(Save recording keeps this take).');
   }
   return {
     train: { name, layout: c.layout, utterances: kept.slice(0, kept.length - c.heldOut) },
     heldOut: { name: `${name}-held-out`, layout: c.layout, utterances: kept.slice(kept.length - c.heldOut) },
-    seconds: c.seconds, used: kept.length, left: c.left, clockDrift: c.clockDrift,
+    seconds: c.seconds, used: kept.length, left: c.left, clockDrift: c.clockDrift, clockNote: clockNote(c),
   };
 }

@@ -3,15 +3,17 @@
 // import session` (a take the page saved, docs/session-format.md), so that both build the
 // same utterances from the same recording.
 //
-// A take, on one clock (the page's AudioContext time, seconds):
+// A take, in seconds on the page's AudioContext clock (its frames: see Clock drift):
 //   audio     samples [S] at sample_rate_hz; sample i was captured at (audio_start_frame + i)
 //             / sample_rate_hz s; time outside [0, S) counts as silence (zeros)
-//   frames    every tracked video frame: times t_0 < t_1 < … [T] and its marks [T, P·2]
+//   frames    every tracked video frame: times t_0 < t_1 < … [T] (with wall times: on the
+//             camera's clock, see Clock drift) and its marks [T, P·2]
 //             (face_mesh_to_marks of its face-mesh vertices; NaN rows: no face found)
 //   sentences what was read, {id, text, start_s, end_s} (the Record / Next / Stop presses),
 //             optionally also the presses on the wall clock (performance.now(), seconds)
 // Each sentence becomes one utterance of K = floor((end − start) · frame_rate_hz) frames
-// (sentences with K < 2 or no tracked frame within max_gap_s of it are left out):
+// (sentences with K < 2, longer than max_sentence_s or with no tracked frame within
+// max_gap_s of it are left out):
 //   faces     resample_tracked_frames of the frames with start − gap ≤ t ≤ end + gap, their
 //             times taken from start, onto τ_k = k / frame_rate_hz, k < K (NaN over gaps
 //             wider than max_gap_s and where no face was found)
@@ -27,15 +29,31 @@
 // last held_out = max(1, round(held_out_fraction · kept)) kept sentences are the page's
 // held-out set (scored, not trained on), when at least two are kept.
 //
-// Clock drift: the page places each video frame on the audio clock through their offset
-// (web/train/capture.js), which assumes the two clocks run at one rate. When the audio thread
-// is starved (an overloaded machine) the audio clock falls behind: the sound then slides
-// against the lips and a model trained on it follows the voice poorly. Over the take, first
-// press to last,
+// Clock drift: the microphone's clock (the AudioContext's, which labels the samples and reads
+// the presses' start_s / end_s) and the camera's (performance.now(), wall_*_s) run apart: when
+// the audio thread is starved (an overloaded machine) the audio clock falls behind, 2–11 %
+// was seen; real devices drift by ~1e-4. Uncorrected, the sound slides against the lips and a
+// model trained on it follows the voice poorly. Over the take, first press to last,
 //   drift = (end_s(last) − start_s(first)) / (wall_end_s(last) − wall_start_s(first)) − 1
 // (NaN when the wall times are absent or span under min_drift_span_s: each press is read to
-// an audio callback, ~10 ms, so a short take cannot tell). A take is in sync unless
-// |drift| > max_clock_drift; real devices drift by ~1e-4.
+// an audio callback, ~10 ms, so a short take cannot tell).
+//
+// Correction (whenever the drift is measured and the map below moves a press by half a
+// sample or more; else the take is cut as it is): the take is put on the camera's clock, the
+// wall clock shifted to agree with the audio clock at the first press,
+//   camera time L = w + c,  c = start_s(first) − wall_start_s(first),
+// on which the page labels its frames when the take has wall times (capture.js pins the
+// offset at Record; frame times are then camera times, not audio-clock times). The presses
+// pair the clocks: the points (wall, audio) of every press, sorted by wall time, simplified
+// (Douglas–Peucker) to the fewest that stay within drift_tolerance_s of them all, give a
+// piecewise-linear A: wall → audio clock (extended past the ends by the end pieces; one
+// piece when the drift is constant). Then
+//   sentence  start = wall_start_s + c, end = wall_end_s + c (its frames, K and cut as above)
+//   samples   output clock frame f (camera time f / rate) reads the recording at input sample
+//             A(f / rate − c) · rate − audio_start_frame, band-limited (resample_bandlimited,
+//             cutoff 0.9 · min(1, 1 / steepest piece's slope): no aliasing when read faster)
+// A take is in sync (the page trains on it) unless |drift| > max_clock_drift: beyond 15 %
+// the machine was too starved for the audio to be worth correcting (dropouts, not a rate).
 #pragma once
 
 #include <cstdint>
@@ -78,11 +96,14 @@ struct TakeOptions {
   double held_out_fraction = 0.2;    // the last ~20 % of the kept sentences score the model
   double min_seconds = 30;           // the page refuses to train on less speech with a face…
   int min_utterances = 5;            // …or fewer sentences (at least 4 to train on and 1 to score)
-  double max_clock_drift = 0.01;     // …or on a take whose audio clock drifted more (see above)
-  double min_drift_span_s = 10;      // the drift is judged over a take of at least this wall time
+  double max_clock_drift = 0.15;     // …or on a take whose audio clock drifted more (see above; less is corrected)
+  double min_drift_span_s = 10;      // the drift is judged (and corrected) over a take of at least this wall time
+  double drift_tolerance_s = 0.02;   // the clock map's pieces stay this close to every press (a press is read to ~10 ms)
+  double max_sentence_s = 60;        // a longer sentence is left out (Next or Stop not pressed; the page's are ~3 s)
 };
 
-// Fails naming the bad value (frame rate or gap not positive, fraction outside [0, 1], …).
+// Fails naming the bad value (frame rate not in (0, 1000] Hz, gap not positive, fraction
+// outside [0, 1], …).
 Status validate(const TakeOptions& options);
 
 struct TakeCorpus {
@@ -100,13 +121,19 @@ struct TakeCorpus {
   // Whether the page trains on it as far as the clocks go: |clock_drift| ≤ max_clock_drift or
   // not measured.
   bool in_sync = true;
+  // What the correction did (see above): whether the take was put on the camera's clock, in
+  // how many linear pieces, and the largest move of the audio against its own clock at a
+  // press, |L − a| (s; how far out of step the sound would have been).
+  bool clock_corrected = false;
+  int clock_pieces = 0;
+  double clock_shift_s = 0;
 };
 
 // Fails naming the field: marks not [T, 60] or rows ≠ times, times not strictly increasing
-// or not finite, a sentence with end < start or a non-finite time (its wall times: both NaN,
+// or not finite within 1e9 s (as every time below), a sentence with end < start or a non-finite time (its wall times: both NaN,
 // or finite with end ≥ start, and on all sentences or none), duplicate or empty ids, a
 // sample rate not positive, non-finite samples; and what the core's resampling and front end
-// report.
+// report; presses whose audio times fall as their wall times rise (beyond drift_tolerance_s).
 Result<TakeCorpus> take_to_corpus(const Take& take, const TakeOptions& options = {});
 
 }  // namespace avhmm

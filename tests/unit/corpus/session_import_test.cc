@@ -89,7 +89,7 @@ std::string manifest(int version = 1, int frames = kFrames, int samples = 64000,
       << "}";
   j << "],\n\"options\": {\"frame_rate_hz\": 25, \"max_gap_s\": 0.25, \"min_face_fraction\": 0.5, \"neutral_frames\": 6, "
        "\"held_out_fraction\": 0.2, \"min_seconds\": 30, \"min_utterances\": 5"
-    << (wall_rate > 0 ? ", \"max_clock_drift\": 0.01, \"min_drift_span_s\": 1" : "") << "}}\n";
+    << (wall_rate > 0 ? ", \"max_clock_drift\": 0.15, \"min_drift_span_s\": 1" : "") << "}}\n";
   return j.str();
 }
 
@@ -176,8 +176,9 @@ TEST(SessionImport, BuildsThePagesCorpus) {
   EXPECT_EQ(missing_frames(h.faces), std::vector<int>{29});
 }
 
-// The page refuses to train on a take whose audio clock fell behind the wall clock; the CLI
-// imports it with a warning that says so (and none for a take in sync).
+// A take whose audio clock fell behind the wall clock is put on the camera's clock, and the
+// CLI says by how much; beyond what the page corrects (the session's max_clock_drift) the page
+// refuses it, and the CLI imports it with a warning that says so.
 TEST(SessionImport, WarnsOfATakeWhoseAudioClockDrifted) {
   TempDir tmp("session_drift");
   const std::string session = tmp / "s";
@@ -192,11 +193,19 @@ TEST(SessionImport, WarnsOfATakeWhoseAudioClockDrifted) {
     for (const auto& n : report.notes) notes += n + "\n";
     return notes;
   };
+  // 10 % slow: corrected, and said so.
   const std::string slow = notes_for(1 / 0.9, "slow");
-  EXPECT_NE(slow.find("warning: the take's audio clock ran 10.0 % slower than the page's wall clock (the page accepts 1 %"),
-            std::string::npos) << slow;
+  EXPECT_NE(slow.find("clock drift: the take's audio clock ran 10.00 % slower than the camera's; the audio was put on the "
+                      "camera's clock (1 linear piece, moved by up to 0.428 s)"),
+            std::string::npos) << slow;  // 3.85 s of take on the audio clock, 3.85 / 0.9 s on the wall clock
+  EXPECT_EQ(slow.find("warning: the take's audio clock"), std::string::npos) << slow;
+  // 20 % slow: beyond the session's 15 %: also the warning.
+  const std::string starved = notes_for(1 / 0.8, "starved");
+  EXPECT_NE(starved.find("warning: the take's audio clock ran 20.0 % slower than the page's wall clock, more than the 15 %"),
+            std::string::npos) << starved;
+  // In step (to the microsecond the manifest's wall times are written to): nothing to say.
   const std::string in_sync = notes_for(1, "in_sync");
-  EXPECT_EQ(in_sync.find("audio clock"), std::string::npos) << in_sync;
+  EXPECT_EQ(in_sync.find("clock"), std::string::npos) << in_sync;
 }
 
 TEST(SessionImport, TheCliWritesTheCorpusAndReportsIt) {

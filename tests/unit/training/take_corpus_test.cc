@@ -77,20 +77,114 @@ TEST(TakeCorpus, ClockDriftIsTheAudioClocksRateAgainstTheWallClocksOverTheTake) 
   auto slow = take_to_corpus(with_wall_clock(make_take(40), 1 / 0.95));
   ASSERT_TRUE(slow.ok()) << slow.message();
   EXPECT_NEAR(slow->clock_drift, -0.05, 1e-12);
-  EXPECT_FALSE(slow->in_sync);
-  EXPECT_TRUE(slow->enough);  // the speech is enough; only the clocks refuse it
+  EXPECT_TRUE(slow->in_sync);  // corrected: within the 15 % correction handles
+  EXPECT_TRUE(slow->clock_corrected);
+  EXPECT_EQ(slow->clock_pieces, 1);
+  EXPECT_NEAR(slow->clock_shift_s, 40 / 0.95 - 40, 1e-9);  // at the last press
+  EXPECT_TRUE(slow->enough);
   auto fast = take_to_corpus(with_wall_clock(make_take(40), 1 / 1.02));
   ASSERT_TRUE(fast.ok()) << fast.message();
   EXPECT_NEAR(fast->clock_drift, 0.02, 1e-12);
-  EXPECT_FALSE(fast->in_sync);
-  // Within the 1 % allowed, and a real device's ~1e-4.
-  auto close = take_to_corpus(with_wall_clock(make_take(40), 1 / 0.995));
-  ASSERT_TRUE(close.ok()) << close.message();
-  EXPECT_NEAR(close->clock_drift, -0.005, 1e-12);
-  EXPECT_TRUE(close->in_sync);
+  EXPECT_TRUE(fast->in_sync);
+  // Beyond what correction handles: refused.
+  auto starved = take_to_corpus(with_wall_clock(make_take(40), 1 / 0.8));
+  ASSERT_TRUE(starved.ok()) << starved.message();
+  EXPECT_NEAR(starved->clock_drift, -0.2, 1e-12);
+  EXPECT_FALSE(starved->in_sync);
   TakeOptions strict;
   strict.max_clock_drift = 0.001;
   EXPECT_FALSE(take_to_corpus(with_wall_clock(make_take(40), 1 / 0.995), strict)->in_sync);
+}
+
+// A take whose microphone clock runs apart from the camera's: presses at wall times 1000 + s
+// (1 s sentences back to back), the audio clock reading audio_at(w) at wall time w (audio_at
+// increasing, audio_at(1000) = 5). The camera's clock is w + c, c = 5 − 1000 (take_corpus.h);
+// frames every 40 ms on it with marks 100 + (camera time); the microphone heard
+// content(camera time) = sin(2π 100 t) + 0.5 sin(2π 37 t), each sample labelled with the
+// audio clock's reading when it was heard: sample label λ holds content(wall_at(λ) + c).
+template <class AudioAt, class WallAt>
+Take drifted_take(int sentences, AudioAt audio_at, WallAt wall_at) {
+  const auto content = [](double t) { return std::sin(2 * M_PI * 100 * t) + 0.5 * std::sin(2 * M_PI * 37 * t); };
+  const double c = 5 - 1000.0, rate = 8000;
+  Take take;
+  take.sample_rate_hz = rate;
+  const double first = audio_at(1000.0 - 1), last = audio_at(1000.0 + sentences + 1);
+  take.audio_start_frame = static_cast<std::int64_t>(std::floor(first * rate));
+  for (std::int64_t f = take.audio_start_frame; f < static_cast<std::int64_t>(last * rate); ++f)
+    take.samples.push_back(static_cast<float>(0.1 * content(wall_at(static_cast<double>(f) / rate) + c)));
+  const int frames = 25 * sentences + 1;
+  take.marks.resize(frames, 60);
+  for (int f = 0; f < frames; ++f) {
+    const double t = 5 + 0.04 * f;  // camera time
+    take.frame_times_s.push_back(t);
+    take.marks.row(f).setConstant(100 + t);
+  }
+  for (int s = 0; s < sentences; ++s) {
+    const double w0 = 1000.0 + s, w1 = w0 + 1;
+    take.sentences.push_back({"s" + std::to_string(s), "text", audio_at(w0), audio_at(w1), w0, w1});
+  }
+  return take;
+}
+
+// Each utterance's samples against the content on the camera's clock, and its faces against
+// the marks: the largest errors over the take.
+struct Misfit {
+  double audio = 0, faces = 0;
+};
+Misfit misfit(const TakeCorpus& c) {
+  Misfit m;
+  for (size_t u = 0; u < c.corpus.utterances.size(); ++u) {
+    const TrainingUtterance& x = c.corpus.utterances[u];
+    const double start = 5 + static_cast<double>(u);  // camera time of the sentence's start
+    for (size_t i = 0; i < x.samples.size(); ++i) {
+      const double t = std::llround(start * 8000) / 8000.0 + static_cast<double>(i) / 8000;
+      m.audio = std::max(m.audio, std::abs(x.samples[i] - 0.1 * (std::sin(2 * M_PI * 100 * t) + 0.5 * std::sin(2 * M_PI * 37 * t))));
+    }
+    for (Eigen::Index k = 0; k < x.faces.rows(); ++k) m.faces = std::max(m.faces, std::abs(x.faces(k, 0) - (100 + start + k * 0.04)));
+  }
+  return m;
+}
+
+TEST(TakeCorpus, ADriftingAudioClockIsPutOnTheCamerasClock) {
+  for (const double rate : {0.95, 1.05}) {  // the audio clock 5 % slow, 5 % fast
+    const Take take = drifted_take(
+        40, [&](double w) { return 5 + (w - 1000) * rate; }, [&](double a) { return 1000 + (a - 5) / rate; });
+    auto c = take_to_corpus(take);
+    ASSERT_TRUE(c.ok()) << c.message();
+    ASSERT_EQ(c->corpus.utterances.size(), 40u);
+    EXPECT_NEAR(c->clock_drift, rate - 1, 1e-12);
+    EXPECT_TRUE(c->clock_corrected && c->in_sync);
+    EXPECT_EQ(c->clock_pieces, 1);
+    for (const TrainingUtterance& u : c->corpus.utterances) ASSERT_EQ(u.samples.size(), 8000u);  // 1 s on the camera's clock
+    const Misfit m = misfit(*c);
+    EXPECT_LT(m.audio, 1e-3) << "rate " << rate;  // of 0.15 full scale
+    EXPECT_LT(m.faces, 1e-9) << "rate " << rate;
+    // Without the wall times the same take is cut on the audio clock: the sound is far off
+    // (the check above can fail).
+    Take unpaired = take;
+    for (TakeSentence& s : unpaired.sentences) s.wall_start_s = s.wall_end_s = NAN;
+    EXPECT_GT(misfit(*take_to_corpus(unpaired)).audio, 0.05) << "rate " << rate;
+  }
+}
+
+TEST(TakeCorpus, ADriftThatChangesIsCorrectedPieceByPiece) {
+  // In step for 20 s, then the audio clock 6 % slow (the machine got busy).
+  const auto audio_at = [](double w) { return w < 1020 ? 5 + (w - 1000) : 25 + (w - 1020) * 0.94; };
+  const auto wall_at = [](double a) { return a < 25 ? 1000 + (a - 5) : 1020 + (a - 25) / 0.94; };
+  auto c = take_to_corpus(drifted_take(40, audio_at, wall_at));
+  ASSERT_TRUE(c.ok()) << c.message();
+  EXPECT_EQ(c->clock_pieces, 2);
+  EXPECT_NEAR(c->clock_shift_s, 20 * 0.06, 1e-9);
+  const Misfit m = misfit(*c);
+  EXPECT_LT(m.audio, 1e-3);
+  EXPECT_LT(m.faces, 1e-9);
+  // One ratio over the whole take would leave the middle 0.6 s out.
+  TakeOptions one_piece;
+  one_piece.drift_tolerance_s = 10;
+  auto single = take_to_corpus(drifted_take(40, audio_at, wall_at), one_piece);
+  ASSERT_TRUE(single.ok()) << single.message();
+  EXPECT_EQ(single->clock_pieces, 1);
+  EXPECT_GT(misfit(*single).audio, 0.05);
 }
 
 TEST(TakeCorpus, ClockDriftIsNotJudgedWithoutWallTimesOrOverAShortTake) {
@@ -128,6 +222,12 @@ TEST(TakeCorpus, ErrorsNameTheField) {
   TakeOptions drift;
   drift.max_clock_drift = -1;
   EXPECT_NE(take_to_corpus(make_take(2), drift).message().find("max clock drift -1"), std::string::npos);
+  TakeOptions tolerance;
+  tolerance.drift_tolerance_s = 0;
+  EXPECT_NE(take_to_corpus(make_take(2), tolerance).message().find("drift tolerance 0"), std::string::npos);
+  take = with_wall_clock(make_take(40), 1);
+  take.sentences[20].start_s = 10, take.sentences[20].end_s = 10.5;  // the audio clock ran back 14 s
+  EXPECT_NE(take_to_corpus(take).message().find("expected the audio times to rise with the wall times"), std::string::npos);
   TakeOptions options;
   options.min_face_fraction = 2;
   EXPECT_NE(take_to_corpus(make_take(2), options).message().find("min face fraction 2"), std::string::npos);

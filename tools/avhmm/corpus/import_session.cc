@@ -58,6 +58,14 @@ std::uint32_t le(const std::string& s, size_t at, int bytes) {
 // The session's files: a folder, or the entries of a stored zip (what session.js writes).
 class SessionFiles {
  public:
+  // A zip's bytes, `path` naming it in messages.
+  static Result<SessionFiles> from_zip(const std::string& bytes, const std::string& path) {
+    SessionFiles files;
+    files.path_ = path;
+    AVHMM_RETURN_IF_ERROR(files.read_zip(bytes));
+    return files;
+  }
+
   static Result<SessionFiles> open(const std::string& path) {
     std::error_code ec;
     SessionFiles files;
@@ -168,7 +176,9 @@ Status read_options(const Json& j, const std::string& p, TakeOptions* o) {
                                                      {"held_out_fraction", &o->held_out_fraction},
                                                      {"min_seconds", &o->min_seconds},
                                                      {"max_clock_drift", &o->max_clock_drift},
-                                                     {"min_drift_span_s", &o->min_drift_span_s}};
+                                                     {"min_drift_span_s", &o->min_drift_span_s},
+                                                     {"drift_tolerance_s", &o->drift_tolerance_s},
+                                                     {"max_sentence_s", &o->max_sentence_s}};
   for (const auto& [key, field] : numbers)
     if (opts.contains(key)) AVHMM_ASSIGN(*field, mj::read_number(opts, op, key));
   std::int64_t n = 0;
@@ -186,9 +196,9 @@ Status read_options(const Json& j, const std::string& p, TakeOptions* o) {
 
 }  // namespace
 
-Result<Session> read_session(const std::string& path) {
-  SessionFiles files;
-  AVHMM_ASSIGN(files, SessionFiles::open(path));
+namespace {
+
+Result<Session> read_session_files(const SessionFiles& files) {
   std::string text;
   AVHMM_ASSIGN(text, files.read("session.json"));
   const std::string p = files.where("session.json");
@@ -317,6 +327,20 @@ Result<Session> read_session(const std::string& path) {
   return session;
 }
 
+}  // namespace
+
+Result<Session> read_session(const std::string& path) {
+  SessionFiles files;
+  AVHMM_ASSIGN(files, SessionFiles::open(path));
+  return read_session_files(files);
+}
+
+Result<Session> read_session_zip(const std::string& bytes, const std::string& name) {
+  SessionFiles files;
+  AVHMM_ASSIGN(files, SessionFiles::from_zip(bytes, name));
+  return read_session_files(files);
+}
+
 Status import_session(const std::string& path, const std::string& out, bool overwrite,
                       const SessionImportOptions& options, ImportReport* report) {
   Session session;
@@ -393,14 +417,23 @@ Status import_session(const std::string& path, const std::string& out, bool over
     local.notes.push_back("held out (the page scores on them" +
                           (held_writer ? ", written to " + options.held_out_dir : std::string(", not written: --held-out DIR")) + "): " + ids);
   }
+  if (take.clock_corrected) {
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "clock drift: the take's audio clock ran %.2f %% %s than the camera's; the audio was put on the camera's "
+                  "clock (%d linear piece%s, moved by up to %.3f s)",
+                  100 * std::abs(take.clock_drift), take.clock_drift < 0 ? "slower" : "faster", take.clock_pieces,
+                  take.clock_pieces == 1 ? "" : "s", take.clock_shift_s);
+    local.notes.push_back(line);
+  }
   if (!take.in_sync) {
     char drift[32];
     std::snprintf(drift, sizeof drift, "%.1f %%", 100 * std::abs(take.clock_drift));
     local.notes.push_back(std::string("warning: the take's audio clock ran ") + drift + (take.clock_drift < 0 ? " slower" : " faster") +
-                          " than the page's wall clock (the page accepts " +
+                          " than the page's wall clock, more than the " +
                           std::to_string(static_cast<int>(std::lround(100 * session.options.max_clock_drift))) +
-                          " % and refuses to train on this take): sound and lips may not line up; "
-                          "check with `avhmm eval --opening --scan-offsets`");
+                          " % the page corrects (it refuses to train on this take: a machine that starved, dropouts rather "
+                          "than a rate): sound and lips may not line up; check with `avhmm eval --opening --scan-offsets`");
   }
   if (!take.enough)
     local.notes.push_back("warning: " + std::to_string(static_cast<int>(std::lround(take.seconds))) + " s in " + std::to_string(kept) +

@@ -28,6 +28,9 @@ struct Session {
 // disagree with the manifest, frames not numbered 0, 1, … or times not increasing.
 Result<Session> read_session(const std::string& path);
 
+// The same from a zip's bytes (`name` starts the messages, as the path would).
+Result<Session> read_session_zip(const std::string& bytes, const std::string& name);
+
 struct SessionImportOptions {
   std::string held_out_dir;  // also write the page's held-out sentences (the ones it scores) here
   bool all = false;          // every kept sentence into OUT, no held-out split
