@@ -88,7 +88,8 @@ void add_corpus_import_video(CLI::App* import) {
       ->check(CLI::IsMember({"marks", "mesh"}))
       ->capture_default_str();
   v->add_option("--frame-rate", flags->mesh.frame_rate_hz,
-                "--landmarks mesh: resample the frames to this constant rate (fps; needed for variable-frame-rate videos)");
+                "--landmarks mesh: resample the frames to this constant rate before tracking (fps; default: the video's own, "
+                "or, when its frame times wander, its average rate after tracking)");
   v->add_option("--sample-rate", flags->mesh.sample_rate_hz, "--landmarks mesh: audio rate of the corpus (Hz; 0 = the video's own)")
       ->capture_default_str();
   v->add_option("--max-missing", flags->mesh.max_missing_fraction,

@@ -6,17 +6,21 @@
 //
 //   # mesh_landmarks width=W height=H fps=R vertices=468 video=NAME
 //   # (what the columns are)
-//   frame,face,x0,y0,z0,...,x467,y467,z467
+//   frame,t_s,face,x0,y0,z0,...,x467,y467,z467
 //
 // x, y in pixels of the decoded frame (origin top-left, y down), z in the same pixel scale
 // (MediaPipe's z is relative to the face's centre, scaled like x); face = 1 when a face was
-// found, 0 otherwise (the coordinates are then nan). Frame f is at f / fps seconds.
+// found, 0 otherwise (the coordinates are then nan). t_s is the frame's presentation time
+// from the first frame's (the decoder's best-effort timestamp, s); fps is the stream's
+// average rate (ffprobe's avg_frame_rate). A constant-rate video has t_s = f / fps; in a
+// variable-rate one (phones, browser recordings, dropped frames) they wander, and `avhmm
+// corpus import video` resamples the frames onto a constant grid itself
+// (tools/avhmm/corpus/import_video_mesh.h).
 //
 //   node tools/track/mesh_landmarks.mjs [--refine] [--frame-rate R] VIDEO -o OUT.csv [VIDEO -o OUT.csv ...]
 //
 // --refine: the mesh's attention model for lips and eyes (refineLandmarks); --frame-rate R: frames resampled to a
-// constant R fps by ffmpeg's fps filter (frame k is the one shown at k / R s), needed for
-// variable-frame-rate videos (phones, browser recordings), which are refused without it.
+// constant R fps by ffmpeg's fps filter first (frame k is the one shown at k / R s; t_s = k / R).
 // The mesh follows the face from frame to frame (this build has no static-image mode) and
 // starts afresh at each video.
 //
@@ -76,7 +80,8 @@ function run(cmd, args) {
   });
 }
 
-// Size and frame rate of the first video stream (`frameRate` > 0: the rate it is resampled to).
+// Size, average frame rate and frame times of the first video stream (`frameRate` > 0: the
+// rate it is resampled to, frame k at k / frameRate).
 async function probe(video, frameRate) {
   if (!existsSync(video)) throw new Failure(`${video}: no such file`, 3);
   const r = await run('ffprobe', ['-v', 'error', '-select_streams', 'v:0', '-show_entries',
@@ -85,26 +90,19 @@ async function probe(video, frameRate) {
   if (!stream || !stream.width) {
     throw new Failure(`${video}: not a video ffmpeg can decode${r.stderr ? ': ' + r.stderr.trim().split('\n')[0] : ' (no video stream)'}`, 3);
   }
+  if (frameRate > 0) return { width: stream.width, height: stream.height, fps: frameRate, resample: true, times: null };
   const rate = (s) => { const [n, d] = String(s).split('/').map(Number); return d ? n / d : n; };
-  const average = rate(stream.avg_frame_rate), nominal = rate(stream.r_frame_rate);
-  if (frameRate > 0) return { width: stream.width, height: stream.height, fps: frameRate, resample: true };
-  // A constant-rate stream has its nominal rate as its average; anything else would put
-  // frame f elsewhere than at f / fps.
-  if (!(average > 0) || !(nominal > 0) || Math.abs(average - nominal) > 0.01 * nominal) {
-    throw new Failure(`${video}: variable frame rate (nominal ${stream.r_frame_rate}, average ${stream.avg_frame_rate} fps); ` +
-      'give --frame-rate R to resample it to a constant rate', 3);
+  // The decoder's own frame times, in output order (what -fps_mode passthrough hands on).
+  const frames = await run('ffprobe', ['-v', 'error', '-select_streams', 'v:0', '-show_entries',
+    'frame=best_effort_timestamp_time', '-of', 'csv=p=0', video]);
+  const times = frames.stdout.toString().split('\n').map((line) => line.split(',')[0].trim()).filter((t) => t !== '')
+    .map(Number);
+  if (frames.status !== 0 || !times.length || !times.every(Number.isFinite)) {
+    throw new Failure(`${video}: ffprobe could not read its frame times${frames.stderr ? ': ' + frames.stderr.trim().split('\n').pop() : ''}`, 3);
   }
-  // The container may not know (Matroska, WebM): the packets' own times must then be f / fps.
-  const packets = await run('ffprobe', ['-v', 'error', '-select_streams', 'v:0', '-show_entries', 'packet=pts_time',
-    '-of', 'csv=p=0', video]);
-  const times = packets.stdout.toString().split('\n').filter((line) => /^-?[0-9.]+$/.test(line.trim())).map(Number)
-    .sort((a, b) => a - b);
-  const worst = times.reduce((w, t, f) => Math.max(w, Math.abs(t - times[0] - f / average)), 0);
-  if (times.length > 1 && worst > 0.5 / average) {
-    throw new Failure(`${video}: variable frame rate (frame times up to ${worst.toFixed(3)} s away from a constant ` +
-      `${average} fps); give --frame-rate R to resample it to a constant rate`, 3);
-  }
-  return { width: stream.width, height: stream.height, fps: average, resample: false };
+  const average = rate(stream.avg_frame_rate) > 0 ? rate(stream.avg_frame_rate)
+    : (times.length > 1 ? (times.length - 1) / (times[times.length - 1] - times[0]) : rate(stream.r_frame_rate));
+  return { width: stream.width, height: stream.height, fps: average, resample: false, times };
 }
 
 // Every decoded frame as rgb24, in order (no frames dropped or repeated).
@@ -195,9 +193,9 @@ async function openTracker(options) {
 
 function formatNumber(v) { return Number.isFinite(v) ? v.toFixed(3) : 'nan'; }
 
-async function trackVideo(tracker, { video, out, probe: { width, height, fps, resample } }) {
+async function trackVideo(tracker, { video, out, probe: { width, height, fps, resample, times } }) {
   await tracker.page.evaluate(() => window.resetTracker());
-  const header = ['frame', 'face'];
+  const header = ['frame', 't_s', 'face'];
   for (let k = 0; k < VERTICES; ++k) header.push(`x${k}`, `y${k}`, `z${k}`);
   const lines = [
     `# mesh_landmarks width=${width} height=${height} fps=${fps} vertices=${VERTICES} ` +
@@ -210,17 +208,24 @@ async function trackVideo(tracker, { video, out, probe: { width, height, fps, re
   for await (const rgb of frames(video, width, height, resample ? fps : 0)) {
     const points = await tracker.page.evaluate(([b, w, h]) => window.trackFrame(b, w, h),
       [Buffer.from(rgb).toString('base64'), width, height]);
-    const row = [frame, points && points.length >= 3 * VERTICES ? 1 : 0];
+    if (times && frame >= times.length) throw new Failure(`${video}: ffmpeg decoded more frames than ffprobe timed (${times.length})`, 3);
+    const t = times ? times[frame] - times[0] : frame / fps;
+    if (times && frame > 0 && !(times[frame] > times[frame - 1])) {
+      throw new Failure(`${video}: frame ${frame} at ${times[frame]} s is not after frame ${frame - 1} (${times[frame - 1]} s)`, 3);
+    }
+    const found = points && points.length >= 3 * VERTICES;
+    const row = [frame, Number(t.toFixed(6)), found ? 1 : 0];
     for (let k = 0; k < VERTICES; ++k) {
-      if (row[1]) row.push(formatNumber(points[3 * k] * width), formatNumber(points[3 * k + 1] * height),
+      if (found) row.push(formatNumber(points[3 * k] * width), formatNumber(points[3 * k + 1] * height),
         formatNumber(points[3 * k + 2] * width));
       else row.push('nan', 'nan', 'nan');
     }
-    if (!row[1]) ++missing;
+    if (!found) ++missing;
     lines.push(row.join(','));
     ++frame;
   }
   if (frame === 0) throw new Failure(`${video}: ffmpeg decoded no frames`, 3);
+  if (times && frame !== times.length) throw new Failure(`${video}: ffmpeg decoded ${frame} frames, ffprobe timed ${times.length}`, 3);
   const partial = `${out}.partial-${process.pid}`;
   writeFileSync(partial, lines.join('\n') + '\n');
   renameSync(partial, out);

@@ -74,4 +74,30 @@ Eigen::MatrixXd resample_constant_rate(const Eigen::Ref<const Eigen::MatrixXd>& 
   return out;
 }
 
+Result<double> average_frame_rate(const std::vector<double>& times_s) {
+  if (times_s.size() < 2)
+    return Status::Error("frame rate: " + std::to_string(times_s.size()) + " frame time(s), expected at least 2");
+  std::vector<double> intervals;
+  for (size_t i = 0; i + 1 < times_s.size(); ++i) {
+    if (!(std::isfinite(times_s[i]) && std::isfinite(times_s[i + 1])))
+      return Status::Error("frame rate: the time of frame " + std::to_string(std::isfinite(times_s[i]) ? i + 1 : i) + " is not finite");
+    if (!(times_s[i + 1] > times_s[i]))
+      return Status::Error("frame rate: frame " + std::to_string(i + 1) + " at " + number(times_s[i + 1]) + " s is not after frame " +
+                           std::to_string(i) + " at " + number(times_s[i]) + " s");
+    intervals.push_back(times_s[i + 1] - times_s[i]);
+  }
+  std::vector<double> sorted = intervals;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  double sum = 0;
+  int count = 0;
+  for (double d : intervals)
+    if (d <= 1.5 * median) sum += d, ++count;
+  const double rate = count / sum;
+  const double whole = std::round(rate), ntsc = std::round(rate * 1.001) * 1000 / 1001;
+  if (whole > 0 && std::abs(rate - whole) <= 1e-5 * rate) return whole;
+  if (ntsc > 0 && std::abs(rate - ntsc) <= 1e-5 * rate) return ntsc;
+  return rate;
+}
+
 }  // namespace avhmm

@@ -26,6 +26,17 @@ Result<Eigen::MatrixXd> resample_tracked_frames(const std::vector<double>& times
                                                 const Eigen::Ref<const Eigen::MatrixXd>& x, double frame_rate_hz,
                                                 double max_gap_s, Eigen::Index frames = 0);
 
+// The average rate of frames at times t_0 < t_1 < … (s, finite, at least 2): the intervals
+// d_i = t_{i+1} − t_i longer than 1.5 × their median are gaps (frames missing) and left out,
+//   rate = (number of the other intervals) / (their sum)
+// snapped to a whole rate n or an NTSC rate n · 1000 / 1001 when within 1e-5 of it (relative;
+// times written to the microsecond give the rate to ~1e-6, and a grid at exactly 25 fps
+// falls on the frames a 25 fps clip kept) — the rate a variable-rate video's frames are
+// resampled to (`corpus import video`): a 25 fps clip with frames dropped gives 25, a phone's
+// jittered ~30 fps its mean. Fails naming
+// the field: fewer than 2 times, times not increasing or not finite.
+Result<double> average_frame_rate(const std::vector<double>& times_s);
+
 // Rows of `x` (samples at `from_hz`, constant rate) linearly interpolated at t = k / to_hz for
 // k < frames: with p = k · from_hz / to_hz, i = min(floor(p), T − 1), w = min(p − i, 1),
 // out_k = (1 − w) x_i + w x_{i+1}, and x_{T−1} past the last sample. A NaN neighbour makes the

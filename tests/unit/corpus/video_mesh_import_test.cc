@@ -7,8 +7,10 @@
 // ffmpeg conversion), its inner-lip opening follows the face-api landmarks (r >= 0.9 per
 // clip), no face is found in the frames face-api found none in (lgbf8n's broken frames 0-11),
 // the neutral face is those of the first and last three frames with a face, and `corpus info` and
-// `train` accept it. Errors: a file that is not a video, a video with
-// no face (which frames), a variable frame rate, a missing tracker; nothing is written then.
+// `train` accept it. Videos whose frame times wander (frames dropped, a phone's jittered
+// clock) are resampled onto a constant grid without flags, and a 29.97 fps one is kept as it
+// is, each saying so in one line. Errors: a file that is not a video, a video with no face
+// (which frames), a missing tracker; nothing is written then.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +18,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "avhmm/corpus/corpus.h"
 #include "avhmm/corpus/import_video_mesh.h"
@@ -80,6 +84,36 @@ TEST(MeshTrack, EachMarkTakesItsVertexAndFacelessFramesAreMissing) {
   }
 }
 
+// The tracker's t_s column (each frame's time from the first): read as written; a CSV
+// without it (written before it was) has its frames at f / fps; times must increase.
+std::string with_times(const std::string& csv, const std::vector<std::string>& times) {
+  std::istringstream in(csv);
+  std::string line, out;
+  int row = -1;
+  while (std::getline(in, line)) {
+    if (line[0] != '#') {
+      const size_t comma = line.find(',');
+      line.insert(comma + 1, (row < 0 ? std::string("t_s") : times.at(static_cast<size_t>(row))) + ",");
+      ++row;
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
+TEST(MeshTrack, FrameTimesAreReadFromTheTimeColumn) {
+  test::TempDir dir("mesh_times");
+  write_text(dir / "old.csv", made_up_csv(3, -1));
+  EXPECT_EQ(read_mesh_track(dir / "old.csv").value().times_s, (std::vector<double>{0, 0.04, 0.08}));
+  write_text(dir / "timed.csv", with_times(made_up_csv(3, -1), {"0", "0.033", "0.1"}));
+  auto timed = read_mesh_track(dir / "timed.csv");
+  ASSERT_TRUE(timed.ok()) << timed.message();
+  EXPECT_EQ(timed->times_s, (std::vector<double>{0, 0.033, 0.1}));
+  EXPECT_EQ(timed->faces.rows(), 3);
+  write_text(dir / "back.csv", with_times(made_up_csv(3, -1), {"0", "0.05", "0.05"}));
+  EXPECT_NE(read_mesh_track(dir / "back.csv").message().find("frame 2 has time 0.05"), std::string::npos);
+}
+
 TEST(MeshTrack, RefusesFilesItDidNotWrite) {
   test::TempDir dir("mesh_bad");
   write_text(dir / "no_comment.csv", made_up_csv(2, -1).substr(made_up_csv(2, -1).find('\n') + 1));
@@ -96,7 +130,7 @@ TEST(MeshTrack, RefusesFilesItDidNotWrite) {
   write_text(dir / "short.csv", "# mesh_landmarks width=360 height=288 fps=25\nframe,face,x0,y0,z0\n0,1,1,2,3\n");
   auto c = read_mesh_track(dir / "short.csv");
   ASSERT_FALSE(c.ok());
-  EXPECT_NE(c.message().find("expected frame,face,x0,y0,z0..x467,y467,z467"), std::string::npos) << c.message();
+  EXPECT_NE(c.message().find("expected frame,t_s,face,x0,y0,z0..x467,y467,z467"), std::string::npos) << c.message();
 }
 
 bool have_browser() {
@@ -189,6 +223,65 @@ TEST(MeshVideoImport, GridVideosGiveTheGridLayoutAndTrain) {
   ASSERT_EQ(eval.exit_code, 0) << eval.output;
 }
 
+// The three kinds of real-world timing, made from a GRID clip with Debian's ffmpeg.
+TEST(MeshVideoImport, VariableFrameRatesAreResampledWithoutFlags) {
+  AVHMM_REQUIRE_SHARED("data/grid_s1/video/bbaf2n.mpg");
+  if (!have_browser()) GTEST_SKIP() << "needs node, ffmpeg and /usr/bin/chromium";
+  const std::string grid = test::shared_dir() + "/data/grid_s1";
+  const std::string clip = grid + "/video/bbaf2n.mpg";
+  test::TempDir dir("mesh_vfr");
+  const std::string encode = " -c:v libx264 -preset ultrafast -pix_fmt yuv420p -c:a aac ";
+  // Frames 60-63 (of 75 at 25 fps) dropped, the others keeping their times.
+  ASSERT_EQ(std::system(("ffmpeg -nostdin -v error -i '" + clip + "' -vf \"select='not(between(n,60,63))'\" -fps_mode vfr" +
+                         encode + "'" + (dir / "missing.mp4") + "'").c_str()), 0);
+  // NTSC's 29.97 fps, constant.
+  ASSERT_EQ(std::system(("ffmpeg -nostdin -v error -i '" + clip + "' -r 30000/1001" + encode + "'" + (dir / "ntsc.mp4") + "'").c_str()), 0);
+  // A phone's: ~30 fps with each frame up to 7 ms early or late, in a 90 kHz time base (its
+  // nominal rate 90000/1, as phones write).
+  ASSERT_EQ(std::system(("ffmpeg -nostdin -v error -i '" + clip + "' -vf \"fps=30,settb=1/90000,setpts='(N/30+0.007*sin(N*2.3))/TB'\"" +
+                         " -fps_mode vfr -enc_time_base 1/90000 -video_track_timescale 90000" + encode + "'" + (dir / "phone.mp4") + "'")
+                            .c_str()), 0);
+  GridImportOptions grid_options;
+  grid_options.ids = {"bbaf2n"};
+  ASSERT_TRUE(import_grid(grid, dir / "grid", false, grid_options, nullptr).ok());
+  const CorpusInfo face_api_info = read_corpus_info(dir / "grid").value();
+  const Utterance face_api = read_utterance(dir / "grid", face_api_info, 0).value();
+
+  auto import = [&](const std::string& name) {
+    const test::CliRun run = test::run_cli("corpus import video --landmarks mesh '" + (dir / (name + ".mp4")) + "' -o '" + (dir / name) + "'");
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    for (size_t at = run.output.find("  " + name + ": "); at != std::string::npos; at = std::string::npos)
+      std::printf("%s\n", run.output.substr(at + 2, run.output.find('\n', at) - at - 2).c_str());  // the timing line
+    return run.output;
+  };
+  const std::string missing = import("missing");
+  EXPECT_NE(missing.find("missing: variable frame rate (71 frames over 2.960 s"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("resampled to 25 fps, its average (75 frames); 4 frame(s) in gaps are missing: 60-63"), std::string::npos)
+      << missing;
+  const CorpusInfo missing_info = read_corpus_info(dir / "missing").value();
+  EXPECT_EQ(missing_info.frame_rate_hz, 25);
+  const Utterance m = read_utterance(dir / "missing", missing_info, 0).value();
+  ASSERT_EQ(m.faces.rows(), 75);
+  for (int f = 60; f <= 63; ++f) EXPECT_FALSE(m.faces.row(f).allFinite()) << f;
+  // The frames kept are where they were: the lips follow face-api's on the original clip
+  // (0.9 on the original video; x264's ultrafast re-encoding costs a little).
+  EXPECT_GE(opening_r(m, face_api, missing_info.marks), 0.85);
+
+  const std::string ntsc = import("ntsc");
+  EXPECT_NE(ntsc.find("ntsc: 90 frames at a constant 29.97 fps: not resampled"), std::string::npos) << ntsc;
+  EXPECT_NEAR(read_corpus_info(dir / "ntsc").value().frame_rate_hz, 30000.0 / 1001, 1e-6);
+
+  const std::string phone = import("phone");
+  EXPECT_NE(phone.find("phone: variable frame rate (90 frames over"), std::string::npos) << phone;
+  EXPECT_NE(phone.find("off a constant"), std::string::npos) << phone;
+  EXPECT_EQ(phone.find("in gaps"), std::string::npos) << phone;  // jitter, no frame missing
+  const CorpusInfo phone_info = read_corpus_info(dir / "phone").value();
+  EXPECT_NEAR(phone_info.frame_rate_hz, 30, 0.1);
+  const Utterance p = read_utterance(dir / "phone", phone_info, 0).value();
+  EXPECT_NEAR(static_cast<double>(p.faces.rows()), 90, 1);
+  EXPECT_TRUE(missing_frames(p.faces).empty());
+}
+
 TEST(MeshVideoImport, ErrorsNameTheVideoAndTheProblem) {
   if (!have_browser()) GTEST_SKIP() << "needs node, ffmpeg and /usr/bin/chromium";
   test::TempDir dir("mesh_errors");
@@ -206,15 +299,15 @@ TEST(MeshVideoImport, ErrorsNameTheVideoAndTheProblem) {
   EXPECT_NE(no_face.output.find("pattern.mp4: no face found in 25 of 25 frames (100%"), std::string::npos) << no_face.output;
   EXPECT_NE(no_face.output.find("frames 0-24"), std::string::npos) << no_face.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "c"));
-  // Variable frame rate: frames 25-49 twice as far apart; refused unless resampled.
+  // Variable frame rate is no longer refused: frames 25-49 twice as far apart are resampled
+  // (and every other frame there is missing); this one then fails for its lack of a face.
   const std::string vfr = dir / "vfr.mkv";
   ASSERT_EQ(std::system(("ffmpeg -nostdin -v error -f lavfi -i testsrc=size=160x120:rate=25:duration=2 -f lavfi -i "
                          "sine=frequency=440:duration=3 -vf \"setpts='if(lt(N,25),N,25+2*(N-25))/25/TB'\" -fps_mode vfr "
                          "-shortest -pix_fmt yuv420p '" + vfr + "'").c_str()), 0);
   const test::CliRun variable = test::run_cli("corpus import video --landmarks mesh '" + vfr + "' -o '" + (dir / "c") + "'");
   EXPECT_NE(variable.exit_code, 0);
-  EXPECT_NE(variable.output.find("vfr.mkv: variable frame rate"), std::string::npos) << variable.output;
-  EXPECT_NE(variable.output.find("--frame-rate"), std::string::npos) << variable.output;
+  EXPECT_NE(variable.output.find("vfr.mkv: no face found in"), std::string::npos) << variable.output;
   // A tracker that is not there (AVHMM_MESH_TRACKER overrides the checkout's).
   setenv("AVHMM_MESH_TRACKER", (dir / "missing.mjs").c_str(), 1);
   const test::CliRun no_tracker = test::run_cli("corpus import video --landmarks mesh '" + faceless + "' -o '" + (dir / "c") + "'");

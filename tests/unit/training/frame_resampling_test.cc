@@ -104,5 +104,25 @@ TEST(ResampleConstantRate, InterpolatesAndHoldsTheLastFrame) {
   EXPECT_TRUE(std::isnan(resample_constant_rate(x, 10, 25, 7)(1, 0)));
 }
 
+TEST(AverageFrameRate, GapsAreLeftOutJitterAveragedAndRatesSnapped) {
+  // 25 fps with frames 60-63 dropped (the interval 59 → 64 is a gap): 25, exactly.
+  std::vector<double> dropped;
+  for (int f = 0; f < 75; ++f)
+    if (f < 60 || f > 63) dropped.push_back(f / 25.0);
+  EXPECT_EQ(average_frame_rate(dropped).value(), 25);
+  // NTSC, its times to the microsecond as the tracker writes them: 30000 / 1001.
+  std::vector<double> ntsc;
+  for (int f = 0; f < 90; ++f) ntsc.push_back(std::round(f * 1001 / 30000.0 * 1e6) / 1e6);
+  EXPECT_EQ(average_frame_rate(ntsc).value(), 30000.0 / 1001);
+  // A phone's: 29.5 fps on average, each frame up to 7 ms early or late: the mean rate, not snapped.
+  std::vector<double> phone;
+  for (int f = 0; f < 300; ++f) phone.push_back(f / 29.5 + 0.007 * std::sin(f * 2.3));
+  const double rate = average_frame_rate(phone).value();
+  EXPECT_NEAR(rate, 29.5, 0.01);
+  EXPECT_NE(rate, 29.5);  // (299 intervals over 299 / 29.5 s ± 14 ms)
+  EXPECT_NE(average_frame_rate({1.0}).message().find("expected at least 2"), std::string::npos);
+  EXPECT_NE(average_frame_rate({0.0, 0.04, 0.04}).message().find("frame 2 at 0.04 s is not after frame 1"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace avhmm

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -15,6 +16,7 @@
 #include "avhmm/tracking/video_audio.h"
 #include "avhmm/tracking/video_import.h"
 #include "avhmm/training/face_mesh_marks.h"
+#include "avhmm/training/frame_resampling.h"
 
 namespace avhmm::corpus {
 
@@ -124,23 +126,31 @@ Result<MeshTrack> read_mesh_track(const std::string& csv_path) {
   if (!(track.frame_rate_hz > 0)) return Status::Error(csv_path + ": fps " + fields.at("fps") + " is not a frame rate");
   auto table = io::parse_csv(strip_comment_lines(*text), csv_path);
   if (!table.ok()) return table.status();
-  if (table->header.size() != 2 + 3 * kFaceMeshVertices || table->header[0] != "frame" || table->header[1] != "face" ||
-      table->header[2] != "x0")
-    return Status::Error(csv_path + ": " + std::to_string(table->header.size()) +
-                         " columns, expected frame,face,x0,y0,z0..x467,y467,z467 (1406)");
+  const std::vector<std::string>& h = table->header;
+  const bool timed = h.size() == 3 + 3 * kFaceMeshVertices && h.size() > 3 && h[1] == "t_s";
+  const Eigen::Index face_column = timed ? 2 : 1;
+  if (h.size() != static_cast<size_t>(face_column + 1 + 3 * kFaceMeshVertices) || h[0] != "frame" ||
+      h[face_column] != "face" || h[face_column + 1] != "x0")
+    return Status::Error(csv_path + ": " + std::to_string(h.size()) +
+                         " columns, expected frame,t_s,face,x0,y0,z0..x467,y467,z467 (1407; or 1406 without t_s)");
   // The vertices, NaN in the frames the tracker found no face in (face = 0), to the core's mapping.
   const Eigen::MatrixXd& v = table->values;
   Eigen::MatrixXd vertices = v.rightCols(3 * kFaceMeshVertices);
   for (Eigen::Index f = 0; f < v.rows(); ++f) {
     if (v(f, 0) != static_cast<double>(f))
       return Status::Error(csv_path + ": row " + std::to_string(f) + " has frame " + std::to_string(v(f, 0)));
-    if (v(f, 1) == 0) vertices.row(f).setConstant(std::nan(""));
+    if (v(f, face_column) == 0) vertices.row(f).setConstant(std::nan(""));
+    const double t = timed ? v(f, 1) : static_cast<double>(f) / track.frame_rate_hz;
+    if (!std::isfinite(t) || (f > 0 && !(t > track.times_s.back())))
+      return Status::Error(csv_path + ": frame " + std::to_string(f) + " has time " + std::to_string(t) +
+                           " s, expected finite times increasing from frame to frame");
+    track.times_s.push_back(t);
   }
   auto faces = face_mesh_to_marks(vertices);
   if (!faces.ok()) return Status::Error(csv_path + ": " + faces.message());
   track.faces = std::move(faces).value();
   for (Eigen::Index f = 0; f < v.rows(); ++f)
-    if (v(f, 1) != 0 && !track.faces.row(f).allFinite())
+    if (v(f, face_column) != 0 && !track.faces.row(f).allFinite())
       return Status::Error(csv_path + ": frame " + std::to_string(f) + " has a face but non-finite coordinates");
   if (track.faces.rows() == 0) return Status::Error(csv_path + ": no frames");
   return track;
@@ -213,6 +223,54 @@ Status import_videos_mesh(const std::vector<std::string>& inputs, const std::str
     const std::string& file = (*files)[i];
     auto track = read_mesh_track(csvs[i]);
     if (!track.ok()) return Status::Error(file + ": " + track.message());
+    // Frame times that wander: onto a constant grid (import_video_mesh.h, frame_rate_hz).
+    std::string timing;
+    std::vector<int> gaps;  // grid frames missing because no frame was decoded near them
+    {
+      const double nominal = track->frame_rate_hz;
+      const std::vector<double>& t = track->times_s;
+      double worst = 0;
+      for (size_t f = 0; f < t.size(); ++f) worst = std::max(worst, std::abs(t[f] - t[0] - f / nominal));
+      const int decoded = static_cast<int>(t.size());
+      char line[400];
+      if (worst <= 0.25 / nominal || t.size() < 2) {
+        std::snprintf(line, sizeof line, "%s: %d frames at a constant %.6g fps%s: not resampled", ids[i].c_str(), decoded, nominal,
+                      options.frame_rate_hz > 0 ? " (--frame-rate)" : "");
+      } else {
+        double rate = info.frame_rate_hz;
+        if (i == 0) {
+          auto average = average_frame_rate(t);
+          if (!average.ok()) return Status::Error(file + ": " + average.message());
+          rate = *average;
+        }
+        const double max_gap = 1.5 / rate;
+        const auto count = static_cast<Eigen::Index>(std::floor((t.back() - t.front()) * rate + 0.5)) + 1;
+        std::vector<double> from_first(t.size());
+        for (size_t f = 0; f < t.size(); ++f) from_first[f] = t[f] - t.front();
+        auto faces = resample_tracked_frames(from_first, track->faces, rate, max_gap, count);
+        if (!faces.ok()) return Status::Error(file + ": " + faces.message());
+        // The grid frames that fall in a gap (no decoded frame within max_gap on both sides).
+        size_t j = 0;
+        for (Eigen::Index k = 0; k < count; ++k) {
+          const double tau = k / rate;
+          while (j + 1 < from_first.size() && from_first[j + 1] <= tau) ++j;
+          const bool exact = std::abs(from_first[j] - tau) < 1e-9;
+          if (!exact && (j + 1 >= from_first.size() || from_first[j + 1] - from_first[j] > max_gap)) gaps.push_back(static_cast<int>(k));
+        }
+        std::snprintf(line, sizeof line,
+                      "%s: variable frame rate (%d frames over %.3f s, up to %.3f s off a constant %.6g fps): resampled to "
+                      "%.6g fps, %s (%d frames)",
+                      ids[i].c_str(), decoded, t.back() - t.front(), worst, nominal, rate,
+                      i > 0 ? "the corpus's" : "its average", static_cast<int>(count));
+        timing = line;
+        if (!gaps.empty())
+          timing += "; " + std::to_string(gaps.size()) + " frame(s) in gaps are missing: " + frame_list(gaps);
+        track->faces = std::move(faces).value();
+        track->frame_rate_hz = rate;
+      }
+      if (timing.empty()) timing = line;
+    }
+    local.notes.push_back(timing);
     const int frames = static_cast<int>(track->faces.rows());
     if (i == 0) {
       info.frame_rate_hz = track->frame_rate_hz;
@@ -227,8 +285,10 @@ Status import_videos_mesh(const std::vector<std::string>& inputs, const std::str
                            "%; at most " + std::to_string(static_cast<int>(std::lround(100 * options.max_missing_fraction))) +
                            "% allowed, --max-missing): frames " + frame_list(missing) +
                            "; the face must be visible, roughly frontal and not too small");
-    if (!missing.empty())
-      local.notes.push_back(ids[i] + ": no face in " + std::to_string(missing.size()) + " frame(s): " + frame_list(missing));
+    std::vector<int> no_face;
+    std::set_difference(missing.begin(), missing.end(), gaps.begin(), gaps.end(), std::back_inserter(no_face));
+    if (!no_face.empty())
+      local.notes.push_back(ids[i] + ": no face in " + std::to_string(no_face.size()) + " frame(s): " + frame_list(no_face));
     io::Audio* audio = &audio_tracks[i];
     // Kept as it is when it lasts as long as the frames to within one (as the GRID wavs);
     // cut or padded to the video when longer off, refused when it cannot belong to it.
@@ -255,7 +315,8 @@ Status import_videos_mesh(const std::vector<std::string>& inputs, const std::str
     local.missing += static_cast<long>(missing.size());
     if (options.log)
       options.log(ids[i] + ": " + std::to_string(frames) + " frames at " + std::to_string(rate) + " fps, " +
-                  std::to_string(missing.size()) + " without a face, audio " +
+                  std::to_string(no_face.size()) + " without a face" +
+                  (gaps.empty() ? std::string() : ", " + std::to_string(gaps.size()) + " in gaps") + ", audio " +
                   std::to_string(static_cast<int>(fitted.sample_rate_hz)) + " Hz");
     all_faces.push_back(std::move(track->faces));
     all_audio.push_back(std::move(fitted));

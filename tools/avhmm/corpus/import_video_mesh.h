@@ -25,8 +25,14 @@ struct MeshVideoImportOptions {
   // The mesh's attention model, which refines the lip and eye contours (refineLandmarks): on
   // GRID s1 its inner-lip opening follows face-api's more closely than the plain mesh's.
   bool refine_lips = true;
-  // Frames resampled to this constant rate (ffmpeg's fps filter); 0 = the video's own, which
-  // must then be constant (variable-rate videos are refused naming their rates).
+  // Frames resampled to this constant rate (ffmpeg's fps filter, before tracking); 0 = the
+  // video's own. A video whose frame times wander (more than a quarter frame off t_0 + f /
+  // its average rate: phones, browser recordings, frames dropped) is then resampled after
+  // tracking onto the constant grid k / R from its first frame, R = average_frame_rate of its
+  // times (frame_resampling.h; the corpus's rate when an earlier video set it), with the core's
+  // resample_tracked_frames (linear between frames up to 1.5 / R apart; over wider gaps the
+  // frames are missing: NaN rows, as frames without a face). One line per video says what was
+  // done (ImportReport::notes).
   double frame_rate_hz = 0;
   double sample_rate_hz = 16000;  // corpus audio rate (GRID's and the shipped model's); 0 = the video's own
   // A video with a larger fraction of frames without a face fails (naming the frames);
@@ -48,10 +54,14 @@ struct MeshTrack {
   // [T, P·2] in the layout of set_ibug68_layout (x of every mark, then y); NaN rows where
   // no face was found.
   Eigen::MatrixXd faces;
+  // [T] each frame's time from the first frame's (s): the t_s column, f / fps in a CSV
+  // without it (written before the column was).
+  std::vector<double> times_s;
 };
 
 // Reads and checks a mesh_landmarks.mjs CSV (comment line with fps, header
-// frame,face,x0,y0,z0..x467,y467,z467, frames counting 0, 1, …) and maps it to the marks
+// frame,t_s,face,x0,y0,z0..x467,y467,z467 — or without t_s —, frames counting 0, 1, …, times
+// increasing) and maps it to the marks
 // with the core's face_mesh_to_marks (training/face_mesh_marks.h), as a page does in wasm.
 Result<MeshTrack> read_mesh_track(const std::string& csv_path);
 
