@@ -68,7 +68,9 @@ test('the mesh inner-lip opening agrees with face-api on every GRID clip (r >= 0
     const file = path.join(work, `${id}.csv`);
     const lines = rows(file);
     assert.equal(lines.length, 1 + 75, `${id}: header + one row per decoded frame`);
-    assert.equal(lines[0].split(',').length, 2 + 3 * 468);
+    assert.equal(lines[0].split(',').length, 3 + 3 * 468);
+    assert.match(lines[0], /^frame,t_s,face,x0,/);
+    assert.equal(lines[3].split(',')[1], '0.08', 'frame 2 at 2 / 25 s');
     assert.match(readFileSync(file, 'utf8').split('\n')[0], /^# mesh_landmarks width=360 height=288 fps=25 vertices=468 /);
     const mesh = meshOpening(file), faceApi = faceApiOpening(id);
     assert.equal(mesh.length, faceApi.length, id);

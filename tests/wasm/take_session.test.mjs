@@ -226,7 +226,7 @@ test('the saved session imports with the CLI into the page\'s corpus', { skip: c
     assert.deepEqual(Object.keys(manifest.sentences[0]), ['id', 'text', 'start_s', 'end_s', 'wall_start_s', 'wall_end_s']);
     assert.equal(manifest.options.max_clock_drift, 0.15);
     assert.equal(manifest.options.max_sentence_s, 60);
-    // A take whose audio fell behind: the page refuses it; the CLI imports it, warning.
+    // A take whose audio fell behind: the CLI puts it on the camera's clock as the page does, and says so.
     const drifted = path.join(work, 'drifted');
     mkdirSync(drifted);
     for (const f of sessionFiles(withWallRate(take, 1 / 0.95), { name: 'me', options: avhmm.takeOptions() }).files) {
@@ -234,7 +234,10 @@ test('the saved session imports with the CLI into the page\'s corpus', { skip: c
     }
     const warned = spawnSync(cliPath, ['corpus', 'import', 'session', drifted, '-o', path.join(work, 'drifted-corpus')], { encoding: 'utf8' });
     assert.equal(warned.status, 0, warned.stderr);
-    assert.match(warned.stderr, /warning: the take's audio clock ran 5\.0 % slower than the page's wall clock/);
+    assert.match(warned.stderr, /clock drift: the take's audio clock ran 5\.00 % slower than the camera's; the audio was put on the camera's clock \(1 linear piece, moved by up to 1\.920 s\)/);
+    const pageDrifted = buildCorpus(avhmm, withWallRate(take, 1 / 0.95), 'me');
+    const cliDrifted = JSON.parse(readFileSync(path.join(work, 'drifted-corpus', 'corpus.json'), 'utf8'));
+    assert.deepEqual(cliDrifted.utterances.map((u) => [u.id, u.frames]), pageDrifted.train.utterances.map((u) => [u.id, u.frames]));
     for (const f of readdirSync(path.join(work, 'train'))) {
       assert.ok(readFileSync(path.join(work, 'train', f)).equals(readFileSync(path.join(work, 'train-zip', f))), `${f}: zip and folder give the same corpus`);
     }
