@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
 #include <utility>
@@ -168,10 +169,7 @@ Result<std::vector<float>> corrected_audio_span(const Take& take, const ClockMap
   for (size_t m = 0; m < positions.size(); ++m)
     positions[m] = map.audio_at(static_cast<double>(f0 + static_cast<std::int64_t>(m)) / rate - map.offset) * rate -
                    static_cast<double>(take.audio_start_frame);
-  // A piece steeper than 4 (a take no drift explains, far out of sync) aliases rather than
-  // widening the kernel without bound.
-  return resample_bandlimited(take.samples.data(), take.samples.size(), positions,
-                              0.9 * std::clamp(1 / map.max_slope, 0.25, 1.0));
+  return resample_bandlimited(take.samples.data(), take.samples.size(), positions, 0.9 * std::min(1.0, 1 / map.max_slope));
 }
 
 }  // namespace
@@ -217,9 +215,16 @@ Result<TakeCorpus> take_to_corpus(const Take& take, const TakeOptions& options) 
     map = std::move(built).value();
     double shift = 0;
     for (size_t i = 0; i < map.wall.size(); ++i) shift = std::max(shift, std::abs(map.wall[i] + map.offset - map.audio[i]));
-    // A single press left (the audio clock stood still: far out of sync) is left as it is, and
-    // so is a take already in step to half a sample, cut exactly as without the wall times.
-    out.clock_corrected = map.wall.size() >= 2 && shift >= 0.5 / rate;
+    // A single press left (the audio clock stood still), or a piece running at under half or
+    // over twice the camera's rate (no drift explains it: a broken take, far out of sync), is
+    // left as it is, and so is a take already in step to half a sample, cut exactly as
+    // without the wall times.
+    double min_slope = std::numeric_limits<double>::infinity();
+    for (size_t i = 1; i < map.wall.size(); ++i)
+      min_slope = std::min(min_slope, (map.audio[i] - map.audio[i - 1]) / (map.wall[i] - map.wall[i - 1]));
+    const bool plausible = map.wall.size() >= 2 && min_slope >= 0.5 && map.max_slope <= 2;
+    if (!plausible) out.in_sync = false;
+    out.clock_corrected = plausible && shift >= 0.5 / rate;
     if (out.clock_corrected) {
       out.clock_pieces = static_cast<int>(map.wall.size()) - 1;
       out.clock_shift_s = shift;

@@ -54,6 +54,8 @@
 //             cutoff 0.9 · min(1, 1 / steepest piece's slope): no aliasing when read faster)
 // A take is in sync (the page trains on it) unless |drift| > max_clock_drift: beyond 15 %
 // the machine was too starved for the audio to be worth correcting (dropouts, not a rate).
+// A map with a piece under half or over twice the camera's rate is no drift at all: the take
+// is out of sync and cut as it is, uncorrected.
 #pragma once
 
 #include <cstdint>

@@ -91,6 +91,13 @@ TEST(TakeCorpus, ClockDriftIsTheAudioClocksRateAgainstTheWallClocksOverTheTake) 
   ASSERT_TRUE(starved.ok()) << starved.message();
   EXPECT_NEAR(starved->clock_drift, -0.2, 1e-12);
   EXPECT_FALSE(starved->in_sync);
+  // The audio clock at 3 times the camera's: no drift explains it, even with a loose bound.
+  TakeOptions loose;
+  loose.max_clock_drift = 10;
+  auto broken = take_to_corpus(with_wall_clock(make_take(40), 1 / 3.0), loose);
+  ASSERT_TRUE(broken.ok()) << broken.message();
+  EXPECT_FALSE(broken->in_sync);
+  EXPECT_FALSE(broken->clock_corrected);
   TakeOptions strict;
   strict.max_clock_drift = 0.001;
   EXPECT_FALSE(take_to_corpus(with_wall_clock(make_take(40), 1 / 0.995), strict)->in_sync);
