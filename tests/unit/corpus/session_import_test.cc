@@ -208,6 +208,27 @@ TEST(SessionImport, WarnsOfATakeWhoseAudioClockDrifted) {
   EXPECT_EQ(in_sync.find("clock"), std::string::npos) << in_sync;
 }
 
+// Found by tests/fuzz/session_zip_fuzz.cc: a central-directory entry whose local-header
+// offset is near 2^32 wrapped the bounds check around (offset + 30 in 32 bits) and the reader
+// read 4 GB past the zip. It is refused as damaged.
+TEST(SessionImport, AZipWhoseLocalHeaderOffsetWrapsAroundIsRefused) {
+  auto le = [](std::uint32_t v, int bytes) {
+    std::string out;
+    for (int i = 0; i < bytes; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+    return out;
+  };
+  const std::string name = "session.json";
+  const std::string entry = le(0x02014B50u, 4) + le(20, 2) + le(20, 2) + le(0, 2) + le(0, 2) + le(0, 4) + le(0, 4) +
+                            le(0, 4) + le(0, 4) + le(static_cast<std::uint32_t>(name.size()), 2) + le(0, 2) + le(0, 2) +
+                            le(0, 2) + le(0, 2) + le(0, 4) + le(0xFFFFFFF0u, 4) + name;
+  const std::string zip = entry + le(0x06054B50u, 4) + le(0, 2) + le(0, 2) + le(1, 2) + le(1, 2) +
+                          le(static_cast<std::uint32_t>(entry.size()), 4) + le(0, 4) + le(0, 2);
+  auto session = read_session_zip(zip, "wrap.zip");
+  ASSERT_FALSE(session.ok());
+  EXPECT_NE(session.message().find("wrap.zip: not a session zip (session.json: damaged local header)"), std::string::npos)
+      << session.message();
+}
+
 TEST(SessionImport, TheCliWritesTheCorpusAndReportsIt) {
   TempDir tmp("session_cli");
   const std::string session = tmp / "s";

@@ -140,8 +140,11 @@ class SessionFiles {
       if (method != 0 || packed != unpacked)
         return Status::Error(path_ + ": " + name + " is compressed (method " + std::to_string(method) +
                              "); the page saves stored zips: unpack this one with unzip and import the folder");
-      if (local + 30 > z.size() || le(z, local, 4) != 0x04034B50u) return Status::Error(bad + name + ": damaged local header)");
-      const size_t data = local + 30 + le(z, local + 26, 2) + le(z, local + 28, 2);
+      // In 64 bits: a 32-bit offset near 2^32 plus the header's 30 bytes must not wrap around
+      // to a small number that passes the check (found by tests/fuzz/session_zip_fuzz.cc).
+      if (std::uint64_t{local} + 30 > z.size() || le(z, local, 4) != 0x04034B50u)
+        return Status::Error(bad + name + ": damaged local header)");
+      const std::uint64_t data = std::uint64_t{local} + 30 + le(z, local + 26, 2) + le(z, local + 28, 2);
       if (data + packed > z.size()) return Status::Error(path_ + ": " + name + " is cut short (the download did not finish?)");
       std::string bytes = z.substr(data, packed);
       if (crc32(bytes) != crc) return Status::Error(path_ + ": " + name + " fails its CRC-32 check (the file is damaged)");
