@@ -58,6 +58,14 @@ std::uint32_t le(const std::string& s, size_t at, int bytes) {
 // The session's files: a folder, or the entries of a stored zip (what session.js writes).
 class SessionFiles {
  public:
+  // A zip's bytes, `path` naming it in messages.
+  static Result<SessionFiles> from_zip(const std::string& bytes, const std::string& path) {
+    SessionFiles files;
+    files.path_ = path;
+    AVHMM_RETURN_IF_ERROR(files.read_zip(bytes));
+    return files;
+  }
+
   static Result<SessionFiles> open(const std::string& path) {
     std::error_code ec;
     SessionFiles files;
@@ -132,8 +140,11 @@ class SessionFiles {
       if (method != 0 || packed != unpacked)
         return Status::Error(path_ + ": " + name + " is compressed (method " + std::to_string(method) +
                              "); the page saves stored zips: unpack this one with unzip and import the folder");
-      if (local + 30 > z.size() || le(z, local, 4) != 0x04034B50u) return Status::Error(bad + name + ": damaged local header)");
-      const size_t data = local + 30 + le(z, local + 26, 2) + le(z, local + 28, 2);
+      // In 64 bits: a 32-bit offset near 2^32 plus the header's 30 bytes must not wrap around
+      // to a small number that passes the check (found by tests/fuzz/session_zip_fuzz.cc).
+      if (std::uint64_t{local} + 30 > z.size() || le(z, local, 4) != 0x04034B50u)
+        return Status::Error(bad + name + ": damaged local header)");
+      const std::uint64_t data = std::uint64_t{local} + 30 + le(z, local + 26, 2) + le(z, local + 28, 2);
       if (data + packed > z.size()) return Status::Error(path_ + ": " + name + " is cut short (the download did not finish?)");
       std::string bytes = z.substr(data, packed);
       if (crc32(bytes) != crc) return Status::Error(path_ + ": " + name + " fails its CRC-32 check (the file is damaged)");
@@ -168,7 +179,9 @@ Status read_options(const Json& j, const std::string& p, TakeOptions* o) {
                                                      {"held_out_fraction", &o->held_out_fraction},
                                                      {"min_seconds", &o->min_seconds},
                                                      {"max_clock_drift", &o->max_clock_drift},
-                                                     {"min_drift_span_s", &o->min_drift_span_s}};
+                                                     {"min_drift_span_s", &o->min_drift_span_s},
+                                                     {"drift_tolerance_s", &o->drift_tolerance_s},
+                                                     {"max_sentence_s", &o->max_sentence_s}};
   for (const auto& [key, field] : numbers)
     if (opts.contains(key)) AVHMM_ASSIGN(*field, mj::read_number(opts, op, key));
   std::int64_t n = 0;
@@ -186,9 +199,9 @@ Status read_options(const Json& j, const std::string& p, TakeOptions* o) {
 
 }  // namespace
 
-Result<Session> read_session(const std::string& path) {
-  SessionFiles files;
-  AVHMM_ASSIGN(files, SessionFiles::open(path));
+namespace {
+
+Result<Session> read_session_files(const SessionFiles& files) {
   std::string text;
   AVHMM_ASSIGN(text, files.read("session.json"));
   const std::string p = files.where("session.json");
@@ -317,6 +330,20 @@ Result<Session> read_session(const std::string& path) {
   return session;
 }
 
+}  // namespace
+
+Result<Session> read_session(const std::string& path) {
+  SessionFiles files;
+  AVHMM_ASSIGN(files, SessionFiles::open(path));
+  return read_session_files(files);
+}
+
+Result<Session> read_session_zip(const std::string& bytes, const std::string& name) {
+  SessionFiles files;
+  AVHMM_ASSIGN(files, SessionFiles::from_zip(bytes, name));
+  return read_session_files(files);
+}
+
 Status import_session(const std::string& path, const std::string& out, bool overwrite,
                       const SessionImportOptions& options, ImportReport* report) {
   Session session;
@@ -393,14 +420,23 @@ Status import_session(const std::string& path, const std::string& out, bool over
     local.notes.push_back("held out (the page scores on them" +
                           (held_writer ? ", written to " + options.held_out_dir : std::string(", not written: --held-out DIR")) + "): " + ids);
   }
+  if (take.clock_corrected) {
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "clock drift: the take's audio clock ran %.2f %% %s than the camera's; the audio was put on the camera's "
+                  "clock (%d linear piece%s, moved by up to %.3f s)",
+                  100 * std::abs(take.clock_drift), take.clock_drift < 0 ? "slower" : "faster", take.clock_pieces,
+                  take.clock_pieces == 1 ? "" : "s", take.clock_shift_s);
+    local.notes.push_back(line);
+  }
   if (!take.in_sync) {
     char drift[32];
     std::snprintf(drift, sizeof drift, "%.1f %%", 100 * std::abs(take.clock_drift));
     local.notes.push_back(std::string("warning: the take's audio clock ran ") + drift + (take.clock_drift < 0 ? " slower" : " faster") +
-                          " than the page's wall clock (the page accepts " +
+                          " than the page's wall clock, more than the " +
                           std::to_string(static_cast<int>(std::lround(100 * session.options.max_clock_drift))) +
-                          " % and refuses to train on this take): sound and lips may not line up; "
-                          "check with `avhmm eval --opening --scan-offsets`");
+                          " % the page corrects (it refuses to train on this take: a machine that starved, dropouts rather "
+                          "than a rate): sound and lips may not line up; check with `avhmm eval --opening --scan-offsets`");
   }
   if (!take.enough)
     local.notes.push_back("warning: " + std::to_string(static_cast<int>(std::lround(take.seconds))) + " s in " + std::to_string(kept) +
