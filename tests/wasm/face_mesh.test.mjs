@@ -40,17 +40,23 @@ before(() => {
   process.on('exit', () => rmSync(work, { recursive: true, force: true }));
 });
 
-/** A mesh_landmarks.mjs CSV → {frames, vertices: Float64Array [frames·468·3]}, NaN where face = 0. */
+/**
+ * A mesh_landmarks.mjs CSV (frame,t_s,face,x0,…; older ones without t_s) → {frames, vertices:
+ * Float64Array [frames·468·3]}, NaN where face = 0.
+ */
 function readMeshCsv(file) {
   const lines = readFileSync(file, 'utf8').trim().split('\n').filter((l) => !l.startsWith('#'));
-  assert.equal(lines[0].split(',').length, 2 + 3 * VERTICES);
+  const header = lines[0].split(',');
+  const face = header.indexOf('face');
+  assert.ok(face === 1 || (face === 2 && header[1] === 't_s'), `mesh CSV header ${header.slice(0, 3)}`);
+  assert.equal(header.length, face + 1 + 3 * VERTICES);
   const rows = lines.slice(1);
   const vertices = new Float64Array(rows.length * 3 * VERTICES);
   rows.forEach((line, f) => {
     const cells = line.split(',');
     assert.equal(Number(cells[0]), f);
     for (let c = 0; c < 3 * VERTICES; c++)
-      vertices[f * 3 * VERTICES + c] = cells[1] === '0' || cells[c + 2] === 'nan' ? NaN : Number(cells[c + 2]);
+      vertices[f * 3 * VERTICES + c] = cells[face] === '0' || cells[c + face + 1] === 'nan' ? NaN : Number(cells[c + face + 1]);
   });
   return { frames: rows.length, vertices };
 }
