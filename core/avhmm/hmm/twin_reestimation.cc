@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 
 #include "avhmm/hmm/forward_backward.h"
@@ -62,7 +63,8 @@ void global_moments(const std::vector<Eigen::MatrixXd>& sequences, Eigen::Vector
   *variance = (square / frames - center->array().square().matrix()).cwiseMax(0.0);
 }
 
-// The E-step of one clean sequence: forward-backward and the component posteriors γ_t(j,m) [T, N*M].
+// The E-step of one clean sequence: forward-backward and, if gamma is not null, the component
+// posteriors γ_t(j,m) [T, N*M].
 Result<ForwardBackward> clean_posteriors(const GmmHmm& model, const GaussianCache& cache, const Eigen::MatrixXd& X,
                                          int s, Eigen::MatrixXd* gamma) {
   const int N = model.num_states(), M = model.num_mixtures();
@@ -70,6 +72,7 @@ Result<ForwardBackward> clean_posteriors(const GmmHmm& model, const GaussianCach
   const Eigen::MatrixXd state_ll = state_log_likelihoods(model, densities);
   auto fb = forward_backward_log(state_ll, model.initial, model.transition);
   if (!fb.ok()) return Status::Error("twin re-estimation, sequence " + std::to_string(s) + ": " + fb.message());
+  if (!gamma) return fb;
   // γ_t(j,m) = γ_t(j) · c_jm N_jm(o_t) / b_j(o_t)
   const int T = static_cast<int>(X.rows());
   gamma->resize(T, N * M);
@@ -81,6 +84,25 @@ Result<ForwardBackward> clean_posteriors(const GmmHmm& model, const GaussianCach
         (*gamma)(t, k) = std::isfinite(l) ? fb->state_posteriors(t, j) * std::exp(l) : 0.0;
       }
   return fb;
+}
+
+// Runs the E-step of every clean sequence s under *model and calls visit(s, forward-backward,
+// γ) (γ only when with_gamma); sums the log-likelihoods into report.
+Status for_each_clean_e_step(const std::vector<Eigen::MatrixXd>& sequences, const std::vector<int>& twin_of,
+                             const GmmHmm& model, const BaumWelchOptions& options, bool with_gamma,
+                             TwinReestimationReport* report,
+                             const std::function<void(size_t, const ForwardBackward&, const Eigen::MatrixXd&)>& visit) {
+  auto cache = make_gaussian_cache(model, options.kernel);
+  if (!cache.ok()) return cache.status();
+  Eigen::MatrixXd gamma;
+  for (size_t s = 0; s < sequences.size(); ++s) {
+    if (twin_of[s] >= 0) continue;
+    auto fb = clean_posteriors(model, *cache, sequences[s], static_cast<int>(s), with_gamma ? &gamma : nullptr);
+    if (!fb.ok()) return fb.status();
+    report->clean_log_likelihood += fb->log_likelihood;
+    visit(s, *fb, gamma);
+  }
+  return Status::Ok();
 }
 
 SufficientStatistics empty_statistics(int N, int K, const Eigen::VectorXd& center, bool full) {
@@ -123,17 +145,10 @@ Result<TwinReestimationReport> reestimate_with_twins(const std::vector<Eigen::Ma
   Eigen::VectorXd center, global_variance;
   global_moments(sequences, &center, &global_variance);
   SufficientStatistics stats = empty_statistics(N, K, center, model->covariance_type == CovarianceType::kFull);
-  auto cache = make_gaussian_cache(*model, options.kernel);
-  if (!cache.ok()) return cache.status();
-  for (size_t s = 0; s < sequences.size(); ++s) {
-    if (twin_of[s] >= 0) continue;
-    Eigen::MatrixXd gamma;
-    auto fb = clean_posteriors(*model, *cache, sequences[s], static_cast<int>(s), &gamma);
-    if (!fb.ok()) return fb.status();
-    report.clean_log_likelihood += fb->log_likelihood;
+  const auto visit = [&](size_t s, const ForwardBackward& fb, const Eigen::MatrixXd& gamma) {
     ++stats.num_sequences;
-    stats.initial += fb->state_posteriors.row(0).transpose();
-    stats.transitions += fb->transition_counts;
+    stats.initial += fb.state_posteriors.row(0).transpose();
+    stats.transitions += fb.transition_counts;
     const Eigen::MatrixXd clean = sequences[s].rowwise() - center.transpose();
     std::vector<Eigen::MatrixXd> copies;
     for (int r : twins[s]) copies.push_back(sequences[static_cast<size_t>(r)].rowwise() - center.transpose());
@@ -144,7 +159,8 @@ Result<TwinReestimationReport> reestimate_with_twins(const std::vector<Eigen::Ma
       if (twin_weight > 0)
         for (const Eigen::MatrixXd& copy : copies) accumulate(&stats, k, g, copy, twin_weight);
     }
-  }
+  };
+  AVHMM_RETURN_IF_ERROR(for_each_clean_e_step(sequences, twin_of, *model, options, true, &report, visit));
   reestimate(stats, global_variance, options, model, &report.counts);
   AVHMM_RETURN_IF_ERROR(validate(*model));
   return report;
@@ -176,24 +192,18 @@ Result<TwinReestimationReport> add_condition_components(const std::vector<Eigen:
   // One statistics block per group, its "components" the N states.
   std::vector<SufficientStatistics> stats(static_cast<size_t>(G), empty_statistics(N, N, center, full));
   Eigen::VectorXd clean_occupancy = Eigen::VectorXd::Zero(N);
-  auto cache = make_gaussian_cache(*model, options.kernel);
-  if (!cache.ok()) return cache.status();
-  for (size_t s = 0; s < sequences.size(); ++s) {
-    if (twin_of[s] >= 0) continue;
-    Eigen::MatrixXd gamma;
-    auto fb = clean_posteriors(*model, *cache, sequences[s], static_cast<int>(s), &gamma);
-    if (!fb.ok()) return fb.status();
-    report.clean_log_likelihood += fb->log_likelihood;
-    clean_occupancy += fb->state_posteriors.colwise().sum().transpose();
+  const auto visit = [&](size_t s, const ForwardBackward& fb, const Eigen::MatrixXd&) {
+    clean_occupancy += fb.state_posteriors.colwise().sum().transpose();
     for (int r : twins[s]) {
       const Eigen::MatrixXd copy = sequences[static_cast<size_t>(r)].rowwise() - center.transpose();
       SufficientStatistics& group = stats[static_cast<size_t>(twin_group[static_cast<size_t>(r)])];
       for (int j = 0; j < N; ++j) {
-        const Eigen::VectorXd g = fb->state_posteriors.col(j);
+        const Eigen::VectorXd g = fb.state_posteriors.col(j);
         if (g.sum() > 0) accumulate(&group, j, g, copy, 1.0);
       }
     }
-  }
+  };
+  AVHMM_RETURN_IF_ERROR(for_each_clean_e_step(sequences, twin_of, *model, options, false, &report, visit));
   // Each group's Gaussians by the M-step of an N-state, one-mixture model (floors and ridge).
   BaumWelchOptions m_step = options;
   m_step.update = UpdateFlags{};

@@ -14,26 +14,12 @@
 #include "avhmm/hmm/gaussian.h"
 #include "avhmm/hmm/initialize.h"
 #include "avhmm/hmm/viterbi.h"
+#include "synthetic_sequences.h"
 
 namespace avhmm {
 namespace {
 
-// Sequences from a 3-state left-to-right-ish source with well-separated Gaussian states.
-std::vector<Eigen::MatrixXd> synthetic_sequences(int count, int length, int D, std::uint64_t seed) {
-  Random rng(seed);
-  std::vector<Eigen::MatrixXd> out;
-  for (int s = 0; s < count; ++s) {
-    Eigen::MatrixXd X(length, D);
-    int state = 0;
-    for (int t = 0; t < length; ++t) {
-      if (rng.uniform() < 0.1) state = (state + 1) % 3;
-      for (int d = 0; d < D; ++d) X(t, d) = 3.0 * ((state + d) % 3) + (1.0 + 0.3 * d) * rng.normal();
-      X(t, 0) += 0.5 * X(t, D - 1);  // correlated dimensions, for the full covariances
-    }
-    out.push_back(X);
-  }
-  return out;
-}
+using test::synthetic_sequences;
 
 BaumWelchOptions exact_em_options(int iterations) {
   BaumWelchOptions o;

@@ -10,25 +10,12 @@
 #include "avhmm/hmm/baum_welch.h"
 #include "avhmm/hmm/initialize.h"
 #include "avhmm/hmm/twin_reestimation.h"
+#include "synthetic_sequences.h"
 
 namespace avhmm {
 namespace {
 
-std::vector<Eigen::MatrixXd> sequences(int count, int length, int D, std::uint64_t seed) {
-  Random rng(seed);
-  std::vector<Eigen::MatrixXd> out;
-  for (int s = 0; s < count; ++s) {
-    Eigen::MatrixXd X(length, D);
-    int state = 0;
-    for (int t = 0; t < length; ++t) {
-      if (rng.uniform() < 0.15) state = (state + 1) % 3;
-      for (int d = 0; d < D; ++d) X(t, d) = 3.0 * ((state + d) % 3) + (1.0 + 0.2 * d) * rng.normal();
-      X(t, 0) += 0.4 * X(t, D - 1);
-    }
-    out.push_back(X);
-  }
-  return out;
-}
+using test::synthetic_sequences;
 
 BaumWelchOptions exact_options() {
   BaumWelchOptions o;
@@ -58,7 +45,7 @@ void expect_near(const GmmHmm& a, const GmmHmm& b, double tolerance) {
 class TwinReestimation : public ::testing::TestWithParam<CovarianceType> {};
 
 TEST_P(TwinReestimation, IdenticalTwinsAreOneCleanEmStep) {
-  const auto clean = sequences(6, 60, 3, 4);
+  const auto clean = synthetic_sequences(6, 60, 3, 4);
   auto start = initialize_model(clean, 3, 2, GetParam(), 5);
   ASSERT_TRUE(start.ok()) << start.message();
   GmmHmm plain = *start, twinned = *start, unweighted = *start;
@@ -79,7 +66,7 @@ TEST_P(TwinReestimation, IdenticalTwinsAreOneCleanEmStep) {
 }
 
 TEST_P(TwinReestimation, ShiftedTwinsMoveTheMeansByTheirShareOfTheShift) {
-  const auto clean = sequences(5, 50, 3, 8);
+  const auto clean = synthetic_sequences(5, 50, 3, 8);
   auto start = initialize_model(clean, 3, 2, GetParam(), 2);
   ASSERT_TRUE(start.ok());
   GmmHmm plain = *start, twinned = *start;
@@ -108,7 +95,7 @@ TEST_P(TwinReestimation, ShiftedTwinsMoveTheMeansByTheirShareOfTheShift) {
 }
 
 TEST_P(TwinReestimation, RefusesBadPairings) {
-  const auto clean = sequences(3, 40, 3, 1);
+  const auto clean = synthetic_sequences(3, 40, 3, 1);
   auto model = initialize_model(clean, 2, 1, GetParam(), 1);
   ASSERT_TRUE(model.ok());
   std::vector<Eigen::MatrixXd> all = clean;
