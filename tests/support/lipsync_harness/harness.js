@@ -80,20 +80,5 @@ export function random(seed) {
   return () => { s = (Math.imul(s, 1664525) + 1013904223) >>> 0; return s / 2 ** 32; };
 }
 
-/**
- * A WebRTC loopback in the page: `stream`'s audio sent from one RTCPeerConnection to another;
- * resolves to {remote: MediaStream of the received track, close()}.
- */
-export async function loopback(stream) {
-  const sender = new RTCPeerConnection(), receiver = new RTCPeerConnection();
-  sender.onicecandidate = (e) => { if (e.candidate) receiver.addIceCandidate(e.candidate); };
-  receiver.onicecandidate = (e) => { if (e.candidate) sender.addIceCandidate(e.candidate); };
-  const received = new Promise((resolve) => { receiver.ontrack = (e) => resolve(e.track); });
-  for (const track of stream.getAudioTracks()) sender.addTrack(track, stream);
-  await sender.setLocalDescription(await sender.createOffer());
-  await receiver.setRemoteDescription(sender.localDescription);
-  await receiver.setLocalDescription(await receiver.createAnswer());
-  await sender.setRemoteDescription(receiver.localDescription);
-  const track = await received;
-  return { remote: new MediaStream([track]), close: () => { sender.close(); receiver.close(); } };
-}
+// A WebRTC loopback in the page: the demo's own (two RTCPeerConnections, `stream` sent by one).
+export { webrtcLoopback as loopback } from '/app/stream.js';
