@@ -119,16 +119,12 @@ Result<ConditionRange> parse_one(const std::string& text) {
   } else {
     return bad("unknown condition or wrong number of fields");
   }
-  // The fields that are not ranges are the same at both ends.
+  // Only value and drr_db can be ranges (parse_range set both ends, or neither: both 0);
+  // every other field is the same at both ends.
   const double value = r.high.value, drr = r.high.drr_db;
   r.high = r.low;
   r.high.value = value;
   r.high.drr_db = drr;
-  if (r.low.kind != ConditionKind::kPink && r.low.kind != ConditionKind::kBabble && r.low.kind != ConditionKind::kRoom &&
-      r.low.kind != ConditionKind::kGain && r.low.kind != ConditionKind::kDc) {
-    r.high.value = r.low.value;
-  }
-  if (r.low.kind != ConditionKind::kRoom) r.high.drr_db = r.low.drr_db;
   AVHMM_RETURN_IF_ERROR(check_values(r.low, text));
   AVHMM_RETURN_IF_ERROR(check_values(r.high, text));
   return r;

@@ -12,8 +12,8 @@
 //   gain:DB                level change in dB (clipping is the writer's business)
 //   dc:OFFSET              a constant offset, full scale ±1
 // Ranges for training copies (parse_condition_ranges): the same forms with a range
-// LOW..HIGH in place of any number, drawn uniformly per utterance, comma-separated; or a
-// named recipe (kNamedRecipes).
+// LOW..HIGH in place of an SNR, RT60, DRR, gain or offset, drawn uniformly per utterance,
+// comma-separated; or a named recipe (kNamedRecipes).
 #pragma once
 
 #include <cstdint>
