@@ -11,6 +11,7 @@
 
 #include "avhmm/hmm/baum_welch.h"
 #include "hmm_peer_support.h"
+#include "hmm_test_data.h"
 #include "test_support.h"
 
 namespace avhmm {
@@ -26,17 +27,8 @@ class NumpyPeer : public ::testing::TestWithParam<PeerCase> {};
 
 // The M-step of hmm_numpy.py: no ridge, no weight floor, variances floored at 1e-10 only,
 // no dead-mixture handling.
-BaumWelchOptions numpy_equivalent_options(int iterations) {
-  BaumWelchOptions o;
-  o.max_iterations = iterations;
-  o.tolerance = 0;
-  o.variance_floor = 0;
-  o.min_variance = 1e-10;
-  o.ridge = 0;
-  o.weight_floor = 0;
-  o.min_mixture_occupancy = 0;
-  return o;
-}
+// The same as exact EM (hmm_test_data.h).
+BaumWelchOptions numpy_equivalent_options(int iterations) { return test::exact_em_options(iterations); }
 
 TEST_P(NumpyPeer, PerIterationLogLikelihoodMatchesFor10Iterations) {
   AVHMM_REQUIRE_SHARED("peers/hmm_numpy.py");

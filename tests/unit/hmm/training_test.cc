@@ -14,24 +14,14 @@
 #include "avhmm/hmm/gaussian.h"
 #include "avhmm/hmm/initialize.h"
 #include "avhmm/hmm/viterbi.h"
-#include "synthetic_sequences.h"
+#include "hmm_test_data.h"
 
 namespace avhmm {
 namespace {
 
 using test::synthetic_sequences;
 
-BaumWelchOptions exact_em_options(int iterations) {
-  BaumWelchOptions o;
-  o.max_iterations = iterations;
-  o.tolerance = 0;
-  o.variance_floor = 0;
-  o.min_variance = 1e-10;
-  o.ridge = 0;
-  o.weight_floor = 0;
-  o.min_mixture_occupancy = 0;
-  return o;
-}
+using test::exact_em_options;
 
 bool all_finite(const GmmHmm& m) {
   bool ok = m.initial.allFinite() && m.transition.allFinite() && m.weights.allFinite() && m.means.allFinite();

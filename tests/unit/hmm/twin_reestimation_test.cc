@@ -10,22 +10,16 @@
 #include "avhmm/hmm/baum_welch.h"
 #include "avhmm/hmm/initialize.h"
 #include "avhmm/hmm/twin_reestimation.h"
-#include "synthetic_sequences.h"
+#include "hmm_test_data.h"
 
 namespace avhmm {
 namespace {
 
 using test::synthetic_sequences;
 
+// Exact EM with the pruning-free, log-domain E-step the twin re-estimation itself runs.
 BaumWelchOptions exact_options() {
-  BaumWelchOptions o;
-  o.max_iterations = 1;
-  o.tolerance = 0;
-  o.variance_floor = 0;
-  o.min_variance = 1e-10;
-  o.ridge = 0;
-  o.weight_floor = 0;
-  o.min_mixture_occupancy = 0;
+  BaumWelchOptions o = test::exact_em_options(1);
   o.min_posterior = 0;
   o.density_beam = std::numeric_limits<double>::infinity();
   o.forward_backward = ForwardBackwardKind::kLog;

@@ -1,4 +1,5 @@
-// Test data shared by the HMM tests: sequences from a known 3-state source.
+// Shared by the HMM tests: sequences from a known 3-state source, and Baum-Welch options
+// with every floor off, so that EM's closed forms hold exactly.
 #pragma once
 
 #include <cstdint>
@@ -7,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "avhmm/common/random.h"
+#include "avhmm/hmm/baum_welch.h"
 
 namespace avhmm::test {
 
@@ -25,6 +27,18 @@ inline std::vector<Eigen::MatrixXd> synthetic_sequences(int count, int length, i
     out.push_back(X);
   }
   return out;
+}
+
+inline BaumWelchOptions exact_em_options(int iterations) {
+  BaumWelchOptions o;
+  o.max_iterations = iterations;
+  o.tolerance = 0;
+  o.variance_floor = 0;
+  o.min_variance = 1e-10;
+  o.ridge = 0;
+  o.weight_floor = 0;
+  o.min_mixture_occupancy = 0;
+  return o;
 }
 
 }  // namespace avhmm::test
