@@ -38,6 +38,7 @@ set(AVHMM_PUBLIC_HEADERS
   fap/mouth_shape.h
   fap/visemes.h
   frontend/context.h
+  frontend/feature_mapping.h
   frontend/feature_projection.h
   frontend/mfcc.h
   frontend/mfcc_options.h

@@ -96,8 +96,8 @@ test('damaged models throw the loader message naming the field', () => {
   const load = (d, b) => avhmm.loadModel(JSON.stringify(d), b);
   assert.throws(() => load(doc, blob.subarray(0, blob.length - 8)),
     { name: 'Error', message: `blob is ${blob.length - 8} bytes, blob.byte_length says ${blob.length} (truncated or wrong blob file?)` });
-  assert.throws(() => load({ ...doc, format: { name: 'avhmm-model', version: 3 } }, blob),
-    { message: 'format.version 3 is not supported (this build reads versions 1 to 2)' });
+  assert.throws(() => load({ ...doc, format: { name: 'avhmm-model', version: 4 } }, blob),
+    { message: 'format.version 4 is not supported (this build reads versions 1 to 3)' });
   const nan = new Float64Array(blob.slice().buffer);
   nan[doc.hmm.means.offset / 8 + 4] = NaN;
   assert.throws(() => load(doc, new Uint8Array(nan.buffer)), { message: 'hmm.means[1, 1] is NaN, expected a finite number' });

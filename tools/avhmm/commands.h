@@ -44,5 +44,6 @@ void add_sweep_command(CLI::App& app);
 void add_plot_command(CLI::App& app);
 void add_adapt_command(CLI::App& app);
 void add_degrade_command(CLI::App& app);
+void add_map_command(CLI::App& app);
 
 }  // namespace avhmm::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   avhmm::cli::add_plot_command(app);
   avhmm::cli::add_adapt_command(app);
   avhmm::cli::add_degrade_command(app);
+  avhmm::cli::add_map_command(app);
 
   try {
     app.parse(argc, argv);

@@ -11,7 +11,7 @@ Result<LipSyncEngine> LipSyncEngine::Create(const Model& model, double input_sam
                                             const LipSyncEngineOptions& options) {
   AVHMM_RETURN_IF_ERROR(validate_model(model));
   auto audio = AudioObservationStream::Create(model.mfcc, input_sample_rate_hz, model.normalization, model.context,
-                                              model.projection);
+                                              model.projection, model.mapping);
   if (!audio.ok()) return audio.status();
   if (audio->dim() != model.av.audio_dim) {
     return Status::Error("engine: the front end gives " + std::to_string(audio->dim()) +

@@ -22,7 +22,8 @@ namespace {
 Result<Eigen::MatrixXd> invert_mfcc(const Model& model, const ConditionalModel& conditional,
                                     const Eigen::MatrixXd& mfcc, const OfflineLipSyncOptions& options) {
   auto observations = audio_observations(mfcc, model.normalization ? &*model.normalization : nullptr, model.context,
-                                         model.projection ? &*model.projection : nullptr);
+                                         model.projection ? &*model.projection : nullptr,
+                                         model.mapping ? &*model.mapping : nullptr);
   if (!observations.ok()) return observations.status();
   if (!options.streaming) {
     auto terms = compute_audio_terms(conditional, *observations);

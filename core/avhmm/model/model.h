@@ -16,6 +16,7 @@
 #include "avhmm/common/result.h"
 #include "avhmm/fap/fap_mapping.h"
 #include "avhmm/frontend/context.h"
+#include "avhmm/frontend/feature_mapping.h"
 #include "avhmm/frontend/feature_projection.h"
 #include "avhmm/frontend/mfcc_options.h"
 #include "avhmm/frontend/normalization.h"
@@ -62,6 +63,8 @@ struct Model {
   ContextWindow context = ContextWindow::symmetric(5);  // o_at stacks the frames t−P .. t+F
   std::optional<FeatureNormalization> normalization;  // applied to features before the HMM
   std::optional<FeatureProjection> projection;        // applied after stacking (frontend/feature_projection.h)
+  // Noisy → clean, on the normalised MFCC frames before stacking (frontend/feature_mapping.h).
+  std::optional<FeatureMapping> mapping;
   VisualBasis basis;  // o_vt ↔ marks: f = f_0 + U o_vt
   std::optional<FapMapping> fap;  // marks ↔ MPEG-4 feature points, when the corpus has them
   AvHmm av;           // the joint audio-visual HMM, o_t = [o_at; o_vt]
@@ -79,7 +82,8 @@ struct SerializedModel {
 // Version 2 adds hmm.visual_deltas (a visual block [o_v; Δo_v …], a changed meaning of
 // hmm.visual_dim); a model without deltas is still written as version 1, byte for byte the
 // file it was, so builds that read only version 1 keep loading it.
-inline constexpr int kModelFormatVersion = 2;
+// Version 3 adds the optional feature_mapping section.
+inline constexpr int kModelFormatVersion = 3;
 inline constexpr int kOldestModelFormatVersion = 1;
 // The version serialize_model writes for `model`: the oldest that can hold it.
 int model_format_version(const Model& model);

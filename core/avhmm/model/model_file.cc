@@ -44,6 +44,7 @@ Result<std::int64_t> read_header(const Json& doc, std::size_t blob_size) {
 
 Status validate_model(const Model& model) {
   AVHMM_RETURN_IF_ERROR(model_sections::validate_frontend(model));
+  AVHMM_RETURN_IF_ERROR(model_sections::validate_mapping(model));
   AVHMM_RETURN_IF_ERROR(model_sections::validate_hmm(model.av));
   if (model.av.audio_dim != model_sections::observed_audio_dim(model))
     return Status::Error("hmm.audio_dim is " + std::to_string(model.av.audio_dim) + " but the front end makes " +
@@ -62,6 +63,7 @@ Result<SerializedModel> serialize_model(const Model& model) {
   Json doc = Json::object();
   doc["format"] = {{"name", kFormatName}, {"version", model_format_version(model)}};
   doc["frontend"] = model_sections::write_frontend(model, blob);
+  if (model.mapping) doc["feature_mapping"] = model_sections::write_mapping(*model.mapping, blob);
   doc["visual"] = model_sections::write_visual(model.basis, blob);
   if (model.fap) doc["fap_mapping"] = model_sections::write_fap(*model.fap);
   doc["hmm"] = model_sections::write_hmm(model.av, blob);
@@ -75,7 +77,10 @@ Result<SerializedModel> serialize_model(const Model& model) {
   return out;
 }
 
-int model_format_version(const Model& model) { return model.av.visual_deltas > 0 ? 2 : 1; }
+int model_format_version(const Model& model) {
+  if (model.mapping) return 3;
+  return model.av.visual_deltas > 0 ? 2 : 1;
+}
 
 Result<Model> load_model(std::string_view json, std::string_view blob_bytes) {
   const Json doc = Json::parse(json.begin(), json.end(), nullptr, /*allow_exceptions=*/false);
@@ -89,6 +94,12 @@ Result<Model> load_model(std::string_view json, std::string_view blob_bytes) {
   Result<const Json*> frontend = model_json::member(doc, "", "frontend");
   if (!frontend.ok()) return frontend.status();
   AVHMM_RETURN_IF_ERROR(model_sections::read_frontend(**frontend, blob, model));
+  if (const auto mapping = doc.find("feature_mapping"); mapping != doc.end()) {
+    if (*version < 3)
+      return Status::Error("feature_mapping in a format.version " + std::to_string(*version) +
+                           " file, expected format.version 3");
+    AVHMM_ASSIGN(model.mapping, model_sections::read_mapping(*mapping, blob));
+  }
 
   Result<const Json*> visual_json = model_json::member(doc, "", "visual");
   if (!visual_json.ok()) return visual_json.status();

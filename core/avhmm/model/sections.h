@@ -40,6 +40,11 @@ int stacked_audio_dim(const Model& model);
 // The dimension of o_at the front end produces: the projection's Dp, else the stacked one.
 int observed_audio_dim(const Model& model);
 
+// "feature_mapping" (optional, format version 3): the noisy → clean mapping of the MFCC frames.
+Json write_mapping(const FeatureMapping& mapping, BlobWriter& blob);
+Result<FeatureMapping> read_mapping(const Json& section, const BlobReader& blob);
+Status validate_mapping(const Model& model);
+
 // "inversion" (optional): the streaming lag the model was chosen with.
 bool has_inversion(const InversionDefaults& defaults);  // false: the section is not written
 Json write_inversion(const InversionDefaults& defaults);

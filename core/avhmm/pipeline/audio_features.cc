@@ -11,7 +11,8 @@ Result<Eigen::MatrixXd> mfcc_at_rate(const float* samples, size_t n, double samp
 }
 
 Result<Eigen::MatrixXd> audio_observations(Eigen::MatrixXd mfcc, const FeatureNormalization* normalization,
-                                           ContextWindow context, const FeatureProjection* projection) {
+                                           ContextWindow context, const FeatureProjection* projection,
+                                           const FeatureMapping* mapping) {
   if (normalization) {
     if (normalization->dim() != mfcc.cols()) {
       return Status::Error("audio features: normalisation has " + std::to_string(normalization->dim()) +
@@ -19,6 +20,7 @@ Result<Eigen::MatrixXd> audio_observations(Eigen::MatrixXd mfcc, const FeatureNo
     }
     AVHMM_RETURN_IF_ERROR(apply_normalization(*normalization, mfcc));
   }
+  if (mapping) AVHMM_RETURN_IF_ERROR(apply_feature_mapping(*mapping, mfcc));
   auto stacked = stack_context(mfcc, context);
   if (!stacked.ok() || !projection) return stacked;
   return apply_projection(*projection, *stacked);
@@ -26,7 +28,8 @@ Result<Eigen::MatrixXd> audio_observations(Eigen::MatrixXd mfcc, const FeatureNo
 
 Result<AudioObservationStream> AudioObservationStream::Create(MfccOptions options, double sample_rate_hz,
                                                               std::optional<FeatureNormalization> normalization,
-                                                              ContextWindow context, std::optional<FeatureProjection> projection) {
+                                                              ContextWindow context, std::optional<FeatureProjection> projection,
+                                                              std::optional<FeatureMapping> mapping) {
   options.sample_rate_hz = sample_rate_hz;
   options.accept_band_limited_input = true;
   auto mfcc = MfccStream::Create(options);
@@ -49,13 +52,20 @@ Result<AudioObservationStream> AudioObservationStream::Create(MfccOptions option
       return Status::Error("audio features: the projection takes " + std::to_string(projection->input_dim()) +
                            "-dimensional frames, the stacked frames have " + std::to_string(stacker->output_dim()));
   }
+  if (mapping) {
+    AVHMM_RETURN_IF_ERROR(validate(*mapping));
+    if (mapping->dim() != mfcc->num_coefficients())
+      return Status::Error("audio features: the feature mapping takes " + std::to_string(mapping->dim()) +
+                           "-dimensional frames, the MFCC frames have " + std::to_string(mfcc->num_coefficients()));
+  }
   return AudioObservationStream(std::move(mfcc).value(), std::move(stacker).value(), std::move(normalizer),
-                                std::move(projection));
+                                std::move(projection), std::move(mapping));
 }
 
 Status AudioObservationStream::drain_mfcc() {
   while (mfcc_.pop_frame(frame_)) {
     if (normalizer_) AVHMM_RETURN_IF_ERROR(normalizer_->apply(frame_));
+    if (mapping_) map_frame(*mapping_, frame_, mapping_scratch_);
     AVHMM_RETURN_IF_ERROR(context_.push(frame_));
   }
   return Status::Ok();

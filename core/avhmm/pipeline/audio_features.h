@@ -1,6 +1,7 @@
 // From samples to the AV-HMM's audio observations o_at, in the one order every caller
 // uses (training, batch inversion, the streaming engine):
-//   MFCC a_t (frontend/mfcc.h) → normalise each cepstrum (model statistics) → stack t−P..t+F
+//   MFCC a_t (frontend/mfcc.h) → normalise each cepstrum (model statistics) → map noisy →
+//   clean frame by frame (frontend/feature_mapping.h), when the model has a mapping → stack t−P..t+F
 //   → project (frontend/feature_projection.h), when the model has a projection.
 // Normalising before stacking equals normalising the stacked vector with the statistics
 // replicated, and keeps the statistics at C numbers instead of C·(P+F+1).
@@ -12,6 +13,7 @@
 
 #include "avhmm/common/result.h"
 #include "avhmm/frontend/context.h"
+#include "avhmm/frontend/feature_mapping.h"
 #include "avhmm/frontend/feature_projection.h"
 #include "avhmm/frontend/mfcc.h"
 #include "avhmm/frontend/mfcc_options.h"
@@ -24,9 +26,10 @@ namespace avhmm {
 Result<Eigen::MatrixXd> mfcc_at_rate(const float* samples, size_t n, double sample_rate_hz, MfccOptions options);
 
 // o_at [T, C·(P+F+1)] (or [T, Dp] projected) from MFCC frames [T, C]; `normalization` [C]
-// and `projection` may be absent.
+// `mapping` [C] and `projection` may be absent.
 Result<Eigen::MatrixXd> audio_observations(Eigen::MatrixXd mfcc, const FeatureNormalization* normalization,
-                                           ContextWindow context, const FeatureProjection* projection = nullptr);
+                                           ContextWindow context, const FeatureProjection* projection = nullptr,
+                                           const FeatureMapping* mapping = nullptr);
 
 // The same, streaming: push() blocks of samples, pop() observation frames as they become
 // ready (look-ahead: the MFCC window's half plus F frames), finish() at the end.
@@ -34,7 +37,8 @@ class AudioObservationStream {
  public:
   static Result<AudioObservationStream> Create(MfccOptions options, double sample_rate_hz,
                                                std::optional<FeatureNormalization> normalization, ContextWindow context,
-                                               std::optional<FeatureProjection> projection = std::nullopt);
+                                               std::optional<FeatureProjection> projection = std::nullopt,
+                                               std::optional<FeatureMapping> mapping = std::nullopt);
   Status push(const float* samples, size_t n);
   Status finish();
   void reset();
@@ -52,15 +56,17 @@ class AudioObservationStream {
 
  private:
   AudioObservationStream(MfccStream mfcc, ContextStream context, std::optional<RunningNormalizer> normalizer,
-                         std::optional<FeatureProjection> projection)
+                         std::optional<FeatureProjection> projection, std::optional<FeatureMapping> mapping)
       : mfcc_(std::move(mfcc)), context_(std::move(context)), normalizer_(std::move(normalizer)),
-        projection_(std::move(projection)), frame_(mfcc_.num_coefficients()), stacked_(context_.output_dim()), centred_(context_.output_dim()) {}
+        projection_(std::move(projection)), mapping_(std::move(mapping)), frame_(mfcc_.num_coefficients()), stacked_(context_.output_dim()), centred_(context_.output_dim()) {}
   Status drain_mfcc();
 
   MfccStream mfcc_;
   ContextStream context_;
   std::optional<RunningNormalizer> normalizer_;  // the same recursion as batch (normalization.h)
   std::optional<FeatureProjection> projection_;
+  std::optional<FeatureMapping> mapping_;
+  Eigen::VectorXd mapping_scratch_;  // [K]
   Eigen::VectorXd frame_;    // scratch [C]
   Eigen::VectorXd stacked_;  // scratch [C·(P+F+1)]
   Eigen::VectorXd centred_;  // scratch [C·(P+F+1)]

@@ -262,6 +262,47 @@ TEST_P(RoundTrip, VisualDeltasAreVersionTwoAndModelsWithoutStayVersionOne) {
   EXPECT_FALSE(old_doc["hmm"].contains("visual_deltas"));
 }
 
+// A feature mapping (frontend/feature_mapping.h) over the model's 3 cepstra: version 3,
+// bit-exact; the same mapping over other frames, or in an older version's file, is refused.
+TEST_P(RoundTrip, FeatureMappingIsVersionThreeAndBitExact) {
+  Model model = test::random_model(GetParam(), 3, 2, 3, 1, 2, 17);
+  FeatureMapping m;
+  m.weights = Eigen::Vector3d(0.2, 0.3, 0.5);
+  m.means = Eigen::MatrixXd::Random(3, 3);
+  m.variances = Eigen::MatrixXd::Constant(3, 3, 0.7);
+  m.offsets = Eigen::MatrixXd::Random(3, 3) * (0.1 + 0.2);
+  model.mapping = m;
+  const Result<SerializedModel> file = serialize_model(model);
+  ASSERT_TRUE(file.ok()) << file.message();
+  Json doc = Json::parse(file->json);
+  EXPECT_EQ(doc["format"]["version"], 3);
+  EXPECT_EQ(doc["feature_mapping"]["components"], 3);
+  const Result<Model> loaded = load_model(file->json, file->blob);
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  expect_bit_equal(model, *loaded);
+  ASSERT_TRUE(loaded->mapping.has_value());
+  EXPECT_TRUE(bit_equal(loaded->mapping->offsets, m.offsets));
+  EXPECT_TRUE(bit_equal(loaded->mapping->means, m.means));
+  EXPECT_TRUE(bit_equal(loaded->mapping->variances, m.variances));
+  EXPECT_TRUE(bit_equal(loaded->mapping->weights, m.weights));
+  const Result<SerializedModel> again = serialize_model(*loaded);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->json, file->json);
+  EXPECT_EQ(again->blob, file->blob);
+
+  doc["format"]["version"] = 2;
+  const Result<Model> old = load_model(doc.dump(), file->blob);
+  ASSERT_FALSE(old.ok());
+  EXPECT_EQ(old.message(), "feature_mapping in a format.version 2 file, expected format.version 3");
+  Model wide = model;
+  wide.mapping->means = Eigen::MatrixXd::Zero(3, 4);
+  wide.mapping->variances = Eigen::MatrixXd::Ones(3, 4);
+  wide.mapping->offsets = Eigen::MatrixXd::Zero(3, 4);
+  const Result<SerializedModel> refused = serialize_model(wide);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.message(), "feature_mapping.dim is 4, expected 3 (the MFCC frame's cepstra)");
+}
+
 INSTANTIATE_TEST_SUITE_P(Covariance, RoundTrip, ::testing::Values(CovarianceType::kFull, CovarianceType::kDiagonal),
                          [](const auto& info) { return info.param == CovarianceType::kFull ? "Full" : "Diagonal"; });
 
@@ -328,10 +369,10 @@ TEST_F(Rejects, NonPositiveDefiniteCovariance) {
 
 TEST_F(Rejects, UnknownVersion) {
   Json doc = doc_;
-  doc["format"]["version"] = 3;
-  EXPECT_EQ(load_error(doc, blob_), "format.version 3 is not supported (this build reads versions 1 to 2)");
+  doc["format"]["version"] = 4;
+  EXPECT_EQ(load_error(doc, blob_), "format.version 4 is not supported (this build reads versions 1 to 3)");
   doc["format"]["version"] = 0;
-  EXPECT_EQ(load_error(doc, blob_), "format.version 0 is not supported (this build reads versions 1 to 2)");
+  EXPECT_EQ(load_error(doc, blob_), "format.version 0 is not supported (this build reads versions 1 to 3)");
 }
 
 TEST_F(Rejects, VisualDeltasInAVersionOneFile) {

@@ -41,7 +41,15 @@ TEST(AudioObservations, StreamingEqualsOfflineAtAnyBlockSize) {
   FeatureProjection projection;
   projection.mean = Eigen::VectorXd::LinSpaced(77, -1, 1);
   projection.matrix = Eigen::MatrixXd::Random(9, 77);
-  for (const char* kind : {"plain", "adaptive", "adaptive + projection"}) {
+  // A mapping that moves frames near the mean by +0.3 in cepstrum 2 (frontend/feature_mapping.h).
+  FeatureMapping mapping;
+  mapping.weights = Eigen::Vector2d(0.5, 0.5);
+  mapping.means = Eigen::MatrixXd::Zero(2, 11);
+  mapping.means.row(1).setConstant(2.0);
+  mapping.variances = Eigen::MatrixXd::Ones(2, 11);
+  mapping.offsets = Eigen::MatrixXd::Zero(2, 11);
+  mapping.offsets(0, 2) = 0.3;
+  for (const char* kind : {"plain", "adaptive", "adaptive + projection", "adaptive + mapping"}) {
     FeatureNormalization norm = some_normalization(11);
     const bool adaptive = std::string(kind) != "plain", projected = std::string(kind) == "adaptive + projection";
     if (adaptive) {
@@ -51,12 +59,20 @@ TEST(AudioObservations, StreamingEqualsOfflineAtAnyBlockSize) {
     }
     // 7 stacked frames each: ±3, or 5 past and 1 future (the live model's shape).
     const ContextWindow context = std::string(kind) == "adaptive" ? ContextWindow{5, 1} : ContextWindow{3, 3};
-    auto offline = audio_observations(*mfcc, &norm, context, projected ? &projection : nullptr);
+    const bool mapped = std::string(kind) == "adaptive + mapping";
+    auto offline = audio_observations(*mfcc, &norm, context, projected ? &projection : nullptr,
+                                      mapped ? &mapping : nullptr);
     ASSERT_TRUE(offline.ok()) << offline.message();
     ASSERT_EQ(offline->cols(), projected ? 9 : 77);
+    if (mapped) {  // the mapping is applied: cepstrum 2 of the frames near the mean moved
+      auto unmapped = audio_observations(*mfcc, &norm, context);
+      ASSERT_TRUE(unmapped.ok());
+      EXPECT_GT((*offline - *unmapped).cwiseAbs().maxCoeff(), 0.1);
+    }
     for (size_t block : {1u, 160u, 367u, 4096u}) {
       auto stream = AudioObservationStream::Create(MfccOptions{}, rate, norm, context,
-                                                   projected ? std::optional<FeatureProjection>(projection) : std::nullopt);
+                                                   projected ? std::optional<FeatureProjection>(projection) : std::nullopt,
+                                                   mapped ? std::optional<FeatureMapping>(mapping) : std::nullopt);
       ASSERT_TRUE(stream.ok()) << stream.message();
       ASSERT_EQ(stream->dim(), offline->cols());
       Eigen::MatrixXd streamed(offline->rows(), offline->cols());
