@@ -43,6 +43,7 @@ set(AVHMM_PUBLIC_HEADERS
   frontend/mfcc.h
   frontend/mfcc_options.h
   frontend/normalization.h
+  frontend/rate_doubler.h
   frontend/real_fft.h
   hmm/forward_backward.h
   hmm/gaussian_projection.h

@@ -227,6 +227,10 @@ void MfccComputer::compute(const double* frame, double* out) {
   Eigen::Map<Eigen::VectorXd>(out, dct_.rows()).noalias() = dct_ * log_energy_;
 }
 
+bool reads_doubled_rate(const MfccOptions& options) {
+  return options.accept_band_limited_input && options.sample_rate_hz < 2.0 * options.high_freq_hz;
+}
+
 Result<Eigen::MatrixXd> compute_mfcc(const float* samples, size_t n, const MfccOptions& options) {
   Result<MfccComputer> computer = MfccComputer::Create(options);
   if (!computer.ok()) return computer.status();
@@ -235,6 +239,13 @@ Result<Eigen::MatrixXd> compute_mfcc(const float* samples, size_t n, const MfccO
     if (!std::isfinite(samples[i]))
       return Status::Error("mfcc: sample " + std::to_string(i) + " is " + (std::isnan(samples[i]) ? "NaN" : "Inf") +
                            ", expected finite samples");
+  }
+  if (reads_doubled_rate(options)) {
+    Result<std::vector<float>> doubled = double_rate(samples, n);
+    if (!doubled.ok()) return doubled.status();
+    MfccOptions at_double = options;
+    at_double.sample_rate_hz *= 2;
+    return compute_mfcc(doubled->data(), doubled->size(), at_double);
   }
   const SampleConditioner conditioner(options);
   const MfccFraming& framing = computer->framing();

@@ -23,12 +23,14 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "avhmm/common/result.h"
 #include "avhmm/frontend/mfcc_options.h"
+#include "avhmm/frontend/rate_doubler.h"
 #include "avhmm/frontend/real_fft.h"
 
 namespace avhmm {
@@ -105,7 +107,12 @@ class MfccComputer {
 // comment). Each window is conditioned straight from the samples, so memory is O(W) besides
 // the result. Fails on invalid options, an empty signal and NaN/Inf samples (naming the
 // sample index).
+// Band-limited input (accept_band_limited_input, a rate below twice high_freq_hz) is read at
+// twice its rate (rate_doubler.h), here and in MfccStream alike.
 Result<Eigen::MatrixXd> compute_mfcc(const float* samples, size_t n, const MfccOptions& options);
+
+// True when `options` read their input at twice its rate (the case above).
+bool reads_doubled_rate(const MfccOptions& options);
 
 // Streaming: accept() blocks of any size, take frames as they become ready, finish() at the
 // end of the signal. Gives bit-identical frames to compute_mfcc on the concatenated blocks.
@@ -127,8 +134,14 @@ class MfccStream {
   void reset();
 
   int num_coefficients() const { return computer_.num_coefficients(); }
+  // Framing at the rate the filterbank reads: twice the input's when it is doubled
+  // (band-limited input, rate_doubler.h); the ratio window / hop is the same either way.
   const MfccFraming& framing() const { return computer_.framing(); }
-  int64_t samples_accepted() const { return samples_accepted_; }
+  int64_t samples_accepted() const { return input_accepted_; }  // input samples
+  // The rate doubler's delay in frames (0 unless band-limited input is doubled).
+  double doubler_delay_frames() const {
+    return doubler_ ? doubler_->delay_input_samples() / (0.5 * computer_.framing().hop_samples) : 0.0;
+  }
   bool finished() const { return finished_; }
   // How many more samples accept() needs before the next frame's window is complete (>= 1
   // while the signal runs, 0 after finish()): a live caller can sleep until then, since no
@@ -145,7 +158,8 @@ class MfccStream {
   bool pop_frame(Eigen::Ref<Eigen::VectorXd> out);
 
  private:
-  explicit MfccStream(MfccComputer computer);
+  MfccStream(MfccComputer computer, std::optional<RateDoubler> doubler);
+  void take(const float* samples, size_t n);  // at the computer's rate
   void emit_ready_frames(bool at_end);
   void compute_frame(int64_t t, bool at_end);
 
@@ -160,7 +174,10 @@ class MfccStream {
   std::vector<double> ready_;
   size_t ready_head_ = 0, ready_count_ = 0;
   int64_t next_frame_ = 0;             // next frame number to compute
-  int64_t samples_accepted_ = 0;
+  int64_t samples_accepted_ = 0;       // at the computer's rate
+  int64_t input_accepted_ = 0;
+  std::optional<RateDoubler> doubler_;  // band-limited input read at twice its rate
+  std::vector<float> doubled_;          // scratch
   bool finished_ = false;
 };
 

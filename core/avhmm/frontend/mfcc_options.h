@@ -81,9 +81,12 @@ struct MfccOptions {
   // Input whose Nyquist frequency is below high_freq_hz. false: refused (a front end set up
   // for its own audio should cover its band). true (a model's front end applied to whatever
   // arrives, e.g. 8 kHz telephone audio; mfcc_at_rate and AudioObservationStream set it): the
-  // filters above the Nyquist frequency get no energy, so their log energy is the floor, as a
-  // band-limited channel leaves them; down to a Nyquist frequency of 0.7 · high_freq_hz (5512.5
-  // Hz: 3859 Hz, so 8 kHz input is taken), below which too little of the band would be left.
+  // input is read at twice its rate (rate_doubler.h; compute_mfcc and MfccStream alike), so the
+  // filters above its Nyquist frequency see what a band-limited channel at the higher rate
+  // leaves them (the window's leakage; at the input's own rate they would sit at the floor,
+  // which cost 0.07 r on the EMA voices at 8 kHz); down to a Nyquist frequency of
+  // 0.7 · high_freq_hz (5512.5 Hz: 3859 Hz, so 8 kHz input is taken), below which too little of
+  // the band would be left.
   // A run-time choice: not in the model file.
   bool accept_band_limited_input = false;
 };

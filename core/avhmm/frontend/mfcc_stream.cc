@@ -11,13 +11,22 @@
 namespace avhmm {
 
 Result<MfccStream> MfccStream::Create(const MfccOptions& options) {
-  Result<MfccComputer> computer = MfccComputer::Create(options);
+  AVHMM_RETURN_IF_ERROR(validate(options));
+  std::optional<RateDoubler> doubler;
+  MfccOptions at_rate = options;
+  if (reads_doubled_rate(options)) {  // as compute_mfcc does (mfcc.h)
+    Result<RateDoubler> created = RateDoubler::Create();
+    if (!created.ok()) return created.status();
+    doubler = std::move(created).value();
+    at_rate.sample_rate_hz *= 2;
+  }
+  Result<MfccComputer> computer = MfccComputer::Create(at_rate);
   if (!computer.ok()) return computer.status();
-  return MfccStream(std::move(computer).value());
+  return MfccStream(std::move(computer).value(), std::move(doubler));
 }
 
-MfccStream::MfccStream(MfccComputer computer)
-    : computer_(std::move(computer)), conditioner_(computer_.options()) {
+MfccStream::MfccStream(MfccComputer computer, std::optional<RateDoubler> doubler)
+    : computer_(std::move(computer)), conditioner_(computer_.options()), doubler_(std::move(doubler)) {
   const MfccFraming& f = computer_.framing();
   // One window plus a few hops: compaction (a memmove of < W samples) happens every few frames.
   buffer_.assign(static_cast<size_t>(f.window_length + 4 * std::ceil(f.hop_samples) + 64), 0.0);
@@ -32,6 +41,8 @@ void MfccStream::reset() {
   ready_head_ = ready_count_ = 0;
   next_frame_ = 0;
   samples_accepted_ = 0;
+  input_accepted_ = 0;
+  if (doubler_) doubler_->reset();
   finished_ = false;
 }
 
@@ -40,9 +51,21 @@ Status MfccStream::accept(const float* samples, size_t n) {
   if (n > 0 && samples == nullptr) return Status::Error("mfcc stream: null sample pointer");
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(samples[i]))
-      return Status::Error("mfcc stream: sample " + std::to_string(samples_accepted_ + static_cast<int64_t>(i)) +
+      return Status::Error("mfcc stream: sample " + std::to_string(input_accepted_ + static_cast<int64_t>(i)) +
                            " is " + (std::isnan(samples[i]) ? "NaN" : "Inf") + ", expected finite samples");
   }
+  input_accepted_ += static_cast<int64_t>(n);
+  if (doubler_) {
+    doubled_.clear();
+    doubler_->push(samples, n, doubled_);
+    take(doubled_.data(), doubled_.size());
+  } else {
+    take(samples, n);
+  }
+  return Status::Ok();
+}
+
+void MfccStream::take(const float* samples, size_t n) {
   size_t done = 0;
   while (done < n) {
     if (buffer_size_ == buffer_.size()) {
@@ -61,12 +84,16 @@ Status MfccStream::accept(const float* samples, size_t n) {
     samples_accepted_ += static_cast<int64_t>(k);
     emit_ready_frames(false);
   }
-  return Status::Ok();
 }
 
 Status MfccStream::finish() {
   if (finished_) return Status::Error("mfcc stream: finish() called twice; call reset() to start a new signal");
-  if (samples_accepted_ == 0) return Status::Error("mfcc stream: empty signal (0 samples), expected at least one sample");
+  if (input_accepted_ == 0) return Status::Error("mfcc stream: empty signal (0 samples), expected at least one sample");
+  if (doubler_) {  // the doubler's last output, D input samples behind, with silence after the end
+    doubled_.clear();
+    doubler_->finish(doubled_);
+    take(doubled_.data(), doubled_.size());
+  }
   finished_ = true;
   emit_ready_frames(true);
   return Status::Ok();
@@ -75,7 +102,13 @@ Status MfccStream::finish() {
 int64_t MfccStream::samples_to_next_frame() const {
   if (finished_) return 0;
   const MfccFraming& f = computer_.framing();
-  return std::max<int64_t>(1, f.first_sample(next_frame_) + f.window_length - samples_accepted_);
+  const int64_t needed = f.first_sample(next_frame_) + f.window_length - samples_accepted_;
+  // Doubled: each input sample brings two, after the doubler's delay of D input samples.
+  if (doubler_) {
+    const int64_t delay_left = std::max<int64_t>(0, doubler_->delay_input_samples() - input_accepted_);
+    return std::max<int64_t>(1, (needed + 1) / 2 + delay_left);
+  }
+  return std::max<int64_t>(1, needed);
 }
 
 void MfccStream::emit_ready_frames(bool at_end) {

@@ -98,7 +98,7 @@ bool AudioObservationStream::pop(Eigen::Ref<Eigen::VectorXd> out) {
 double AudioObservationStream::lookahead_frames() const {
   // Frame t can be computed once sample s_t + W − 1 has arrived, about W/2 after its centre.
   const MfccFraming& framing = mfcc_.framing();
-  return context_.lookahead_frames() + 0.5 * framing.window_length / framing.hop_samples;
+  return context_.lookahead_frames() + 0.5 * framing.window_length / framing.hop_samples + mfcc_.doubler_delay_frames();
 }
 
 }  // namespace avhmm

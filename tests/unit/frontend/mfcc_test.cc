@@ -218,12 +218,13 @@ TEST(MfccWarp, WarpingByAlphaEqualsReadingTheSamplesAtAlphaTimesTheRate) {
   EXPECT_NE(s.message().find("Nyquist"), std::string::npos) << s.message();
 }
 
-// A model's front end applied to 8 kHz audio (accept_band_limited_input): the filters above
-// 4 kHz get the floor, the rest see what they would see at 16 kHz. Independent expectation:
-// the same band-limited sound (a vowel-like harmonic tone, all of it below 3 kHz) computed at
-// 8 and at 16 kHz follows the same course in c0..c2, which the low bands dominate; the higher
-// cepstra differ by what the 16 kHz window leaks above 4 kHz, where 8 kHz has the floor.
-TEST(Mfcc, BandLimitedInputFloorsTheFiltersAboveNyquist) {
+// A model's front end applied to 8 kHz audio (accept_band_limited_input): the input is read at
+// twice its rate (rate_doubler.h), so every filter sees what it would see at 16 kHz, those above
+// 4 kHz the analysis window's leakage. Independent expectation: the same band-limited sound (a
+// vowel-like harmonic tone, all of it below 3 kHz) computed at 8 and at 16 kHz gives nearly the
+// same cepstra, every one of them; read at 8 kHz with the floor above Nyquist the higher
+// cepstra would differ by what the 16 kHz window leaks there.
+TEST(Mfcc, BandLimitedInputIsReadAtTwiceItsRate) {
   const auto tone = [](double rate) {
     std::vector<float> x(static_cast<size_t>(2 * rate));
     for (size_t i = 0; i < x.size(); ++i) {
@@ -249,11 +250,23 @@ TEST(Mfcc, BandLimitedInputFloorsTheFiltersAboveNyquist) {
   ASSERT_TRUE(at16.ok()) << at16.message();
   ASSERT_EQ(at8->rows(), at16->rows());
   ASSERT_TRUE(at8->allFinite());
-  for (int c = 0; c < 3; ++c) {
+  for (int c = 0; c < at8->cols(); ++c) {
     const Eigen::VectorXd a = at8->col(c).array() - at8->col(c).mean(), b = at16->col(c).array() - at16->col(c).mean();
     const double r = a.dot(b) / std::sqrt(a.squaredNorm() * b.squaredNorm());
-    EXPECT_GT(r, 0.9) << "c" << (c == 0 ? 0 : c) << (c == 0 ? " (c0)" : "");
+    EXPECT_GT(r, 0.95) << "column " << c;  // 0.96..1.00 seen
+    // The same level too: the mean differs by less than a tenth of the cepstrum's spread.
+    EXPECT_LT(std::abs(at8->col(c).mean() - at16->col(c).mean()), 0.1 * std::sqrt(b.squaredNorm() / b.size()) + 0.05)
+        << "column " << c;
   }
+  // The stream reads it the same way: the offline frames bit for bit.
+  o.sample_rate_hz = 8000;
+  auto stream = MfccStream::Create(o);
+  ASSERT_TRUE(stream.ok()) << stream.message();
+  for (size_t i = 0; i < x8.size(); i += 333) ASSERT_TRUE(stream->accept(x8.data() + i, std::min<size_t>(333, x8.size() - i)).ok());
+  ASSERT_TRUE(stream->finish().ok());
+  ASSERT_EQ(static_cast<Eigen::Index>(stream->frames_ready()), at8->rows());
+  EXPECT_EQ(stream->samples_accepted(), static_cast<int64_t>(x8.size()));
+  for (Eigen::Index t = 0; t < at8->rows(); ++t) ASSERT_EQ(stream->frame(static_cast<size_t>(t)), at8->row(t).transpose()) << t;
   // A Nyquist frequency below 0.7 of the top edge (4000 Hz of 6000) would leave too little: refused.
   o.sample_rate_hz = 8000;
   o.high_freq_hz = 6000;
