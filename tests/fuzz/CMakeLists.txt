@@ -26,7 +26,7 @@ file(GLOB AVHMM_FUZZ_CORE_SOURCES CONFIGURE_DEPENDS ${core}/model/*.cc ${core}/c
 list(APPEND AVHMM_FUZZ_CORE_SOURCES
   ${core}/hmm/gaussian.cc ${core}/hmm/gaussian_projection.cc ${core}/hmm/diagonal_kernels.cc
   ${core}/frontend/mfcc_options.cc ${core}/frontend/normalization.cc ${core}/frontend/feature_projection.cc
-  ${core}/frontend/context.cc ${core}/inversion/visual_smoothing.cc
+  ${core}/frontend/feature_mapping.cc ${core}/frontend/context.cc ${core}/inversion/visual_smoothing.cc
   ${core}/visual/visual_basis.cc ${core}/visual/pca.cc ${core}/visual/fast_ica.cc ${core}/visual/head_normalization.cc)
 add_library(avhmm_core STATIC ${AVHMM_FUZZ_CORE_SOURCES})
 add_library(avhmm::core ALIAS avhmm_core)
@@ -58,7 +58,7 @@ pkg_check_modules(SOXR REQUIRED IMPORTED_TARGET soxr)
 add_library(avhmm_fuzz_take STATIC
   ${core}/training/take_corpus.cc ${core}/training/frame_resampling.cc ${core}/training/face_mesh_marks.cc
   ${core}/training/ibug68_layout.cc ${core}/training/training_corpus.cc ${core}/frontend/bandlimited_resampling.cc
-  ${core}/frontend/mfcc.cc ${core}/frontend/real_fft.cc ${core}/frontend/frame_energy.cc)
+  ${core}/frontend/rate_doubler.cc ${core}/frontend/mfcc.cc ${core}/frontend/real_fft.cc ${core}/frontend/frame_energy.cc)
 target_link_libraries(avhmm_fuzz_take PUBLIC avhmm::core)
 target_compile_options(avhmm_fuzz_take PRIVATE -fno-exceptions)
 set(tools ${AVHMM_ROOT}/tools/avhmm)
