@@ -46,8 +46,11 @@ Status MfccStream::accept(const float* samples, size_t n) {
   size_t done = 0;
   while (done < n) {
     if (buffer_size_ == buffer_.size()) {
-      // Drop what no later frame reads; the next frame is not ready, so this frees space.
-      const int64_t keep_from = std::max(buffer_first_, computer_.framing().first_sample(next_frame_));
+      // Drop what no later frame reads; the next frame is not ready, so this frees space. With
+      // a hop longer than the window the next frame can start past everything buffered: then
+      // all of it goes (the samples up to that start arrive later and are dropped in turn).
+      const int64_t end = buffer_first_ + static_cast<int64_t>(buffer_size_);
+      const int64_t keep_from = std::min(end, std::max(buffer_first_, computer_.framing().first_sample(next_frame_)));
       const size_t drop = static_cast<size_t>(keep_from - buffer_first_);
       assert(drop > 0);
       std::memmove(buffer_.data(), buffer_.data() + drop, (buffer_size_ - drop) * sizeof(double));

@@ -68,6 +68,7 @@ TEST(MfccFraming, FrameTIsCentredOnTOverFrameRate) {
 struct StreamCase {
   double rate;
   double dither;
+  double window_s = 0;  // 0: two hops; shorter than one hop: frames skip samples (the buffer drops what no frame reads)
 };
 
 class MfccStreamTest : public ::testing::TestWithParam<StreamCase> {};
@@ -78,6 +79,7 @@ TEST_P(MfccStreamTest, AnyBlockSizesGiveOfflineFramesBitForBit) {
   o.dither = GetParam().dither;
   o.dither_seed = 7;
   o.include_c0 = true;
+  o.window_length_s = GetParam().window_s;
   const std::vector<float> x = noise_signal(static_cast<size_t>(1.7 * o.sample_rate_hz) + 13, 1);
   Result<Eigen::MatrixXd> offline = compute_mfcc(x.data(), x.size(), o);
   ASSERT_TRUE(offline.ok()) << offline.message();
@@ -114,7 +116,8 @@ TEST_P(MfccStreamTest, AnyBlockSizesGiveOfflineFramesBitForBit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Rates, MfccStreamTest,
-                         ::testing::Values(StreamCase{11025, 0}, StreamCase{44100, 0}, StreamCase{48000, 1.0}));
+                         ::testing::Values(StreamCase{11025, 0}, StreamCase{44100, 0}, StreamCase{48000, 1.0},
+                                           StreamCase{16000, 0, 0.02}));
 
 TEST(MfccStream, LatencyIsHalfAWindow) {
   Result<MfccStream> s = MfccStream::Create(MfccOptions{});
