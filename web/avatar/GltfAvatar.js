@@ -74,6 +74,8 @@ export class GltfAvatar {
       throw new Error(`${this.name} is not a readable glTF file: ${error?.message ?? error}`);
     }
     if (this.disposed) return this;
+    // A document the parser accepts may still have no scene to show (no "scenes", or one it cannot build).
+    if (!gltf?.scene) throw new Error(`${this.name} has no scene to show (its "scenes" list is missing or empty)`);
     this.gltf = gltf;
     this.findMorphTargets(gltf.scene);
     this.buildScene(gltf.scene);
