@@ -54,7 +54,11 @@ async function readModelPart(partUrl, what, asText) {
     throw new Error(`model ${partUrl}: cannot fetch the ${what}: ${error.message}`);
   }
   if (!response.ok) throw new Error(`model ${partUrl}: HTTP ${response.status}${response.status === 404 ? ' (not found)' : ''}`);
-  return asText ? response.text() : new Uint8Array(await response.arrayBuffer());
+  try {
+    return asText ? await response.text() : new Uint8Array(await response.arrayBuffer());
+  } catch (error) {  // the connection dropped after the headers
+    throw new Error(`model ${partUrl}: the download of the ${what} stopped part-way (${error.message})`);
+  }
 }
 
 /**
@@ -88,7 +92,9 @@ export async function loadModel(source, { avhmm } = {}) {
   try {
     info = module.engineModelInfo({ json, blob });
   } catch (error) {
-    throw new Error(`model ${url}: ${error.message}`);
+    // The loader's "blob is N bytes, …" is about NAME.bin (cut short, or another model's): name that file.
+    const bin = /^blob is /.test(error.message) && url.replace(/\.json(\?.*)?$/, '.bin$1');
+    throw new Error(`model ${bin && bin !== url ? bin : url}: ${error.message}`);
   }
   return { url, json, blob, info };
 }

@@ -407,8 +407,8 @@ test('errors on the page: microphone denied, corrupt model (its loader message),
     const corrupt = await openPage(browser, `${site.url}?model=/test-audio/bad/corrupt.json`);
     await corrupt.waitForSelector('body[data-app="error"]', { timeout: 30000 });
     const message = await corrupt.textContent('#message');
-    // The core's loader message, as the native loader gives it for the same files.
-    assert.match(message, /^The model failed to load: model \/test-audio\/bad\/corrupt\.json: blob is 1000 bytes/);
+    // The core's loader message, as the native loader gives it for the same files, naming the blob it is about.
+    assert.match(message, /^The model failed to load: model \/test-audio\/bad\/corrupt\.bin: blob is 1000 bytes/);
     await corrupt.close();
 
     const missing = await openPage(browser, `${site.url}?model=/test-models/absent.json`);
