@@ -13,6 +13,12 @@
 // ?input=stream&src=URL (lip-sync a URL played by an <audio> element) · ?input=call (a WebRTC
 // loopback of the microphone): "Lip-sync a stream", createLipSync with its delayed output.
 // For tests and embedding: window.avhmmApp (see docs/web.md, "The page").
+//
+// Faults (docs/web.md, "When something fails"): each shows in the status line with what
+// recovers it, without a reload: the microphone's track ended → Restart microphone; the
+// AudioContext suspended by the browser → resumed on the next click or key; a model download
+// failed or cut short → Retry; the engine worker died → restarted with the same model; the
+// face's WebGL context lost → the 2-D mouth stands in until the context is restored.
 import { getAvhmm, loadModel, createEngine } from './engine.js';
 import { checkSupport, decodePcm16Wav, monoSamples, openMicrophone, playBuffer, startSession, wavSampleRate } from './app/audio.js';
 import { ScrollingPlot } from './app/plot.js';
@@ -23,11 +29,13 @@ const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
 const MAIN_FAPS = [3, 4, 5, 6, 7, 12, 13];  // open_jaw, lower_t_midlip, raise_b_midlip, stretch_l/r_cornerlip, raise_l/r_cornerlip
 const KEEP_FRAMES = 4096;                    // frames kept for tests and the display (~2.7 min at 25 fps)
+const MAX_ENGINE_RESTARTS = 3;               // per input started by the user: a worker that keeps dying is not restarted forever
 
 const app = {
   state: 'loading', mode: 'idle', avhmm: null, model: null, liveModel: null, engine: null, session: null, sessionModel: null,
   face: null, avatar: null, fapTable: null, context: null, file: null, offlineFrames: null,
   frames: [], framesTotal: 0, listeners: new Set(), display: null, endToEnd: [],
+  fault: null,  // {id, text, action?, recover?, notice?}: what went wrong, shown in the status line
   /** Calls cb(frame) for every frame the running input produces (live, file); returns unsubscribe. */
   onFrame(cb) { this.listeners.add(cb); return () => this.listeners.delete(cb); },
 };
@@ -52,9 +60,33 @@ function setMode(mode) {
 
 const modelName = (model) => model.url.split('/').pop().replace(/\.json$/, '');
 
-/** The status line: what is loaded and what to do next (the engine's version in its tooltip). */
+/**
+ * Shows a fault in the status line until it is recovered or the user starts something else:
+ * {id, text (what failed and what to do), action (a button's label), recover (its click),
+ * notice (true: informational, the usual status follows)}; null clears it.
+ */
+function showFault(fault) {
+  app.fault = fault;
+  if (fault) console.warn(`avhmm: ${fault.text}`);
+  showStatus();
+}
+
+/** Clears the fault `id` (any fault when none is given). */
+function clearFault(id) {
+  if (app.fault && (id === undefined || app.fault.id === id)) showFault(null);
+}
+
+/** The status line: what is loaded and what to do next (the engine's version in its tooltip), or the fault. */
 function showStatus() {
   const status = $('status');
+  const action = $('fault-action');
+  action.hidden = !app.fault?.action;
+  action.textContent = app.fault?.action ?? '';
+  if (app.fault && !app.fault.notice) {
+    status.dataset.state = 'fault';
+    status.textContent = app.fault.text;
+    return;
+  }
   if (!app.avhmm || app.state === 'loading') return;
   if (!app.model) {
     status.dataset.state = 'error';
@@ -73,14 +105,41 @@ function showStatus() {
     stream: `lip-syncing ${app.stream?.what ?? 'a stream'}, its sound delayed by ${Math.round(1000 * (app.stream?.sync.latencySeconds ?? 0))} ms to keep step with the face.`,
   }[app.mode] ?? '';
   status.textContent = `${what} — ${next}`;
+  if (app.fault) {  // a notice: what happened, then the usual line
+    status.dataset.state = 'notice';
+    status.textContent = `${app.fault.text} ${status.textContent}`;
+  }
 }
 
 // ---- audio context (one per sample rate; files play at their own rate, unresampled) ----
 async function audioContext(sampleRate) {
   if (app.context && (!sampleRate || app.context.sampleRate === sampleRate)) return resumeContext(app.context);
   if (app.context) await app.context.close();
-  app.context = sampleRate ? new AudioContext({ sampleRate, latencyHint: 'interactive' }) : new AudioContext({ latencyHint: 'interactive' });
-  return resumeContext(app.context);
+  const context = sampleRate ? new AudioContext({ sampleRate, latencyHint: 'interactive' }) : new AudioContext({ latencyHint: 'interactive' });
+  app.context = context;
+  context.addEventListener('statechange', () => watchContext(context));
+  return resumeContext(context);
+}
+
+/**
+ * The browser suspends a running context (a background tab, a phone call; 'interrupted' in
+ * newer engines): say so and resume on the next click or key, which the browser needs for
+ * resume(). While it is suspended no audio reaches the capture worklet, so the engine's
+ * signal simply continues after the resume: no frame is lost or repeated.
+ */
+function watchContext(context) {
+  if (context !== app.context) return;
+  if (context.state === 'running') return clearFault('suspended');
+  if (context.state === 'closed' || app.mode === 'idle' || app.fault?.id === 'suspended') return;
+  showFault({ id: 'suspended', text: 'The browser paused the audio (the tab went to the background, or a call took the sound): ' +
+    'click or press a key on the page to resume.' });
+  const resume = () => {
+    if (context !== app.context || context.state === 'running' || context.state === 'closed') return disarm();
+    context.resume().then(() => { if (context.state === 'running') disarm(); }, () => {});
+  };
+  const disarm = () => { window.removeEventListener('pointerdown', resume, true); window.removeEventListener('keydown', resume, true); };
+  window.addEventListener('pointerdown', resume, true);
+  window.addEventListener('keydown', resume, true);
 }
 
 async function resumeContext(context) {
@@ -141,7 +200,8 @@ function modelFor(mode) {
   return mode === 'mic' && app.liveModel ? app.liveModel : app.model;
 }
 
-async function startStreaming(source, mode) {
+/** Starts `source` (a MediaStream or an AudioBuffer) through the engine worker; `restarts`: after how many worker deaths. */
+async function startStreaming(source, mode, { restarts = 0 } = {}) {
   stopInput();
   resetFrames();
   const model = modelFor(mode);
@@ -149,11 +209,16 @@ async function startStreaming(source, mode) {
   const session = await startSession({
     context: app.context, model, source, lag: params.has('lag') ? Number(params.get('lag')) : undefined,
     tapSeconds: Number(params.get('tap') || 0),
-    onError: (error) => { showMessage(`The engine stopped: ${error.message}`); stopInput(); },
+    onError: (error) => { if (app.session === session) restartEngine(error, { source, mode, model, restarts }); },
   });
   app.session = session;
   session.onFrame(acceptFrame);
   session.onEnd(() => { if (app.session === session) setMode('idle'); });
+  if (mode === 'mic') {
+    // Unplugged, or taken by the system: the track ends and the microphone is silent for good.
+    const track = source.getAudioTracks()[0];
+    track?.addEventListener('ended', () => { if (app.session === session) microphoneEnded(track); }, { once: true });
+  }
   // The face shows the frame of the sound being heard: capture time minus the latency.
   app.display = {
     model,
@@ -165,11 +230,46 @@ async function startStreaming(source, mode) {
   setMode(mode);
 }
 
+/**
+ * The engine worker died (its code threw, or the worker itself failed): a new worker with the
+ * same model takes over the same input — the open microphone, or the file from its start.
+ */
+async function restartEngine(error, { source, mode, model, restarts }) {
+  app.session.stop({ keepSource: true });  // the microphone stays open for the new worker
+  app.session = null;
+  if (restarts >= MAX_ENGINE_RESTARTS) {
+    if (source instanceof MediaStream) source.getTracks().forEach((track) => track.stop());
+    stopInput();
+    showFault({ id: 'engine', text: `The engine stopped ${restarts + 1} times (${error.message}); it was not restarted again. ` +
+      'Start the microphone or open the file again to retry, or reload the page.' });
+    return;
+  }
+  try {
+    await startStreaming(source, mode, { restarts: restarts + 1 });
+    if (mode === 'file') $('mode').textContent = `file ${app.file?.name ?? ''} (from its start)`;
+    showFault({ id: 'engine', notice: true, text: `The engine stopped (${error.message}) and was restarted with the same model ` +
+      `“${modelName(model)}”${mode === 'file' ? ', the file from its start' : ''}.` });
+  } catch (again) {
+    if (source instanceof MediaStream) source.getTracks().forEach((track) => track.stop());
+    stopInput();
+    showFault({ id: 'engine', text: `The engine stopped (${error.message}) and could not be restarted (${again.message}). Reload the page.` });
+  }
+}
+
+/** The microphone's track ended (device unplugged, or taken by another app): offer to open it again. */
+function microphoneEnded(track) {
+  stopInput();
+  showFault({ id: 'microphone', action: 'Restart microphone', recover: startMicrophone,
+    text: `The microphone stopped (${track.label ? `“${track.label}” ` : ''}unplugged, or taken by the system or another app): ` +
+      'plug it in again if need be, then Restart microphone.' });
+}
+
 function outputDelay() {
   return (app.context.baseLatency || 0) + (app.context.outputLatency || 0);
 }
 
 async function startMicrophone() {
+  clearFault();
   try {
     checkSupport();
     if (!app.model) throw new Error('No model is loaded.');
@@ -185,6 +285,7 @@ async function startMicrophone() {
 
 /** Decodes audio bytes (WAV at its own rate, so nothing is resampled) and plays them through the engine. */
 async function openAudio(bytes, name) {
+  clearFault();
   try {
     checkSupport();
     if (!app.model) throw new Error('No model is loaded.');
@@ -209,6 +310,7 @@ async function openAudio(bytes, name) {
 
 /** "Lip-sync a stream": a URL through an <audio> element, or a WebRTC loopback (kind 'url' | 'call'). */
 app.startStream = async (kind, url) => {
+  clearFault();
   try {
     checkSupport();
     if (!app.model) throw new Error('No model is loaded.');
@@ -351,10 +453,40 @@ async function startFace(table) {
     await face.ready;
     app.face = face;
     $('face-status').textContent = '';
+    watchWebGl(canvas, face);
   } catch (error) {
     $('face-status').textContent = `The 3-D face is unavailable (${error.message}); showing a placeholder.`;
     app.face = new PlaceholderFace(canvas);
   }
+}
+
+/**
+ * The browser may take the face's WebGL context away (a GPU reset, too many contexts, a
+ * driver update): the 2-D mouth stands in on a canvas of its own (a canvas with a WebGL
+ * context has no 2-D one) until the context comes back; three.js rebuilds its GPU state then.
+ */
+function watchWebGl(canvas, face) {
+  canvas.addEventListener('webglcontextlost', (event) => {
+    event.preventDefault();  // asks the browser to restore it
+    const stand = document.createElement('canvas');
+    stand.id = 'face-2d';
+    stand.width = canvas.width;
+    stand.height = canvas.height;
+    canvas.after(stand);
+    canvas.style.display = 'none';
+    if (app.face === face) app.face = new PlaceholderFace(stand);
+    lastFapsKey = '';
+    showFault({ id: 'webgl', text: 'The browser took the 3-D face\'s graphics (WebGL) context away (a GPU reset, or too many ' +
+      '3-D pages open): the 2-D mouth stands in until it is back. Closing other 3-D tabs helps.' });
+  });
+  canvas.addEventListener('webglcontextrestored', () => {
+    $('face-2d')?.remove();
+    if (!app.avatar) canvas.style.display = '';
+    if (app.face instanceof PlaceholderFace) app.face = face;
+    lastFapsKey = '';
+    face.renderNow();
+    clearFault('webgl');
+  });
 }
 
 // ---- a glTF avatar instead of the MPEG-4 face ----
@@ -456,7 +588,8 @@ const plots = {
 };
 
 $('start').addEventListener('click', startMicrophone);
-$('stop').addEventListener('click', stopInput);
+$('stop').addEventListener('click', () => { clearFault(); stopInput(); });
+$('fault-action').addEventListener('click', () => app.fault?.recover?.());
 $('offline').addEventListener('click', () => app.renderOffline().catch((error) => showMessage(error.message)));
 $('stream-play').addEventListener('click', () => app.startStream('url', $('stream-url').value.trim()));
 $('stream-call').addEventListener('click', () => app.startStream('call'));
@@ -498,30 +631,67 @@ async function main() {
   app.fapTable = app.avhmm.fapTable();
   $('train-open').disabled = false;
   const face = startFace(app.fapTable);
-  const modelUrl = params.get('model') || '/models/default.json';
-  // The microphone's low-latency model; ?model= alone means that model everywhere.
-  const liveUrl = params.get('live-model') || (params.has('model') ? null : '/models/live.json');
-  if (liveUrl) {
-    try {
-      app.liveModel = await loadModel(liveUrl, { avhmm: app.avhmm });
-    } catch (error) {
-      showMessage(`The live model failed to load (${error.message}); the microphone uses the file model, with more latency.`, 'notice');
-    }
-  }
-  try {
-    await useModel(await loadModel(modelUrl, { avhmm: app.avhmm }));
-  } catch (error) {
-    $('model-name').textContent = 'none';
-    showMessage(`The model failed to load: ${error.message}`);
-    app.modelError = error.message;
-  }
+  await loadStartModels();
   await face;
   if (params.get('avatar')) await loadAvatar({ url: params.get('avatar') });
   requestAnimationFrame(animate);
   app.state = app.model ? 'ready' : 'error';
   showStatus();
   document.body.dataset.app = app.state;
-  if (!app.model) return;
+  if (app.model) await startInputFromUrl();
+}
+
+/**
+ * The models the URL asks for (or the shipped pair). A download that fails or is cut short
+ * leaves a fault naming the file, with Retry (retryStartModels).
+ */
+async function loadStartModels() {
+  const modelUrl = params.get('model') || '/models/default.json';
+  // The microphone's low-latency model; ?model= alone means that model everywhere.
+  const liveUrl = params.get('live-model') || (params.has('model') ? null : '/models/live.json');
+  const failed = [];
+  if (liveUrl && !app.liveModel) {
+    try {
+      app.liveModel = await loadModel(liveUrl, { avhmm: app.avhmm });
+    } catch (error) {
+      failed.push(error.message);
+      showMessage(`The live model failed to load (${error.message}); the microphone uses the file model, with more latency.`, 'notice');
+    }
+  }
+  if (!app.model) {
+    try {
+      await useModel(await loadModel(modelUrl, { avhmm: app.avhmm }));
+      app.modelError = null;
+    } catch (error) {
+      failed.push(error.message);
+      $('model-name').textContent = 'none';
+      showMessage(`The model failed to load: ${error.message}`);
+      app.modelError = error.message;
+    }
+  }
+  if (failed.length) {
+    showFault({ id: 'model', action: 'Retry', recover: retryStartModels, notice: Boolean(app.model),
+      text: `Loading ${failed.length > 1 ? 'the models' : 'the model'} failed: ${failed.join('; ')}. ` +
+        'Retry downloads it again (or Load model… takes a NAME.json and NAME.bin pair).' });
+  }
+}
+
+/** Retry after a failed model download: loads what is missing, then starts the URL's input. */
+async function retryStartModels() {
+  clearFault('model');
+  showMessage('');
+  $('status').dataset.state = 'loading';
+  $('status').textContent = 'Loading the models again…';
+  $('fault-action').hidden = true;
+  await loadStartModels();
+  app.state = app.model ? 'ready' : 'error';
+  showStatus();
+  document.body.dataset.app = app.state;
+  if (app.model && app.mode === 'idle') await startInputFromUrl();
+}
+
+/** ?input=…: what the page starts with once a model is loaded. */
+async function startInputFromUrl() {
   const input = params.get('input');
   if (input === 'mic') await startMicrophone();
   else if (input === 'stream' && params.get('src')) await app.startStream('url', params.get('src'));

@@ -38,7 +38,10 @@ export async function openMicrophone() {
 /**
  * Starts capture → engine. `source`: a MediaStream or an AudioBuffer (played from its start).
  * Returns a session: {latencySeconds, onFrame(cb), onEnd(cb), stats, startTime (context s of
- * sample 0, NaN until known), takePeak(), stop()}.
+ * sample 0, NaN until known), takePeak(), source, worker, stop({keepSource})}. `onError(error)`:
+ * the engine worker failed after it started (its code threw, or the worker itself died); once
+ * per session. stop({keepSource: true}) leaves a MediaStream's tracks running (a new session
+ * takes them over).
  */
 export async function startSession({ context, model, source, lag, tapSeconds = 0, onError }) {
   await addCaptureWorklet(context);
@@ -47,8 +50,9 @@ export async function startSession({ context, model, source, lag, tapSeconds = 0
   const worker = new Worker('/engine_worker.js', { type: 'module' });
   const listeners = new Set();
   const endListeners = new Set();
+  let started = false, failed = false;
   const session = {
-    latencySeconds: 0, frameRateHz: 0, stats: null, ended: false,
+    latencySeconds: 0, frameRateHz: 0, stats: null, ended: false, source, worker,
     onFrame: (cb) => { listeners.add(cb); return () => listeners.delete(cb); },
     onEnd: (cb) => { endListeners.add(cb); return () => endListeners.delete(cb); },
     get startTime() {
@@ -60,8 +64,19 @@ export async function startSession({ context, model, source, lag, tapSeconds = 0
       return peak;
     },
   };
+  // Before 'ready' a failure rejects the start; after it, it goes to onError, once.
+  const fail = (reject, error) => {
+    if (!started) return reject(error);
+    if (failed) return;
+    failed = true;
+    onError?.(error);
+  };
   const ready = new Promise((resolve, reject) => {
-    worker.onerror = (event) => reject(new Error(`the engine worker failed: ${event.message ?? 'unknown error'}`));
+    worker.onerror = (event) => {
+      event.preventDefault?.();
+      fail(reject, new Error(`the engine worker failed: ${event.message || 'unknown error'}`));
+    };
+    worker.onmessageerror = () => fail(reject, new Error('the engine worker sent a message that could not be read'));
     worker.onmessage = ({ data }) => {
       if (data.type === 'ready') {
         session.latencySeconds = data.latencySeconds;
@@ -77,13 +92,13 @@ export async function startSession({ context, model, source, lag, tapSeconds = 0
       } else if (data.type === 'tap') {
         session.tapResolve?.(data.samples);
       } else if (data.type === 'error') {
-        reject(new Error(data.message));
-        onError?.(new Error(data.message));
+        fail(reject, new Error(data.message));
       }
     };
   });
   worker.postMessage({ type: 'start', model, sampleRate: context.sampleRate, ring, lag, tapSeconds });
   await ready;
+  started = true;
 
   const capture = new AudioWorkletNode(context, 'avhmm-capture', {
     numberOfInputs: 1, numberOfOutputs: 1, outputChannelCount: [1], channelCount: 1, channelCountMode: 'explicit',
@@ -107,13 +122,13 @@ export async function startSession({ context, model, source, lag, tapSeconds = 0
 
   /** The first tapSeconds of samples the engine got (diagnostics). */
   session.tap = () => new Promise((resolve) => { session.tapResolve = resolve; worker.postMessage({ type: 'tap' }); });
-  session.stop = () => {
+  session.stop = ({ keepSource = false } = {}) => {
     Atomics.store(views.index, 2, 0);
     try { input.disconnect(); } catch { /* already disconnected */ }
     if (source instanceof AudioBuffer) { input.onended = null; try { input.stop(); } catch { /* not started */ } }
     delay?.disconnect();
     capture.disconnect();
-    stream?.getTracks().forEach((track) => track.stop());
+    if (!keepSource) stream?.getTracks().forEach((track) => track.stop());
     worker.postMessage({ type: 'stop' });
     worker.terminate();
     listeners.clear();
