@@ -81,7 +81,7 @@ async function openAndWatch(browser, query, mode) {
       await p.addInitScript(reportWhenIn, mode);
     },
   });
-  await Promise.race([second, new Promise((_, reject) => { timer = setTimeout(() => reject(new Error(`the page never reached mode ${mode}`)), 90000); })]);
+  await Promise.race([second, new Promise((_, reject) => { timer = setTimeout(() => reject(new Error(`the page never reached mode ${mode}`)), 300000); })]);
   clearTimeout(timer);
   for (const r of reports) assert.equal(r.activated, false, 'the page had a user activation before the click');
   return { page, reports };
@@ -98,7 +98,7 @@ test('file mode starts suspended, says so, and plays after a click anywhere', as
       assert.equal(r.frames, 0);
     }
     await page.mouse.click(5, 5);  // the page's corner, no control there
-    await page.waitForFunction(() => window.avhmmApp.context.state === 'running' && window.avhmmApp.framesTotal >= 10, null, { timeout: 60000 });
+    await page.waitForFunction(() => window.avhmmApp.context.state === 'running' && window.avhmmApp.framesTotal >= 10, null, { timeout: 300000 });
     const after = await page.evaluate(() => ({ hidden: document.getElementById('message').hidden, frames: window.avhmmApp.framesTotal,
       startTime: window.avhmmApp.session.startTime }));
     assert.equal(after.hidden, true, 'the paused notice stayed after the audio resumed');

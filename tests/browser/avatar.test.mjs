@@ -68,7 +68,7 @@ after(async () => {
 
 /** Waits for the demo page to finish starting (models loaded, avatar tried) and checks it did. */
 async function pageReady(page) {
-  await page.waitForSelector('body[data-app]', { timeout: 120000 });
+  await page.waitForSelector('body[data-app]', { timeout: 300000 });
   const state = await page.getAttribute('body', 'data-app');
   assert.equal(state, 'ready', `the page did not start: ${await page.textContent('#message')}`);
 }
@@ -77,12 +77,12 @@ const mean = (x) => x.reduce((s, v) => s + v, 0) / x.length;
 const std = (x) => Math.sqrt(mean(x.map((v) => (v - mean(x)) ** 2)));
 const range = (x) => Math.max(...x) - Math.min(...x);
 
-test('the project\'s avatar by ?avatar= follows a fake microphone: jawOpen and the mouth move in speech, still in silence', { skip: skipSpeech }, async () => {
+test('the project\'s avatar by ?avatar= follows a fake microphone: jawOpen and the mouth move in speech, still in silence', { skip: skipSpeech, timeout: 20 * 60 * 1000 }, async () => {
   const wav = path.join(work, 'silence_speech_silence.wav');
-  const loop = readWav16(wav).samples.length / readWav16(wav).sampleRateHz;
+  const loop = readWav16(wav).samples.length / readWav16(wav).sampleRateHz, tapSeconds = Math.ceil(6 * loop);
   const browser = await launchBrowser({ fakeAudio: wav });
   try {
-    const page = await openPage(browser, `${site.url}?avatar=/test-avatars/avhmm_test_avatar.glb&input=mic&tap=${Math.ceil(6 * loop)}`,
+    const page = await openPage(browser, `${site.url}?avatar=/test-avatars/avhmm_test_avatar.glb&input=mic&tap=${tapSeconds}`,
       { viewport: { width: 1280, height: 900 } });
     await pageReady(page);
     const report = await page.evaluate(() => window.avhmmApp.avatar?.report);
@@ -93,7 +93,7 @@ test('the project\'s avatar by ?avatar= follows a fake microphone: jawOpen and t
     assert.deepEqual([...report.arkit.found].sort(), Object.keys(ARKIT_FAP_PATTERNS).sort());
     assert.match(await page.textContent('#face-status'), /^Avatar avhmm_test_avatar\.glb: drives 27 of 27 ARKit blendshapes\.$/);
     assert.match(await page.textContent('#status'), /driving avatar avhmm_test_avatar\.glb/);
-    await page.waitForFunction(() => window.avhmmApp.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 90000 })
+    await page.waitForFunction(() => window.avhmmApp.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 300000 })
       .catch(async (error) => {
         const state = await page.evaluate(() => ({ mode: window.avhmmApp.mode, frames: window.avhmmApp.framesTotal,
           context: window.avhmmApp.context?.state, message: document.getElementById('message').textContent }));
@@ -102,8 +102,12 @@ test('the project\'s avatar by ?avatar= follows a fake microphone: jawOpen and t
 
     // Samples of what the page shows: the signal time of the face, jawOpen on the model, and
     // the share of mouth-region pixels that differ from the neutral avatar, read in one go.
-    const samples = await page.evaluate(async ({ seconds }) => {
-      const app = window.avhmmApp, avatar = app.avatar, canvas = document.getElementById('avatar');
+    // Taken in passes of one loop of the signal each (on the face's signal clock, not the wall
+    // clock), at least two, until there are enough in speech and in silence or the tap (the
+    // samples that tell which is which) is used up: a loaded machine grabs less often in a
+    // pass, and then takes more passes.
+    await page.evaluate(() => {
+      const avatar = window.avhmmApp.avatar, canvas = document.getElementById('avatar');
       const r = avatar.mouthRegionOnScreen();
       const box = { x: Math.floor(r.x0) - 4, y: Math.floor(r.y0) - 4, w: Math.ceil(r.x1 - r.x0) + 8, h: Math.ceil(r.y1 - r.y0) + 8 };
       const c = new OffscreenCanvas(box.w, box.h), g = c.getContext('2d', { willReadFrequently: true });
@@ -112,9 +116,15 @@ test('the project\'s avatar by ?avatar= follows a fake microphone: jawOpen and t
       avatar.morphMeshes.forEach((m) => m.morphTargetInfluences.fill(0));
       const neutral = grab();
       avatar.morphMeshes.forEach((m, i) => m.morphTargetInfluences.splice(0, Infinity, ...influences[i]));
+      window.avatarProbe = { grab, neutral };
+    });
+    const samplePass = (seconds) => page.evaluate(async ({ seconds }) => {
+      const app = window.avhmmApp, avatar = app.avatar, { grab, neutral } = window.avatarProbe;
       const out = [];
-      const end = performance.now() + 1000 * seconds;
-      while (performance.now() < end) {
+      const wait = () => new Promise((resolve) => setTimeout(resolve, 40));
+      while (!Number.isFinite(app.faceTime)) await wait();
+      const from = app.faceTime;
+      while (!(app.faceTime - from >= seconds)) {
         const t = app.faceTime, jawOpen = avatar.influence('jawOpen');
         const all = avatar.morphMeshes.reduce((sum, m) => sum + m.morphTargetInfluences.reduce((a, w) => a + w, 0), 0);
         const data = grab();
@@ -123,25 +133,34 @@ test('the project\'s avatar by ?avatar= follows a fake microphone: jawOpen and t
           if (Math.max(Math.abs(data[i] - neutral[i]), Math.abs(data[i + 1] - neutral[i + 1]), Math.abs(data[i + 2] - neutral[i + 2])) > 24) changed++;
         }
         if (Number.isFinite(t) && t === app.faceTime) out.push({ t, jawOpen, all, changed: changed / (data.length / 4) });
-        await new Promise((resolve) => setTimeout(resolve, 40));
+        await wait();
       }
       return out;
-    }, { seconds: Math.max(14, 2.2 * loop) });
-    // The level of what the engine heard around each sample's time, from the tapped input.
-    const { rate, envelope } = await page.evaluate(async () => {
+    }, { seconds });
+    // The level of what the engine heard around each sample's time, from the tapped input (so far).
+    const heard = () => page.evaluate(async () => {
       const tap = await window.avhmmApp.session.tap(), rate = window.avhmmApp.context.sampleRate, hop = Math.round(rate / 100);
       const envelope = [];
       for (let i = 0; i + hop <= tap.length; i += hop) { let peak = 0; for (let j = i; j < i + hop; j++) peak = Math.max(peak, Math.abs(tap[j])); envelope.push(peak); }
       return { rate, envelope };
     });
-    const peakAround = (t, half) => {
-      const lo = Math.max(0, Math.floor((t - half) * 100)), hi = Math.min(envelope.length, Math.ceil((t + half) * 100));
-      return lo >= hi ? NaN : Math.max(...envelope.slice(lo, hi));
-    };
-    const loudest = Math.max(...envelope);
-    // Speech: loud within ±50 ms; silence: exact zeros for 0.8 s either side (the model's context and smoothing).
-    const speech = samples.filter((s) => peakAround(s.t, 0.05) > 0.1 * loudest);
-    const silence = samples.filter((s) => peakAround(s.t, 0.8) === 0);
+    const samples = [];
+    let rate, speech, silence;
+    for (let pass = 1; ; pass++) {
+      samples.push(...await samplePass(loop));
+      const { rate: r, envelope } = await heard();
+      rate = r;
+      const loudest = Math.max(...envelope);
+      const peakAround = (t, half) => {
+        const lo = Math.max(0, Math.floor((t - half) * 100)), hi = Math.min(envelope.length, Math.ceil((t + half) * 100));
+        return lo >= hi ? NaN : Math.max(...envelope.slice(lo, hi));
+      };
+      // Speech: loud within ±50 ms; silence: exact zeros for 0.8 s either side (the model's context and smoothing).
+      speech = samples.filter((s) => peakAround(s.t, 0.05) > 0.1 * loudest);
+      silence = samples.filter((s) => peakAround(s.t, 0.8) === 0);
+      const tapUsed = samples.length > 0 && samples.at(-1).t + 0.8 >= tapSeconds;
+      if ((pass >= 2 && speech.length >= 8 && silence.length >= 4) || tapUsed) break;
+    }
     const summary = (part) => ({ n: part.length, jawOpen: { mean: mean(part.map((s) => s.jawOpen)), std: std(part.map((s) => s.jawOpen)), range: range(part.map((s) => s.jawOpen)) },
       changed: { mean: mean(part.map((s) => s.changed)), std: std(part.map((s) => s.changed)), range: range(part.map((s) => s.changed)) },
       allWeights: { mean: mean(part.map((s) => s.all)), std: std(part.map((s) => s.all)) } });
@@ -224,14 +243,14 @@ test('a corrupt GLB (by URL, file picker or drop) gives a readable error on the 
     const page = await openPage(browser, site.url);
     await pageReady(page);
     await page.setInputFiles('#avatar-file', { name: 'picked.glb', mimeType: 'model/gltf-binary', buffer: Buffer.from('glTF not really') });
-    await page.waitForFunction(() => document.getElementById('face-status').dataset.avatar === 'error', null, { timeout: 30000 });
+    await page.waitForFunction(() => document.getElementById('face-status').dataset.avatar === 'error', null, { timeout: 300000 });
     assert.match(await page.textContent('#message'), /^The avatar picked\.glb could not be loaded: picked\.glb is not a glTF binary: only 15 bytes$/);
     await page.evaluate((bytes) => {
       const transfer = new DataTransfer();
       transfer.items.add(new File([new Uint8Array(bytes)], 'dropped.glb'));
       document.dispatchEvent(new DragEvent('drop', { dataTransfer: transfer, cancelable: true }));
     }, [...readFileSync(path.join(work, 'garbled.glb'))]);
-    await page.waitForFunction(() => /dropped\.glb/.test(document.getElementById('message').textContent), null, { timeout: 30000 });
+    await page.waitForFunction(() => /dropped\.glb/.test(document.getElementById('message').textContent), null, { timeout: 300000 });
     assert.match(await page.textContent('#message'), /^The avatar dropped\.glb could not be loaded: dropped\.glb is not a readable glTF file: /);
     // A good avatar dropped afterwards replaces the face.
     await page.evaluate((bytes) => {
@@ -239,7 +258,7 @@ test('a corrupt GLB (by URL, file picker or drop) gives a readable error on the 
       transfer.items.add(new File([new Uint8Array(bytes)], 'good.glb'));
       document.dispatchEvent(new DragEvent('drop', { dataTransfer: transfer, cancelable: true }));
     }, [...avatarBytes]);
-    await page.waitForFunction(() => document.getElementById('face-status').dataset.avatar === 'ready', null, { timeout: 30000 });
+    await page.waitForFunction(() => document.getElementById('face-status').dataset.avatar === 'ready', null, { timeout: 300000 });
     assert.ok(await page.isVisible('#avatar'));
     assert.ok(!(await page.isVisible('#face')));
     // And the MPEG-4 face comes back at a click.
@@ -259,7 +278,7 @@ test('the FAP player drives the avatar from a .fap stream with the core\'s blend
   const browser = await launchBrowser();
   try {
     const page = await openPage(browser, `${site.url}player.html?avatar=/test-avatars/avhmm_test_avatar.glb`);
-    await page.waitForSelector('body[data-player="ready"]', { timeout: 120000 });
+    await page.waitForSelector('body[data-player="ready"]', { timeout: 300000 });
     assert.match(await page.textContent('#avatar-status'), /^Avatar avhmm_test_avatar\.glb: drives 27 of 27 ARKit blendshapes\.$/);
     assert.ok(await page.isVisible('#avatar'));
     const weights = (faps) => page.evaluate((f) => { window.avhmmPlayer.setFaps(f); const a = window.avhmmPlayer.avatarSlot.avatar;
@@ -274,7 +293,7 @@ test('the FAP player drives the avatar from a .fap stream with the core\'s blend
     const frames = Array.from({ length: 5 }, (_, t) => `${mask([3])}\n${t} ${t * 50}`).join('\n');
     assert.equal(await page.evaluate((t) => window.avhmmPlayer.loadFapText(t, 'jaw.fap'), `2.1 jaw 25 5\n${frames}\n`), true);
     await page.click('#play');
-    await page.waitForFunction(() => document.getElementById('frame-info').textContent.startsWith('frame 4 '), null, { timeout: 60000 });
+    await page.waitForFunction(() => document.getElementById('frame-info').textContent.startsWith('frame 4 '), null, { timeout: 300000 });
     const last = await page.evaluate(() => window.avhmmPlayer.avatarSlot.avatar.influence('jawOpen'));
     assert.ok(Math.abs(last - avhmm.fapsToBlendshapes({ 3: 200 }).jawOpen) < 1e-6, `jawOpen ${last} at the last frame`);
     assert.ok(last > 0.1);

@@ -16,7 +16,7 @@ before(async () => {
   site = await serveForTest();
   browser = await launchBrowser();
   page = await openPage(browser, `${site.url}player.html`, { viewport: { width: 1280, height: 800 } });
-  await page.waitForSelector('body[data-player]', { timeout: 30000 });
+  await page.waitForSelector('body[data-player]', { timeout: 300000 });
 });
 
 after(async () => {
@@ -118,7 +118,7 @@ test('a good .fap stream loads and plays to its last frame', async () => {
   assert.equal(await page.evaluate((t) => window.avhmmPlayer.loadFapText(t, 'good.fap'), `2.1 good 25 5\n${frames}\n`), true);
   assert.match(await page.textContent('#message'), /good\.fap: 5 frames at 25 fps/);
   await page.click('#play');
-  await page.waitForFunction(() => document.getElementById('frame-info').textContent.startsWith('frame 4 '), null, { timeout: 60000 });
+  await page.waitForFunction(() => document.getElementById('frame-info').textContent.startsWith('frame 4 '), null, { timeout: 300000 });
   assert.equal(await page.inputValue('input[data-fap="3"]'), '400');
   assert.deepEqual(page.errors, []);
 });

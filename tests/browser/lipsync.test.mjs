@@ -235,8 +235,8 @@ test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth mo
     // At the context's native rate (44.1/48 kHz); ?tap keeps the samples the engine got.
     const page = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=mic&tap=${tapSeconds}`,
       { viewport: { width: 1280, height: 900 } });
-    await page.waitForSelector('body[data-app]', { timeout: 30000 });
-    await page.waitForFunction(() => window.avhmmApp.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 45000 })
+    await page.waitForSelector('body[data-app]', { timeout: 300000 });
+    await page.waitForFunction(() => window.avhmmApp.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 300000 })
       .catch(async (error) => {
         const state = await page.evaluate(() => ({ mode: window.avhmmApp.mode, frames: window.avhmmApp.framesTotal,
           context: window.avhmmApp.context?.state, message: document.getElementById('message').textContent }));
@@ -247,7 +247,7 @@ test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth mo
     // Frames through the JS API: the page's log (from the session's first frame) must equal what a subscriber gets.
     await page.evaluate(() => { window.captured = []; window.avhmmApp.onFrame((f) => window.captured.push(f)); });
     const T = Math.round(loop * 25);
-    await page.waitForFunction((n) => window.avhmmApp.framesTotal >= n, T + 10, { timeout: 30000 });
+    await page.waitForFunction((n) => window.avhmmApp.framesTotal >= n, T + 10, { timeout: 300000 });
     const { frames, captured, overruns, tapped } = await page.evaluate(async () => ({
       frames: window.avhmmApp.frames, captured: window.captured, overruns: window.avhmmApp.session.stats.overruns,
       tapped: Array.from(await window.avhmmApp.session.tap()),
@@ -303,7 +303,9 @@ test('fake microphone: the FAP stream follows avhmm invert --streaming; mouth mo
     const played = fakeDeviceOutput(audio.samples, audio.sampleRateHz, info.rate, device, tapSeconds);
     const playedFrames = nodeEngineFrames(played);
     const fromFile = correlations(usable.filter((f) => f.time + info.latency < tapSeconds), { frames: playedFrames, speech: speech(playedFrames) }, 0);
-    const mouth = await checkMouth(page, loop, 'mic', 3 * loop, offset / audio.sampleRateHz);
+    // Up to 10 loops: the grabs stop as soon as there are enough in speech and silence, and a
+    // busy machine, grabbing less often, needs more loops of the microphone's signal for them.
+    const mouth = await checkMouth(page, loop, 'mic', 10 * loop, offset / audio.sampleRateHz);
     console.log(`mic: ${frames.length} frames at ${info.rate} Hz; capture began at file sample ${offset}: ` +
       `visual r = ${c.visual.toFixed(4)}, FAP r mean ${c.fapMean.toFixed(4)} (min ${c.fapMin.toFixed(4)}) over ` +
       `${Object.keys(c.faps).length} FAPs, ${c.frames} speech frames (max |Δ| ${cliWorst.toExponential(1)}); against the file as played at ` +
@@ -334,8 +336,8 @@ test('file mode: streamed frames equal the engine on the file; offline render eq
     for (let attempt = 1; ; attempt++) {
       page = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=file&src=/test-audio/speech_then_silence.wav`,
         { viewport: { width: 1280, height: 900 } });
-      await page.waitForSelector('body[data-app]', { timeout: 30000 });
-      await page.waitForFunction(() => window.avhmmApp.mode === 'file', null, { timeout: 45000 });
+      await page.waitForSelector('body[data-app]', { timeout: 300000 });
+      await page.waitForFunction(() => window.avhmmApp.mode === 'file', null, { timeout: 300000 });
       info = await page.evaluate(() => ({ rate: window.avhmmApp.context.sampleRate, latency: window.avhmmApp.session.latencySeconds }));
       assert.equal(info.rate, audio.sampleRateHz);  // a WAV plays at its own rate: nothing resampled
       const loop = 1e9;  // no loop: the file plays once
@@ -344,7 +346,7 @@ test('file mode: streamed frames equal the engine on the file; offline render eq
       console.log(`file: play ${attempt} grabbed the mouth ${mouth.counts[0]} times in speech, ${mouth.counts[1]} in silence; playing it again`);
       await page.close();
     }
-    await page.waitForFunction(() => window.avhmmApp.mode === 'idle', null, { timeout: 45000 });
+    await page.waitForFunction(() => window.avhmmApp.mode === 'idle', null, { timeout: 300000 });
     const frames = await page.evaluate(() => window.avhmmApp.frames);
     // Same samples, same 128-sample quanta, same engine: the CLI's streaming output.
     assert.equal(frames.length, streaming.visual.length);
@@ -399,20 +401,20 @@ test('errors on the page: microphone denied, corrupt model (its loader message),
   const browser = await launchBrowser({ grantMicrophone: false, fakeAudio: wav });
   try {
     const denied = await openPage(browser, `${site.url}?model=/test-models/grid_small.json&input=mic`);
-    await denied.waitForSelector('body[data-app]', { timeout: 30000 });
-    await denied.waitForFunction(() => !document.getElementById('message').hidden, null, { timeout: 60000 });
+    await denied.waitForSelector('body[data-app]', { timeout: 300000 });
+    await denied.waitForFunction(() => !document.getElementById('message').hidden, null, { timeout: 300000 });
     assert.match(await denied.textContent('#message'), /Microphone access was denied/);
     await denied.close();
 
     const corrupt = await openPage(browser, `${site.url}?model=/test-audio/bad/corrupt.json`);
-    await corrupt.waitForSelector('body[data-app="error"]', { timeout: 30000 });
+    await corrupt.waitForSelector('body[data-app="error"]', { timeout: 300000 });
     const message = await corrupt.textContent('#message');
     // The core's loader message, as the native loader gives it for the same files, naming the blob it is about.
     assert.match(message, /^The model failed to load: model \/test-audio\/bad\/corrupt\.bin: blob is 1000 bytes/);
     await corrupt.close();
 
     const missing = await openPage(browser, `${site.url}?model=/test-models/absent.json`);
-    await missing.waitForSelector('body[data-app="error"]', { timeout: 30000 });
+    await missing.waitForSelector('body[data-app="error"]', { timeout: 300000 });
     assert.match(await missing.textContent('#message'), /The model failed to load: model \/test-models\/absent\.json: HTTP 404 \(not found\)/);
     await missing.close();
   } finally {

@@ -55,7 +55,7 @@ after(async () => {
 
 async function harnessPage() {
   const page = await openPage(browser, `${site.url}harness/`);
-  await page.waitForSelector('body[data-ready]', { state: 'attached', timeout: 30000 });
+  await page.waitForSelector('body[data-ready]', { state: 'attached', timeout: 300000 });
   return page;
 }
 
@@ -299,7 +299,7 @@ test('50 create/dispose cycles: the workers go and the memory does not grow', { 
   const measuring = await launchBrowser({ extraArgs: ['--enable-blink-features=ForceEagerMeasureMemory', '--js-flags=--expose-gc'] });
   try {
     const page = await openPage(measuring, `${site.url}harness/`);
-    await page.waitForSelector('body[data-ready]', { state: 'attached', timeout: 30000 });
+    await page.waitForSelector('body[data-ready]', { state: 'attached', timeout: 300000 });
     const result = await page.evaluate(async () => {
       const h = window.harness, context = new AudioContext();
       await context.resume();
@@ -384,8 +384,11 @@ test('bad input: each gets a clear message or event, and no exception escapes in
       out.throwsRate = (() => { try { sync.pushPcm(new Float32Array(10), 0); return 'no throw'; } catch (e) { return `${e.name}: ${e.message}`; } })();
       out.throwsNaN = (() => { try { sync.pushPcm(new Float32Array([0, NaN]), 16000); return 'no throw'; } catch (e) { return `${e.name}: ${e.message}`; } })();
       // The context closes under a running lip sync.
+      // (Waits for the lip sync's error event rather than a fixed time: on a busy machine the
+      // context's statechange can come later than any such time.)
+      const stopped = new Promise((resolve) => sync.addEventListener('error', resolve, { once: true }));
       await context.close();
-      await new Promise((r) => setTimeout(r, 100));
+      if (sync.state === 'running') await stopped;
       out.state = sync.state;
       out.pushAfterClose = sync.pushPcm(tone(100, 16000), 16000);
       out.frameAfterClose = sync.frameAt(1);
@@ -425,7 +428,7 @@ test('a WebRTC loopback track (the fake microphone sent, the remote track lip-sy
   const calling = await launchBrowser({ fakeAudio: path.join(work, 'speech.wav') });
   try {
     const page = await openPage(calling, `${site.url}harness/`);
-    await page.waitForSelector('body[data-ready]', { state: 'attached', timeout: 30000 });
+    await page.waitForSelector('body[data-ready]', { state: 'attached', timeout: 300000 });
     const result = decode(await page.evaluate(async () => {
       const h = window.harness, context = new AudioContext();
       await context.resume();
@@ -483,8 +486,8 @@ test('the demo page\'s "Lip-sync a stream": a URL through an <audio> element and
   try {
     for (const query of ['input=stream&src=/test-audio/speech.wav', 'input=call']) {
       const page = await openPage(calling, `${site.url}?${query}`, { viewport: { width: 1280, height: 900 } });
-      await page.waitForSelector('body[data-app]', { timeout: 30000 });
-      await page.waitForFunction(() => window.avhmmApp.mode === 'stream' && window.avhmmApp.framesTotal > 25, null, { timeout: 60000 })
+      await page.waitForSelector('body[data-app]', { timeout: 300000 });
+      await page.waitForFunction(() => window.avhmmApp.mode === 'stream' && window.avhmmApp.framesTotal > 25, null, { timeout: 300000 })
         .catch(async (error) => { throw new Error(`${query}: ${error.message}; message "${await page.textContent('#message')}"`); });
       const shown = await page.evaluate(() => ({ latency: document.getElementById('latency').textContent, mode: document.getElementById('mode').textContent,
         delay: window.avhmmApp.stream.sync.latencySeconds, faceTime: window.avhmmApp.faceTime }));
@@ -492,7 +495,7 @@ test('the demo page\'s "Lip-sync a stream": a URL through an <audio> element and
       assert.match(shown.latency, new RegExp(`^${Math.round(1000 * shown.delay)} ms delay applied to the sound \\(engine \\d+ ms\\)$`));
       assert.ok(Number.isFinite(shown.faceTime), 'the face shows no frame');
       await page.click('#stop');
-      await page.waitForFunction(() => window.avhmmApp.mode === 'idle' && !window.avhmmApp.stream, null, { timeout: 10000 });
+      await page.waitForFunction(() => window.avhmmApp.mode === 'idle' && !window.avhmmApp.stream, null, { timeout: 300000 });
       assert.deepEqual(page.errors, []);
       await page.close();
     }

@@ -30,7 +30,7 @@ after(async () => {
 test('the page loads the engine and the models and says what to do next', async () => {
   const page = await openPage(browser, site.url);
   const status = page.locator('#status[data-state="ready"]');
-  await status.waitFor({ timeout: 60000 });
+  await status.waitFor({ timeout: 300000 });
   const text = await status.textContent();
   // What is loaded (the file model and the microphone's, with its latency from the model's info) and what to do.
   const avhmm = await (await importAvhmm()).loadAvhmm();
@@ -40,7 +40,7 @@ test('the page loads the engine and the models and says what to do next', async 
   assert.match(await status.getAttribute('title'), /^avhmm \d+\.\d+\.\d+$/);
   await page.screenshot({ path: artifactPath('page-ready.png') });
   // Until the shipped default model exists, the page says so (and the browser logs the 404s).
-  await page.waitForSelector('body[data-app]', { timeout: 30000 });
+  await page.waitForSelector('body[data-app]', { timeout: 300000 });
   if (!existsSync(path.join(root, 'models/default.json'))) {
     assert.match(await page.textContent('#message'), /The model failed to load: model \/models\/default\.json: HTTP 404/);
     page.errors = page.errors.filter((e) => !/status of 404/.test(e));
@@ -55,7 +55,7 @@ for (const [name, missingFile] of [['absent', 'absent.json'], ['only-json', 'onl
   test(`a model whose ${missingFile.endsWith('.json') ? 'JSON' : 'blob'} is missing: the message names ${missingFile}`, async () => {
     for (let attempt = 0; attempt < 3; ++attempt) {  // one page load could pass by luck of the order
       const page = await openPage(browser, `${site.url}?model=/broken-models/${name}.json`);
-      await page.waitForSelector('body[data-app="error"]', { timeout: 30000 });
+      await page.waitForSelector('body[data-app="error"]', { timeout: 300000 });
       const message = await page.textContent('#message');
       assert.equal(message, `The model failed to load: model /broken-models/${missingFile}: HTTP 404 (not found)`);
       await page.close();

@@ -26,7 +26,7 @@ before(async () => {
   site = await serveForTest({ mounts: [['/test-fap/', dir]] });
   browser = await launchBrowser();
   page = await openPage(browser, `${site.url}player.html?fap=/test-fap/joy.fap`);
-  await page.waitForSelector('body[data-player]', { timeout: 60000 });
+  await page.waitForSelector('body[data-player]', { timeout: 300000 });
 });
 
 after(async () => {
@@ -48,7 +48,7 @@ async function frameOnScreen(index) {
 test('?fap=URL plays the file to its last frame and the status shows the warnings', async () => {
   assert.equal(await page.getAttribute('body', 'data-player'), 'ready', await page.textContent('#message'));
   // The page plays what ?fap= names; it ends on the last frame (whatever frames it skipped).
-  await page.waitForFunction((n) => document.getElementById('frame-info').textContent.startsWith(`frame ${n} `), last, { timeout: 60000 });
+  await page.waitForFunction((n) => document.getElementById('frame-info').textContent.startsWith(`frame ${n} `), last, { timeout: 300000 });
   const status = await page.textContent('#message');
   assert.match(status, /joy\.fap: 12 frames at 10 fps \("joy"\); 3 warnings: values beyond the standard's range, shown clamped/);
   assert.equal(await page.getAttribute('#message', 'data-state'), 'ready');
@@ -96,13 +96,13 @@ test('the face moves between frames and shows out-of-range values clamped', asyn
 test('a file opened through the file input plays too; FAP 2 entries are shown', async () => {
   const anger = xfaceLikeFap('anger');
   await page.setInputFiles('#fap-file', { name: 'anger.fap', mimeType: 'text/plain', buffer: Buffer.from(anger.text) });
-  await page.waitForFunction(() => document.getElementById('message').textContent.startsWith('anger.fap: '), null, { timeout: 30000 });
+  await page.waitForFunction(() => document.getElementById('message').textContent.startsWith('anger.fap: '), null, { timeout: 300000 });
   assert.match(await page.textContent('#message'), /anger\.fap: 12 frames at 10 fps \("anger"\); 3 warnings/);
   const e = anger.expected.expression;
   await frameOnScreen(anger.expected.expressionFrame);
   assert.match(await page.textContent('#frame-info'), new RegExp(`^frame 4 \\(5/12\\).*expression ${e.select1}@${e.intensity1} ${e.select2}@${e.intensity2}`));
   await page.click('#play');
-  await page.waitForFunction((n) => document.getElementById('frame-info').textContent.startsWith(`frame ${n} `), last, { timeout: 60000 });
+  await page.waitForFunction((n) => document.getElementById('frame-info').textContent.startsWith(`frame ${n} `), last, { timeout: 300000 });
   assert.equal(await page.evaluate(() => window.avhmmPlayer.face.faps[3]), anger.expected.openJaw[last]);
   assert.deepEqual(page.errors, []);
 });

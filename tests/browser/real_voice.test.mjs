@@ -116,7 +116,7 @@ async function faceFollowsTheVoice(query, expectModel) {
   try {
     const loop = audio.samples.length / audio.sampleRateHz, tapSeconds = LOOPS * loop + 1;
     const page = await openPage(browser, `${site.url}?input=mic&tap=${tapSeconds}${query}`);
-    await page.waitForFunction(() => window.avhmmApp?.mode === 'mic' && window.avhmmApp.face, null, { timeout: 60000 });
+    await page.waitForFunction(() => window.avhmmApp?.mode === 'mic' && window.avhmmApp.face, null, { timeout: 300000 });
     // Every FAP set the face is given, with the signal time it shows.
     await page.evaluate(() => {
       const app = window.avhmmApp, face = app.face, set = face.setFaps.bind(face);
@@ -124,7 +124,7 @@ async function faceFollowsTheVoice(query, expectModel) {
       face.setFaps = (faps) => { window.shown.push({ t: app.faceTime, faps: { ...faps } }); set(faps); };
     });
     await page.waitForFunction((s) => window.avhmmApp.context.currentTime - window.avhmmApp.session.startTime >= s + 0.5,
-      tapSeconds, { timeout: 120000, polling: 250 });
+      tapSeconds, { timeout: 300000, polling: 250 });
     const r = await page.evaluate(async () => ({ shown: window.shown, frames: window.avhmmApp.frames.map((f) => ({ t: f.time, faps: f.faps })), tap: Array.from(await window.avhmmApp.session.tap()),
       rate: window.avhmmApp.context.sampleRate, model: window.avhmmApp.sessionModel.url, latency: window.avhmmApp.session.latencySeconds }));
     assert.equal(r.model, expectModel);

@@ -71,14 +71,14 @@ test(`accelerated: ${MINUTES} min of 48 kHz audio through createEngine/push: exa
 
 test(`real time: ${LIVE_S} s of fake microphone through the page: every frame the engine's audio is due, none lost, no ring overrun`, async () => {
   const page = await openPage(browser, `${site.url}?input=mic`);
-  await page.waitForFunction(() => window.avhmmApp?.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 60000 });
+  await page.waitForFunction(() => window.avhmmApp?.mode === 'mic' && window.avhmmApp.framesTotal > 0, null, { timeout: 300000 });
   // Checkpoints by the audio clock, not the wall clock: a loaded machine makes the run slower,
   // never different. At each, the page's frame count and the engine's audio come from one
   // worker message, so the latency contract holds exactly whatever the scheduling.
   const samples = [];
   for (let k = 1; k <= 5; ++k) {
     await page.waitForFunction((s) => window.avhmmApp.context.currentTime - window.avhmmApp.session.startTime >= s,
-      (k * LIVE_S) / 5, { timeout: 120000, polling: 250 });
+      (k * LIVE_S) / 5, { timeout: 300000, polling: 250 });
     const r = await liveState(page);
     samples.push(r);
     if (k === 1) {

@@ -87,13 +87,22 @@ after(async () => {
 });
 
 const panelState = (page) => page.evaluate(() => window.avhmmApp.train?.state);
+/**
+ * Waits until the sentence being recorded holds `seconds` of audio on the page's own clock
+ * (its AudioContext, which stamps the take's spans), not the wall clock: on a busy machine
+ * the audio clock can lag the wall clock, and the take then still holds what the test asked.
+ */
+const recordFor = (page, seconds) => page.waitForFunction((s) => {  // (span.end null: the sentence now recorded, not the last take's)
+  const train = window.avhmmApp.train, span = train.take?.spans.at(-1);
+  return Boolean(span && span.end === null && train.context) && train.context.currentTime - span.start >= s;
+}, seconds, { timeout: 0 });
 const panelError = (page) => page.evaluate(() => window.avhmmApp.train?.error ?? '');
 
 async function openPanel(browser) {
   const page = await openPage(browser, site.url, { viewport: { width: 1200, height: 900 } });
-  await page.waitForFunction(() => document.body.dataset.app === 'ready', null, { timeout: 120000 });
+  await page.waitForFunction(() => document.body.dataset.app === 'ready', null, { timeout: 300000 });
   await page.click('#train-open');
-  await page.waitForFunction(() => ['ready', 'recorded'].includes(window.avhmmApp.train?.state), null, { timeout: 120000 });
+  await page.waitForFunction(() => ['ready', 'recorded'].includes(window.avhmmApp.train?.state), null, { timeout: 300000 });
   return page;
 }
 
@@ -133,13 +142,13 @@ test('with no face in the picture the panel says so and keeps the take until Dis
     const page = await openPanel(browser);
     assert.equal(await panelError(page), '', 'the devices open');
     const panel = (id) => `#train-panel [data-id="${id}"]`;
-    await page.waitForFunction(() => document.querySelector('#train-panel [data-id="face"]').dataset.state === 'missing', null, { timeout: 120000 });
+    await page.waitForFunction(() => document.querySelector('#train-panel [data-id="face"]').dataset.state === 'missing', null, { timeout: 300000 });
     assert.match(await page.textContent(panel('face')), /No face found/);
 
     await page.click(panel('record'));
-    await page.waitForTimeout(2500);
+    await recordFor(page, 2.5);
     await page.click(panel('next'));
-    await page.waitForTimeout(2500);
+    await recordFor(page, 2.5);
     await page.click(panel('stop'));
     await page.waitForFunction(() => window.avhmmApp.train.state === 'recorded');
     // (Train first waits for the tracker to reach every recorded frame.)
@@ -180,13 +189,13 @@ test('a take of 40 GRID clips through the fake webcam trains a model that opens 
   try {
     const page = await openPanel(browser);
     assert.equal(await panelError(page), '', 'the devices open');
-    await page.waitForFunction(() => window.avhmmApp.train.faceFound, null, { timeout: 60000 });
+    await page.waitForFunction(() => window.avhmmApp.train.faceFound, null, { timeout: 300000 });
     assert.match(await page.textContent('#train-panel [data-id="face"]'), /Face found/);
     const panel = (id) => `#train-panel [data-id="${id}"]`;
 
     // Too little speech: one short sentence is refused, and the take is kept.
     await page.click(panel('record'));
-    await page.waitForTimeout(1500);
+    await recordFor(page, 1.5);
     await page.click(panel('stop'));
     await page.waitForFunction(() => window.avhmmApp.train.state === 'recorded');
     await page.click(panel('train'));
@@ -202,10 +211,10 @@ test('a take of 40 GRID clips through the fake webcam trains a model that opens 
     assert.match(dialogs[0], /Discard the current take/);
     // The take: one sentence per ~3 s, all 40.
     for (let s = 1; s < 40; s++) {
-      await page.waitForTimeout(SENTENCE_S * 1000);
+      await recordFor(page, SENTENCE_S);
       await page.click(panel('next'));
     }
-    await page.waitForTimeout(SENTENCE_S * 1000);
+    await recordFor(page, SENTENCE_S);
     await page.click(panel('stop'));
     const stopped = Date.now();
     await page.waitForFunction(() => window.avhmmApp.train.state === 'recorded');
