@@ -121,13 +121,21 @@ async function checkMouth(page, loop, prefix, seconds, offset = 0, { requireGrab
     const inside = (t, [lo, hi]) => t >= lo && t < hi;
     const speech = [], silence = [];
     const end = performance.now() + 1000 * seconds;
-    while (performance.now() < end && (speech.length < 6 || silence.length < 2 || silence.at(-1).t - silence[0].t < 0.3)) {
+    const silenceDone = () => silence.length >= 2 && silence.at(-1).t - silence[0].t >= 0.3;
+    while (performance.now() < end && (speech.length < 6 || !silenceDone())) {
       const before = shown();
       const shot = grab();
       const after = shown();
       if (after >= before && inside(before, parts.speech) && inside(after, parts.speech) && speech.length < 6
           && (!speech.length || before - speech.at(-1).t > 0.2)) speech.push({ t: before, ...shot });
-      else if (after >= before && inside(before, parts.silence) && inside(after, parts.silence)) silence.push({ t: before, ...shot });
+      else if (after >= before && inside(before, parts.silence) && inside(after, parts.silence) && !silenceDone()) {
+        // The still mouth is judged within one stretch of silence, the first one with enough
+        // grabs: over the loops the device's inserted zeros (more of them on a busy machine)
+        // move the loop's phase away from the one measured at the start.
+        const at = app.faceTime;
+        if (silence.length && at - silence[0].at > parts.silence[1] - parts.silence[0]) silence.length = 0;
+        silence.push({ t: before, at, ...shot });
+      }
       await new Promise((r) => setTimeout(r, 30));
     }
     const png = async (shot) => shot && new Uint8Array(await (await shot.c.convertToBlob()).arrayBuffer());
