@@ -27,6 +27,7 @@ endif()
 set(AVHMM_PUBLIC_HEADERS
   avhmm.h
   version.h
+  common/option_fields.h
   common/result.h
   engine/lip_sync_engine.h
   engine/offline_lip_sync.h

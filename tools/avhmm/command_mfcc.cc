@@ -14,6 +14,7 @@
 #include "avhmm/io/audio_file.h"
 #include "avhmm/io/csv_table.h"
 #include "commands.h"
+#include "option_flags.h"
 
 namespace avhmm::cli {
 namespace {
@@ -21,7 +22,6 @@ namespace {
 struct MfccArgs {
   std::string input, output;
   int context = 0;
-  std::string window = "hamming";
   bool htk = false;
   MfccOptions options;
 };
@@ -46,7 +46,6 @@ void run(MfccArgs& args) {
   io::Audio audio = check(io::read_audio(args.input));
   MfccOptions& o = args.options;
   o.sample_rate_hz = audio.sample_rate_hz;
-  o.window_type = args.window == "hann" ? WindowType::kHann : WindowType::kHamming;
   if (args.htk) o.reference_sample_rate_hz = 0;
   Eigen::MatrixXd features = check(compute_mfcc(audio.samples.data(), audio.samples.size(), o));
   const Eigen::Index T = features.rows();
@@ -74,28 +73,14 @@ void add_mfcc_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand("mfcc", "MFCC frames at the video frame rate (optionally ±tc context) as CSV");
   c->add_option("input", args->input, "Audio file (WAV, FLAC, …; any rate; channels averaged)")->required();
   c->add_option("-o,--output", args->output, "Output CSV: t_s, then the coefficients")->required();
-  c->add_option("--frame-rate", o.frame_rate_hz, "Frames per second = the video frame rate")->capture_default_str();
   c->add_option("--context", args->context, "Stack ±TC neighbouring frames (edges replicated); 0 = none")
       ->capture_default_str();
-  c->add_option("--num-ceps", o.num_ceps, "Cepstra c1..cN")->capture_default_str();
-  c->add_flag("--c0", o.include_c0, "Also output c0 (first column)");
-  c->add_option("--num-mel-bins", o.num_mel_bins, "Triangular mel filters")->capture_default_str();
-  c->add_option("--low-freq", o.low_freq_hz, "Lower band edge, Hz")->capture_default_str();
-  c->add_option("--high-freq", o.high_freq_hz, "Upper band edge, Hz (at most half the sample rate)")
-      ->capture_default_str();
-  c->add_option("--preemphasis", o.preemphasis, "Pre-emphasis coefficient (at 11025 Hz unless --htk)")
-      ->capture_default_str();
-  c->add_option("--lifter", o.lifter, "Cepstral lifter L; 0 = off (HTK: 22)")->capture_default_str();
-  c->add_option("--window-s", o.window_length_s, "Window length in seconds; 0 = two hops")->capture_default_str();
-  c->add_option("--window", args->window, "Window shape")->check(CLI::IsMember({"hamming", "hann"}))
-      ->capture_default_str();
-  c->add_option("--fft-length", o.fft_length, "FFT size; 0 = next power of two >= the window")->capture_default_str();
-  c->add_flag("--power", o.use_power, "Filterbank on |X|^2 instead of |X|");
+  // One flag per MfccOptions field that has one (MfccOptions::Fields: --frame-rate, --num-ceps,
+  // --c0, --high-freq, --window, …); the rate is the file's.
+  add_field_flags(c, o);
   c->add_flag("--htk", args->htk,
               "Plain HTK at the input rate (time-domain pre-emphasis, no rate rescaling) instead of the "
               "rate-independent default");
-  c->add_option("--dither", o.dither, "Gaussian dither std (int16 units); 0 = off")->capture_default_str();
-  c->add_option("--dither-seed", o.dither_seed, "Dither seed")->capture_default_str();
   c->callback([args] { run(*args); });
 }
 

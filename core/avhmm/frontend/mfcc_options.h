@@ -11,8 +11,11 @@
 // 11025 Hz both equal HTK and the numpy reference peer exactly.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <limits>
 
+#include "avhmm/common/option_fields.h"
 #include "avhmm/common/result.h"
 
 namespace avhmm {
@@ -21,6 +24,11 @@ enum class WindowType {
   kHamming,  // symmetric 0.54 - 0.46 cos(2πn/(W-1)) (HTK, the paper)
   kHann,     // symmetric 0.5 - 0.5 cos(2πn/(W-1))
 };
+
+// The window's names in the model file, flags and JS (common/option_fields.h).
+inline constexpr std::array<FieldChoice<WindowType>, 2> kWindowTypeChoices{
+    {{"hamming", WindowType::kHamming}, {"hann", WindowType::kHann}}};
+inline constexpr const std::array<FieldChoice<WindowType>, 2>& field_choices(WindowType) { return kWindowTypeChoices; }
 
 struct MfccOptions {
   // Rate of the input samples; any rate in [8000, 96000] Hz, as long as it is at least
@@ -86,6 +94,47 @@ struct MfccOptions {
   // Hz: 3859 Hz, so 8 kHz input is taken), below which too little of the band would be left.
   // A run-time choice: not in the model file.
   bool accept_band_limited_input = false;
+
+  // The one definition of the fields above for every front end (common/option_fields.h):
+  // the `avhmm mfcc` flags, the wasm createFrontEnd options (camelCase), the model file's
+  // frontend.mfcc section and the package's TypeScript MfccOptions.
+  template <class Self, class Visitor>
+  static void Fields(Self& o, Visitor&& v) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    v(FieldInfo{"sample_rate_hz", "Hz", "Rate of the input samples", 8000, 96000, kNoFlag}, o.sample_rate_hz);
+    v(FieldInfo{"frame_rate_hz", "Hz", "Frames per second = the video frame rate", 1, 1000, "--frame-rate"},
+      o.frame_rate_hz);
+    v(FieldInfo{"window_length_s", "s", "Window length in seconds; 0 = two hops", 0, 1, "--window-s"}, o.window_length_s);
+    v(FieldInfo{"window_type", "", "Window shape", -kInf, kInf, "--window"}, o.window_type);
+    v(FieldInfo{"fft_length", "", "FFT size; 0 = next power of two >= the window", 0, 1 << 20, "--fft-length"},
+      o.fft_length);
+    v(FieldInfo{"preemphasis", "", "Pre-emphasis coefficient (at 11025 Hz unless --htk)", 0, 1, "--preemphasis"},
+      o.preemphasis);
+    v(FieldInfo{"num_mel_bins", "", "Triangular mel filters", 2, 256, "--num-mel-bins"}, o.num_mel_bins);
+    v(FieldInfo{"low_freq_hz", "Hz", "Lower band edge, Hz", 0, kInf, "--low-freq"}, o.low_freq_hz);
+    v(FieldInfo{"high_freq_hz", "Hz", "Upper band edge, Hz (at most half the sample rate)", -kInf, kInf, "--high-freq"},
+      o.high_freq_hz);
+    v(FieldInfo{"num_ceps", "", "Cepstra c1..cN", 1, 255, "--num-ceps"}, o.num_ceps);
+    v(FieldInfo{"include_c0", "", "Also output c0 (first column)", -kInf, kInf, "--c0"}, o.include_c0);
+    v(FieldInfo{"lifter", "", "Cepstral lifter L; 0 = off (HTK: 22)", 0, kInf, "--lifter"}, o.lifter);
+    v(FieldInfo{"use_power", "", "Filterbank on |X|^2 instead of |X|", -kInf, kInf, "--power"}, o.use_power);
+    v(FieldInfo{"energy_floor", "", "Filterbank energies are floored at this before the log (> 0, int16 scale)"},
+      o.energy_floor);
+    v(FieldInfo{"input_scale", "", "Samples are multiplied by this first (> 0; 32768: full-scale ±1 to int16)"},
+      o.input_scale);
+    v(FieldInfo{"reference_sample_rate_hz", "Hz",
+                "Rate-independent mode's reference rate; 0 = plain HTK at the input rate (--htk)", 0, kInf, kNoFlag},
+      o.reference_sample_rate_hz);
+    v(FieldInfo{"dither", "", "Gaussian dither std (int16 units); 0 = off", 0, kInf, "--dither"}, o.dither);
+    v(FieldInfo{"dither_seed", "", "Dither seed", 0, kInf, "--dither-seed"}, o.dither_seed);
+    // Training augmentation and a run-time choice: in no file, flag or JS option.
+    v(FieldInfo{"warp_factor", "", "Vocal-tract-length warp of the filterbank (train --augment-warp)", 0.7, 1.4, kNoFlag,
+                0},
+      o.warp_factor);
+    v(FieldInfo{"accept_band_limited_input", "", "Take input whose Nyquist frequency is below high_freq_hz",
+                -kInf, kInf, kNoFlag, 0},
+      o.accept_band_limited_input);
+  }
 };
 
 // Checks every field; the message names the field, its value and what was expected, e.g.

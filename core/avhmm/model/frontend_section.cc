@@ -1,6 +1,11 @@
 // The "frontend" section: how audio becomes o_at — the MFCC options, the co-articulation
 // context (tc, or P past and F future frames) and (optionally) the feature normalisation statistics.
+#include <cstdint>
+#include <string>
+#include <type_traits>
+
 #include "avhmm/common/json_fields.h"
+#include "avhmm/common/option_fields.h"
 #include "avhmm/frontend/context.h"
 #include "avhmm/frontend/normalization.h"
 #include "avhmm/model/sections.h"
@@ -17,78 +22,65 @@ constexpr char kSection[] = "frontend";
 constexpr char kMfcc[] = "frontend.mfcc";
 constexpr char kNormalization[] = "frontend.normalization";
 
-const char* window_name(WindowType type) { return type == WindowType::kHamming ? "hamming" : "hann"; }
-
+// frontend.mfcc holds one key per field of MfccOptions' table that the file stores
+// (MfccOptions::Fields, FieldInfo::in_model_file), of the field's type: numbers, integers
+// (0 .. 2^24), booleans, the dither seed as an unsigned integer, the window by name.
 Json write_mfcc(const MfccOptions& o) {
   Json s = Json::object();
-  s["sample_rate_hz"] = o.sample_rate_hz;
-  s["frame_rate_hz"] = o.frame_rate_hz;
-  s["window_length_s"] = o.window_length_s;
-  s["window_type"] = window_name(o.window_type);
-  s["fft_length"] = o.fft_length;
-  s["preemphasis"] = o.preemphasis;
-  s["num_mel_bins"] = o.num_mel_bins;
-  s["low_freq_hz"] = o.low_freq_hz;
-  s["high_freq_hz"] = o.high_freq_hz;
-  s["num_ceps"] = o.num_ceps;
-  s["include_c0"] = o.include_c0;
-  s["lifter"] = o.lifter;
-  s["use_power"] = o.use_power;
-  s["energy_floor"] = o.energy_floor;
-  s["input_scale"] = o.input_scale;
-  s["reference_sample_rate_hz"] = o.reference_sample_rate_hz;
-  s["dither"] = o.dither;
-  s["dither_seed"] = o.dither_seed;
+  MfccOptions::Fields(o, [&](const FieldInfo& f, const auto& value) {
+    if (!f.in_model_file()) return;
+    if constexpr (std::is_enum_v<std::decay_t<decltype(value)>>) s[f.name] = choice_name(value);
+    else s[f.name] = value;
+  });
   return s;
 }
 
-// Reads a double field into `out`; on failure returns the error.
-Status number_into(const Json& s, const char* key, double& out) {
+Status read_field(const Json& s, const char* key, double& out) {
   Result<double> v = read_number(s, kMfcc, key);
   if (!v.ok()) return v.status();
   out = *v;
   return Status::Ok();
 }
-Status int_into(const Json& s, const char* key, int& out) {
+Status read_field(const Json& s, const char* key, int& out) {
   Result<std::int64_t> v = read_int(s, kMfcc, key, 0, 1 << 24);
   if (!v.ok()) return v.status();
   out = static_cast<int>(*v);
   return Status::Ok();
 }
-Status bool_into(const Json& s, const char* key, bool& out) {
+Status read_field(const Json& s, const char* key, bool& out) {
   Result<bool> v = read_bool(s, kMfcc, key);
   if (!v.ok()) return v.status();
   out = *v;
   return Status::Ok();
 }
+Status read_field(const Json& s, const char* key, std::uint64_t& out) {
+  Result<std::uint64_t> v = model_json::read_uint64(s, kMfcc, key);
+  if (!v.ok()) return v.status();
+  out = *v;
+  return Status::Ok();
+}
+template <class Enum, class = std::enable_if_t<std::is_enum_v<Enum>>>
+Status read_field(const Json& s, const char* key, Enum& out) {
+  Result<std::string> name = model_json::read_string(s, kMfcc, key);
+  if (!name.ok()) return name.status();
+  for (const auto& c : field_choices(out)) {
+    if (*name == c.name) {
+      out = c.value;
+      return Status::Ok();
+    }
+  }
+  return Status::Error(std::string(kMfcc) + "." + key + " is \"" + *name + "\", expected " + choice_list(out, "\""));
+}
 
+// Every stored field, in the table's order (the first bad one is the error).
 Result<MfccOptions> read_mfcc(const Json& s) {
   AVHMM_RETURN_IF_ERROR(model_json::expect_object(s, kMfcc));
   MfccOptions o;
-  AVHMM_RETURN_IF_ERROR(number_into(s, "sample_rate_hz", o.sample_rate_hz));
-  AVHMM_RETURN_IF_ERROR(number_into(s, "frame_rate_hz", o.frame_rate_hz));
-  AVHMM_RETURN_IF_ERROR(number_into(s, "window_length_s", o.window_length_s));
-  Result<std::string> window = model_json::read_string(s, kMfcc, "window_type");
-  if (!window.ok()) return window.status();
-  if (*window != "hamming" && *window != "hann")
-    return Status::Error("frontend.mfcc.window_type is \"" + *window + "\", expected \"hamming\" or \"hann\"");
-  o.window_type = *window == "hamming" ? WindowType::kHamming : WindowType::kHann;
-  AVHMM_RETURN_IF_ERROR(int_into(s, "fft_length", o.fft_length));
-  AVHMM_RETURN_IF_ERROR(number_into(s, "preemphasis", o.preemphasis));
-  AVHMM_RETURN_IF_ERROR(int_into(s, "num_mel_bins", o.num_mel_bins));
-  AVHMM_RETURN_IF_ERROR(number_into(s, "low_freq_hz", o.low_freq_hz));
-  AVHMM_RETURN_IF_ERROR(number_into(s, "high_freq_hz", o.high_freq_hz));
-  AVHMM_RETURN_IF_ERROR(int_into(s, "num_ceps", o.num_ceps));
-  AVHMM_RETURN_IF_ERROR(bool_into(s, "include_c0", o.include_c0));
-  AVHMM_RETURN_IF_ERROR(number_into(s, "lifter", o.lifter));
-  AVHMM_RETURN_IF_ERROR(bool_into(s, "use_power", o.use_power));
-  AVHMM_RETURN_IF_ERROR(number_into(s, "energy_floor", o.energy_floor));
-  AVHMM_RETURN_IF_ERROR(number_into(s, "input_scale", o.input_scale));
-  AVHMM_RETURN_IF_ERROR(number_into(s, "reference_sample_rate_hz", o.reference_sample_rate_hz));
-  AVHMM_RETURN_IF_ERROR(number_into(s, "dither", o.dither));
-  Result<std::uint64_t> seed = model_json::read_uint64(s, kMfcc, "dither_seed");
-  if (!seed.ok()) return seed.status();
-  o.dither_seed = *seed;
+  Status status = Status::Ok();
+  MfccOptions::Fields(o, [&](const FieldInfo& f, auto& value) {
+    if (status.ok() && f.in_model_file()) status = read_field(s, f.name, value);
+  });
+  if (!status.ok()) return status;
   return o;
 }
 
