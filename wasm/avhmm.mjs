@@ -118,7 +118,7 @@ function recordsToFrames(data, offset, count, stride, dim, names) {
  * yields no frame allocates nothing. dispose() frees it.
  */
 class LipSyncEngine {
-  constructor(raw, handle, names) {
+  constructor(raw, handle, names, info) {
     this._raw = raw;
     this._handle = handle;
     this._names = names;
@@ -127,18 +127,27 @@ class LipSyncEngine {
     this.latencySeconds = handle.latencySeconds();
     this.latencyFrames = handle.latencyFrames();
     this.frameRateHz = handle.frameRateHz();
-    /** {numStates, numMixtures, covariance, context, audioDim, visualDim, frameRateHz, hasFaps, corpus, toolVersion, date} */
-    this.info = handle.info();
+    /** The model's info (AvhmmModel.info). */
+    this.info = info;
     this._input = null;
   }
 
-  _inputView(n) {
+  /**
+   * The zero-copy path: a view of the engine's heap input buffer with room for at least n
+   * samples, valid until the next call into the module; fill its first n, then pushInput(n).
+   */
+  inputBuffer(n) {
     const heap = this._raw.HEAPF32.buffer;  // replaced when the wasm memory grows
     if (!this._input || this._input.buffer !== heap || this._input.length < n) {
       const pointer = this._handle.inputPointer(n);
       this._input = new Float32Array(this._raw.HEAPF32.buffer, pointer, this._handle.inputCapacity());
     }
     return this._input;
+  }
+
+  /** The first n samples of inputBuffer() → the frames that became ready (a shared empty array when none). */
+  pushInput(n) {
+    return this._frames(this._handle.push(n));
   }
 
   _frames(count) {
@@ -151,8 +160,8 @@ class LipSyncEngine {
   /** Samples (Float32Array, or numbers) → the frames that became ready (a shared empty array when none). */
   push(samples) {
     const block = samples instanceof Float32Array ? samples : Float32Array.from(samples);
-    this._inputView(block.length).set(block);
-    return this._frames(this._handle.push(block.length));
+    this.inputBuffer(block.length).set(block);
+    return this.pushInput(block.length);
   }
 
   /** End of the signal: every remaining frame. */
@@ -180,12 +189,21 @@ class LipSyncEngine {
   }
 }
 
-/** A loaded, validated model file (core load_model). `info` is what `avhmm info --json` prints. */
+/**
+ * A model file parsed once by the core's loader (load_model, the CLI's validation) and held
+ * in wasm memory: createLipSyncEngine, invertBatch and lipOpeningScore take it, so a session
+ * parses its model once. `info` is the one description of a model (ModelInfo in the npm
+ * package's types): `avhmm info --json` in camelCase (numStates, numMixtures, covariance,
+ * dim, audioDim, visualDeltas, context, contextPast, contextFuture, lagFrames,
+ * smoothingSigmaFrames, cepstra, mfcc {sampleRateHz, …}, normalization, basis, fapMapping,
+ * provenance, …), with visualDim the K of the track the engine emits, latencyMs (the live
+ * engine at the model's lag), frameRateHz, hasFaps, corpus, toolVersion and date.
+ * dispose() frees it (engines made from it keep what they need).
+ */
 class AvhmmModel {
   constructor(handle) {
     this._handle = handle;
-    /** {states, mixtures, covariance, dim, audio_dim, visual_dim, context, cepstra, mfcc, normalization, basis, fap_mapping, provenance} */
-    this.info = JSON.parse(handle.summaryJson());
+    this.info = handle.info();
   }
 
   /** Frees the wasm-side model. */
@@ -195,11 +213,35 @@ class AvhmmModel {
   }
 }
 
-/** A model's file form for the engine bindings: {json: string, blob: Uint8Array}. */
-function modelParts(model) {
-  if (!model || typeof model.json !== 'string') throw new Error('model: expected {json: text, blob: bytes}');
-  const blob = model.blob instanceof Uint8Array ? model.blob : new Uint8Array(model.blob ?? 0);
-  return [model.json, blob];
+/** A ModelHandle of `raw` from NAME.json's text and NAME.bin's bytes; throws the loader's message. */
+function parseModel(raw, jsonText, blob) {
+  if (typeof jsonText !== 'string') throw new Error('loadModel: expected the model JSON as text');
+  const bytes = blob instanceof Uint8Array ? blob : new Uint8Array(blob ?? 0);
+  const handle = new raw.ModelHandle(jsonText, bytes);
+  const error = handle.error();
+  if (error) {
+    handle.delete();
+    throw new Error(error);
+  }
+  return handle;
+}
+
+/**
+ * Calls fn(handle) with the ModelHandle of `model`: an AvhmmModel's own, or, for a file pair
+ * {json, blob} (trainModel's result), one parsed for this call and freed after it.
+ */
+function withModel(raw, model, fn) {
+  if (model instanceof AvhmmModel) {
+    if (!model._handle) throw new Error('model: disposed');
+    return fn(model._handle);
+  }
+  if (!model || typeof model.json !== 'string') throw new Error('model: expected a loadModel() result or {json: text, blob: bytes}');
+  const handle = parseModel(raw, model.json, model.blob);
+  try {
+    return fn(handle);
+  } finally {
+    handle.delete();
+  }
 }
 
 async function nodeWasmBinary() {
@@ -224,38 +266,29 @@ export async function loadAvhmm(options = {}) {
     version: raw.version(),
     /**
      * Loads a model file from its JSON text and blob (ArrayBuffer or Uint8Array), validating
-     * everything; throws an Error with the loader's message (naming the field) otherwise.
+     * everything, into an AvhmmModel {info, dispose()} that the engine, invertBatch and
+     * lipOpeningScore take; throws an Error with the loader's message (naming the field).
      */
-    loadModel: (jsonText, blob) => {
-      if (typeof jsonText !== 'string') throw new Error('loadModel: expected the model JSON as text');
-      const bytes = blob instanceof Uint8Array ? blob : new Uint8Array(blob ?? 0);
-      const handle = new raw.ModelHandle(jsonText, bytes);
-      const error = handle.error();
+    loadModel: (jsonText, blob) => new AvhmmModel(parseModel(raw, jsonText, blob)),
+    // The lip-sync engine (core/avhmm/engine) and batch inversion. `model` is a loadModel()
+    // result; a file pair {json: text, blob: Uint8Array|ArrayBuffer} (trainModel's) is also
+    // taken, and parsed for that call alone. Errors carry the loader's or the core's message.
+    /** A live engine for input at `sampleRateHz`; options {lag, history, iterations}: the model's own when absent. */
+    createLipSyncEngine: (model, sampleRateHz, options = {}) => withModel(raw, model, (handle) => {
+      const engine = new raw.LipSyncEngine(handle, sampleRateHz, options);
+      const error = engine.error();
       if (error) {
-        handle.delete();
+        engine.delete();
         throw new Error(error);
       }
-      return new AvhmmModel(handle);
-    },
-    // The lip-sync engine (core/avhmm/engine) and batch inversion. `model` is the file
-    // pair {json: text, blob: Uint8Array|ArrayBuffer}; errors carry the loader's message.
-    /** A live engine for input at `sampleRateHz`; options {lag, history, iterations}. */
-    createLipSyncEngine: (model, sampleRateHz, options = {}) => {
-      const [json, blob] = modelParts(model);
-      const handle = new raw.LipSyncEngine(json, blob, sampleRateHz, options);
-      const error = handle.error();
-      if (error) {
-        handle.delete();
-        throw new Error(error);
-      }
-      return new LipSyncEngine(raw, handle, names);
-    },
-    /** What a model file is: {numStates, numMixtures, covariance, context, visualDim (K of the track), visualDeltas, frameRateHz, hasFaps, corpus, …}. */
-    engineModelInfo: (model) => unwrap(raw.engineModelInfo(...modelParts(model))),
-    /** Batch HMM inversion of a whole signal (`avhmm invert`) → frames as the engine gives them. */
+      return new LipSyncEngine(raw, engine, names, model instanceof AvhmmModel ? model.info : handle.info());
+    }),
+    /** A model's info (AvhmmModel.info; for a file pair, parsed for this call). */
+    engineModelInfo: (model) => (model instanceof AvhmmModel ? model.info : withModel(raw, model, (handle) => handle.info())),
+    /** Batch HMM inversion of a whole signal (`avhmm invert`) → frames as the engine gives them; options {iterations, tolerance}. */
     invertBatch: (model, samples, sampleRateHz, options = {}) => {
-      const r = unwrap(raw.invertBatch(...modelParts(model),
-        samples instanceof Float32Array ? samples : Float32Array.from(samples), sampleRateHz, options));
+      const r = unwrap(withModel(raw, model, (handle) => raw.invertBatch(handle,
+        samples instanceof Float32Array ? samples : Float32Array.from(samples), sampleRateHz, options)));
       return recordsToFrames(r.data, 0, r.frames, r.stride, r.dim, names);
     },
     // Audio front end (core/avhmm/frontend). Options: the MfccOptions fields in camelCase
@@ -275,8 +308,8 @@ export async function loadAvhmm(options = {}) {
       unwrap(raw.computeMfcc(samples instanceof Float32Array ? samples : Float32Array.from(samples), options)),
     /**
      * Trains a model as `avhmm train` does (core/avhmm/training/train_corpus.h), on a corpus
-     * in memory; returns {json, blob: Uint8Array, summary}, the file pair loadModel and
-     * createLipSyncEngine take. Synchronous and CPU-bound (seconds to minutes): on a page,
+     * in memory; returns {json, blob: Uint8Array, summary}: the file pair, which loadModel
+     * parses. Synchronous and CPU-bound (seconds to minutes): on a page,
      * call it in a Worker.
      *
      * corpus: {name, layout, utterances}
@@ -329,7 +362,7 @@ export async function loadAvhmm(options = {}) {
      * opening of the batch-inverted face and that of the tracked marks, the measure of
      * `avhmm eval --opening` → {meanR, scored, utterances: [{id, r (NaN: unscored), frames}]}.
      */
-    lipOpeningScore: (model, corpus) => unwrap(raw.lipOpeningScore(...modelParts(model), corpus)),
+    lipOpeningScore: (model, corpus) => unwrap(withModel(raw, model, (handle) => raw.lipOpeningScore(handle, corpus))),
     // Face-mesh marks for trainModel (core/avhmm/training/face_mesh_marks.h, ibug68_layout.h,
     // frame_resampling.h): the mapping `avhmm corpus import video --landmarks mesh` uses.
     /**

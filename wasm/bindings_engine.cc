@@ -1,7 +1,7 @@
 // Bindings of the live lip-sync engine (core/avhmm/engine) and of batch inversion over a
 // whole signal, for the page: microphone blocks in, per video frame the visual parameters
-// and FAP values out. The model crosses as its file form (JSON text + blob bytes) and is
-// loaded by the core's load_model, so a bad file gets the loader's message.
+// and FAP values out. Both take a ModelHandle (model_handle.h: the model parsed once, by
+// the core's loader); the engine keeps what it needs, so the handle may be freed after.
 //
 // Per block nothing is allocated on the JS side or in the binding: samples are written by
 // JS into a heap buffer (inputPointer), push(n) returns the number of frames it wrote into
@@ -25,6 +25,8 @@
 #include "avhmm/fap/blendshapes.h"
 #include "avhmm/fap/visemes.h"
 #include "avhmm/model/model.h"
+#include "js_fields.h"
+#include "model_handle.h"
 #include "result_to_js.h"
 
 namespace avhmm::wasm {
@@ -32,71 +34,18 @@ namespace {
 
 using emscripten::val;
 
-Result<Model> model_from_js(const std::string& json, const val& blob) {
-  const std::vector<uint8_t> bytes = emscripten::convertJSArrayToNumberVector<uint8_t>(blob);
-  return load_model(json, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-}
-
-bool has_key(const val& js, const char* key) {
-  return !js.isUndefined() && !js.isNull() && !js[key].isUndefined();
-}
-
-Status read_int(const val& js, const char* key, int lo, int hi, int& field) {
-  if (!has_key(js, key)) return Status::Ok();
-  const val v = js[key];
-  if (v.typeOf().as<std::string>() != "number") return Status::Error(std::string("engine: option ") + key + " must be a number");
-  const double d = v.as<double>();
-  if (d != std::floor(d) || d < lo || d > hi) {
-    return Status::Error(std::string("engine: option ") + key + " must be an integer in " + std::to_string(lo) + ".." +
-                         std::to_string(hi) + ", got " + std::to_string(d));
-  }
-  field = static_cast<int>(d);
-  return Status::Ok();
-}
-
-// {lag, history, iterations} → engine options (defaults: the core's, with the model's lag).
+// {lag, history, iterations} → engine options: the model's own (LipSyncEngineOptions::ForModel)
+// where absent. The bounds are the core's (StreamingInverter::Create: L, H >= 0, no upper
+// bound: L at least the signal's length gives the batch result); at least one EM iteration
+// per window, as the engine is documented.
 Result<LipSyncEngineOptions> parse_engine_options(const val& js, const Model& model) {
+  AVHMM_RETURN_IF_ERROR(JsFields::expect_object(js, "engine: options"));
   LipSyncEngineOptions o = LipSyncEngineOptions::ForModel(model);
-  if (!js.isUndefined() && !js.isNull() && js.typeOf().as<std::string>() != "object")
-    return Status::Error("engine: options must be an object");
-  AVHMM_RETURN_IF_ERROR(read_int(js, "lag", 0, 100000, o.inversion.lag_frames));
-  AVHMM_RETURN_IF_ERROR(read_int(js, "history", 0, 100000, o.inversion.history_frames));
-  AVHMM_RETURN_IF_ERROR(read_int(js, "iterations", 1, 100000, o.inversion.em.max_iterations));
+  const JsFields f(js, "engine: option ");
+  AVHMM_RETURN_IF_ERROR(f.integer("lag", &o.inversion.lag_frames, 0));
+  AVHMM_RETURN_IF_ERROR(f.integer("history", &o.inversion.history_frames, 0));
+  AVHMM_RETURN_IF_ERROR(f.integer("iterations", &o.inversion.em.max_iterations, 1));
   return o;
-}
-
-// What the page shows about a model.
-val model_info(const Model& m) {
-  val out = val::object();
-  out.set("numStates", m.av.hmm.num_states());
-  out.set("numMixtures", m.av.hmm.num_mixtures());
-  out.set("covariance", std::string(m.av.hmm.covariance_type == CovarianceType::kFull ? "full" : "diagonal"));
-  // As in the file: the number tc when symmetric, else {past, future}; both sides always.
-  if (m.context.is_symmetric()) {
-    out.set("context", m.context.past);
-  } else {
-    val context = val::object();
-    context.set("past", m.context.past);
-    context.set("future", m.context.future);
-    out.set("context", context);
-  }
-  out.set("contextPast", m.context.past);
-  out.set("contextFuture", m.context.future);
-  // The lag the model asks for (null: the engine's default) and the latency it then has.
-  const int lag = LipSyncEngineOptions::ForModel(m).inversion.lag_frames;
-  out.set("lagFrames", m.inversion.lag_frames ? val(*m.inversion.lag_frames) : val::null());
-  out.set("latencyMs", 1000 * streaming_latency_seconds(m, lag));
-  out.set("smoothingSigmaFrames", m.inversion.smoothing_sigma_frames);
-  out.set("audioDim", m.av.audio_dim);
-  // K, the track the engine emits; the HMM's visual block is (1 + visualDeltas)·K.
-  out.set("visualDim", m.av.track_dim());
-  out.set("visualDeltas", m.av.visual_deltas);
-  out.set("frameRateHz", m.mfcc.frame_rate_hz);
-  out.set("hasFaps", m.fap.has_value());
-  out.set("corpus", m.provenance.corpus);
-  out.set("toolVersion", m.provenance.tool_version);
-  out.set("date", m.provenance.date);
-  return out;
 }
 
 constexpr int kFapSlots = kNumFaps;
@@ -127,23 +76,22 @@ void write_record(double* out, int64_t index, double time_s, const Eigen::Ref<co
 
 class Engine {
  public:
-  Engine(const std::string& json, const val& blob, double sample_rate_hz, const val& options) {
-    Result<Model> model = model_from_js(json, blob);
-    if (!model.ok()) {
-      error_ = model.message();
+  Engine(const ModelHandle& handle, double sample_rate_hz, const val& options) {
+    if (!handle.ok()) {
+      error_ = "engine: the model did not load: " + handle.error();
       return;
     }
-    Result<LipSyncEngineOptions> parsed = parse_engine_options(options, *model);
+    const Model& model = handle.model();
+    Result<LipSyncEngineOptions> parsed = parse_engine_options(options, model);
     if (!parsed.ok()) {
       error_ = parsed.message();
       return;
     }
-    Result<LipSyncEngine> engine = LipSyncEngine::Create(*model, sample_rate_hz, *parsed);
+    Result<LipSyncEngine> engine = LipSyncEngine::Create(model, sample_rate_hz, *parsed);
     if (!engine.ok()) {
       error_ = engine.message();
       return;
     }
-    info_ = model_info(*model);
     engine_.emplace(std::move(engine).value());
     stride_ = 2 + engine_->visual_dim() + kFrameSlots;
     input_.resize(4096);
@@ -159,7 +107,6 @@ class Engine {
   double samples_until_next_frame() const {
     return engine_ ? static_cast<double>(engine_->samples_until_next_frame()) : 0;
   }
-  val info() const { return info_; }
 
   // Byte offset of the input buffer, grown to at least n floats (only for a larger block).
   int input_pointer(int n) {
@@ -207,34 +154,24 @@ class Engine {
 
   std::string error_;
   std::optional<LipSyncEngine> engine_;
-  val info_ = val::object();
   int stride_ = 0;
   std::vector<float> input_;
   std::vector<double> output_;
 };
 
-// {info} of a model file, or the loader's message.
-val engine_model_info_js(const std::string& json, const val& blob) {
-  Result<Model> model = model_from_js(json, blob);
-  if (!model.ok()) return error_to_js(model.status());
-  return value_to_js(model_info(*model));
-}
-
 // Batch HMM inversion (what `avhmm invert` computes) of a whole signal:
 // {frames T, dim K, stride, data: Float64Array [T·stride]} in the engine's record layout.
-val invert_batch_js(const std::string& json, const val& blob, const val& samples, double sample_rate_hz,
-                    const val& options) {
-  Result<Model> model = model_from_js(json, blob);
-  if (!model.ok()) return error_to_js(model.status());
-  OfflineLipSyncOptions batch = OfflineLipSyncOptions::ForModel(*model);  // the model's smoothing, as the CLI
-  if (has_key(options, "iterations")) {
-    const Status s = read_int(options, "iterations", 1, 100000, batch.em.max_iterations);
-    if (!s.ok()) return error_to_js(s);
-  }
+val invert_batch_js(const ModelHandle& handle, const val& samples, double sample_rate_hz, const val& options) {
+  if (!handle.ok()) return error_to_js(Status::Error("invert: the model did not load: " + handle.error()));
+  const Model& model = handle.model();
+  OfflineLipSyncOptions batch = OfflineLipSyncOptions::ForModel(model);  // the model's smoothing, as the CLI
+  if (Status s = JsFields::expect_object(options, "invert: options"); !s.ok()) return error_to_js(s);
+  const JsFields f(options, "invert: option ");
+  if (Status s = f.integer("iterations", &batch.em.max_iterations, 1); !s.ok()) return error_to_js(s);
   // tolerance < 0 runs exactly `iterations` EM updates (benchmarks).
-  if (has_key(options, "tolerance")) batch.em.tolerance = options["tolerance"].as<double>();
+  if (Status s = f.number("tolerance", &batch.em.tolerance); !s.ok()) return error_to_js(s);
   const std::vector<float> x = emscripten::convertJSArrayToNumberVector<float>(samples);
-  auto frames = lip_sync_offline(*model, x.data(), x.size(), sample_rate_hz, batch);
+  auto frames = lip_sync_offline(model, x.data(), x.size(), sample_rate_hz, batch);
   if (!frames.ok()) return error_to_js(Status::Error("invert: " + frames.message()));
   const Eigen::MatrixXd& visual = frames->visual;
   const int K = static_cast<int>(visual.cols());
@@ -261,7 +198,7 @@ val invert_batch_js(const std::string& json, const val& blob, const val& samples
 EMSCRIPTEN_BINDINGS(avhmm_engine) {
   using avhmm::wasm::Engine;
   emscripten::class_<Engine>("LipSyncEngine")
-      .constructor<const std::string&, const emscripten::val&, double, const emscripten::val&>()
+      .constructor<const avhmm::wasm::ModelHandle&, double, const emscripten::val&>()
       .function("error", &Engine::error)
       .function("stride", &Engine::stride)
       .function("visualDim", &Engine::visual_dim)
@@ -269,13 +206,11 @@ EMSCRIPTEN_BINDINGS(avhmm_engine) {
       .function("latencyFrames", &Engine::latency_frames)
       .function("frameRateHz", &Engine::frame_rate_hz)
       .function("samplesUntilNextFrame", &Engine::samples_until_next_frame)
-      .function("info", &Engine::info)
       .function("inputPointer", &Engine::input_pointer)
       .function("inputCapacity", &Engine::input_capacity)
       .function("outputPointer", &Engine::output_pointer)
       .function("push", &Engine::push)
       .function("finish", &Engine::finish)
       .function("reset", &Engine::reset);
-  emscripten::function("engineModelInfo", &avhmm::wasm::engine_model_info_js);
   emscripten::function("invertBatch", &avhmm::wasm::invert_batch_js);
 }

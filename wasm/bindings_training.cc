@@ -1,7 +1,7 @@
 // Bindings of training (core/avhmm/training/train_corpus.h): `avhmm train` from JS, on an
 // in-memory corpus, with the CLI's options in camelCase and its defaults, a progress
 // callback that can cancel, and the model returned in its file form {json, blob}, which
-// loadModel and createLipSyncEngine accept. The ES wrapper (avhmm.mjs, trainModel)
+// loadModel parses into the handle the engine takes. The ES wrapper (avhmm.mjs, trainModel)
 // documents the shapes; lipOpeningScore scores a model on held-out utterances of such a
 // corpus (the measure of `avhmm eval --opening`). Every failure comes back as {ok: false, message} naming the
 // utterance or option.
@@ -20,6 +20,7 @@
 #include "avhmm/model/model.h"
 #include "avhmm/training/train_corpus.h"
 #include "avhmm/training/training_data.h"
+#include "model_handle.h"
 #include "result_to_js.h"
 
 namespace avhmm::wasm {
@@ -360,24 +361,23 @@ val train_model_js(const val& corpus_js, const val& options_js, const val& progr
 // model's frame rate (trainModel's frameRate default keeps the corpus's).
 // → {ok, value: {meanR, scored, utterances: [{id, r, frames}]}}; an unscorable utterance (a
 // still mouth) has r NaN and does not count in meanR.
-val lip_opening_score_js(const std::string& json, const val& blob, const val& corpus_js) {
-  const std::vector<uint8_t> bytes = emscripten::convertJSArrayToNumberVector<uint8_t>(blob);
-  auto model = load_model(json, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-  if (!model.ok()) return error_to_js(Status::Error("lipOpeningScore: model: " + model.message()));
+val lip_opening_score_js(const ModelHandle& handle, const val& corpus_js) {
+  if (!handle.ok()) return error_to_js(Status::Error("lipOpeningScore: model: " + handle.error()));
+  const Model& model = handle.model();
   auto corpus = parse_corpus(corpus_js);
   if (!corpus.ok()) return error_to_js(corpus.status());
   const CorpusLayout& layout = corpus->layout;
-  if (std::abs(layout.frame_rate_hz - model->mfcc.frame_rate_hz) > 1e-9)
+  if (std::abs(layout.frame_rate_hz - model.mfcc.frame_rate_hz) > 1e-9)
     return error_to_js(Status::Error("lipOpeningScore: corpus.layout.frameRateHz is " + std::to_string(layout.frame_rate_hz) +
-                                     ", expected the model's frame rate " + std::to_string(model->mfcc.frame_rate_hz)));
+                                     ", expected the model's frame rate " + std::to_string(model.mfcc.frame_rate_hz)));
   // The marks first: a corpus without lip midpoints fails before its audio is analysed.
   auto marks = corpus_lip_opening_marks(corpus->name, layout);
   if (!marks.ok()) return error_to_js(Status::Error("lipOpeningScore: " + marks.message()));
   std::vector<int> all(corpus->utterances.size());
   for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-  auto features = corpus_features(*corpus, all, model->mfcc, lip_opening_head_reference(*model, layout));
+  auto features = corpus_features(*corpus, all, model.mfcc, lip_opening_head_reference(model, layout));
   if (!features.ok()) return error_to_js(Status::Error("lipOpeningScore: " + features.message()));
-  auto score = score_lip_opening(*model, *features, {OfflineLipSyncOptions::ForModel(*model)});
+  auto score = score_lip_opening(model, *features, {OfflineLipSyncOptions::ForModel(model)});
   if (!score.ok()) return error_to_js(Status::Error("lipOpeningScore: " + score.message()));
   val utterances = val::array();
   for (const UtteranceLipOpening& u : score->utterances) {

@@ -57,12 +57,35 @@ async function readModelPart(partUrl, what, asText) {
   return asText ? response.text() : new Uint8Array(await response.arrayBuffer());
 }
 
+// The wasm-side model of each loadModel() result, per module (a result may be used with
+// another module instance, or arrive in a worker as a structured clone without one): parsed
+// once, freed when the result is garbage-collected.
+const wasmModels = new WeakMap();  // loadModel() result → Map(module → AvhmmModel)
+const freeWasmModel = new FinalizationRegistry((model) => model.dispose());
+
+/** The AvhmmModel of `loaded` in `module`, parsed on first use. */
+function wasmModelOf(loaded, module, url = loaded.url ?? 'model') {
+  let perModule = wasmModels.get(loaded);
+  if (!perModule) wasmModels.set(loaded, (perModule = new Map()));
+  let model = perModule.get(module);
+  if (!model) {
+    try {
+      model = module.loadModel(loaded.json, loaded.blob);
+    } catch (error) {
+      throw new Error(`model ${url}: ${error.message}`);
+    }
+    perModule.set(module, model);
+    freeWasmModel.register(loaded, model);
+  }
+  return model;
+}
+
 /**
  * Loads a model file pair and checks it with the core's loader: {url, json, blob: Uint8Array,
  * info: {numStates, numMixtures, covariance, context, visualDim, frameRateHz, hasFaps, corpus,
  * …}}. `source`: the URL of NAME.json (NAME.bin beside it); under Node also a file path or
  * file: URL; or the pair itself, {json: text or bytes, blob: bytes}. Throws naming the file
- * and problem.
+ * and problem. The model is parsed here, once: engines made from the result reuse it.
  */
 export async function loadModel(source, { avhmm } = {}) {
   const module = avhmm ?? (await getAvhmm());
@@ -84,13 +107,9 @@ export async function loadModel(source, { avhmm } = {}) {
     json = await jsonPart;
     blob = await blobPart;
   }
-  let info;
-  try {
-    info = module.engineModelInfo({ json, blob });
-  } catch (error) {
-    throw new Error(`model ${url}: ${error.message}`);
-  }
-  return { url, json, blob, info };
+  const loaded = { url, json, blob };
+  loaded.info = wasmModelOf(loaded, module, url).info;
+  return loaded;
 }
 
 /**
@@ -105,14 +124,15 @@ export async function createEngine({ model, lag, history, iterations, avhmm } = 
   if (lag !== undefined) options.lag = lag;
   if (history !== undefined) options.history = history;
   if (iterations !== undefined) options.iterations = iterations;
-  return new Engine(module, loaded, options);
+  return new Engine(module, loaded, wasmModelOf(loaded, module), options);
 }
 
 class Engine {
-  constructor(avhmm, model, options) {
+  constructor(avhmm, model, wasmModel, options) {
     this.avhmm = avhmm;
     this.model = model;
-    this.info = model.info;
+    this.wasmModel = wasmModel;  // the AvhmmModel every core engine here is made from
+    this.info = wasmModel.info;
     this.options = options;
     this.sampleRate = 0;
     this.core = null;
@@ -123,7 +143,7 @@ class Engine {
     this.stats = { audioSeconds: 0, engineSeconds: 0, msPerSecond: 0, totalMsPerSecond: 0, frames: 0, maxPushMs: 0 };
     this._meter = { bucketAudio: 0, bucketEngine: 0, buckets: [] };  // 1 s buckets [audio s, engine s]
     // The latency does not depend on the input rate (it is in frames of the model's rate).
-    const probe = avhmm.createLipSyncEngine(model, 48000, options);
+    const probe = avhmm.createLipSyncEngine(wasmModel, 48000, options);
     this.latencySeconds = probe.latencySeconds;
     this.latencyFrames = probe.latencyFrames;
     this.frameRateHz = probe.frameRateHz;
@@ -140,7 +160,7 @@ class Engine {
     if (this.core && sampleRate === this.sampleRate) return;
     // A new input rate starts a new signal (frame 0 again).
     this.core?.dispose();
-    this.core = this.avhmm.createLipSyncEngine(this.model, sampleRate, this.options);
+    this.core = this.avhmm.createLipSyncEngine(this.wasmModel, sampleRate, this.options);
     this.sampleRate = sampleRate;
   }
 
@@ -177,18 +197,18 @@ class Engine {
    */
   warmUp(sampleRate, seconds = 2) {
     const start = performance.now();
-    const core = this.avhmm.createLipSyncEngine(this.model, sampleRate, this.options);
+    const core = this.avhmm.createLipSyncEngine(this.wasmModel, sampleRate, this.options);
     try {
       const block = 4096, total = Math.round(seconds * sampleRate);
       for (let done = 0; done < total; done += block) {
-        const n = Math.min(block, total - done), input = core._inputView(n);
+        const n = Math.min(block, total - done), input = core.inputBuffer(n);
         for (let i = 0; i < n; i++) {
           const t = (done + i) / sampleRate;  // 120 Hz buzz, 3 Hz syllables
           input[i] = 0.1 * Math.sin(2 * Math.PI * 3 * t) ** 2 * (Math.sin(2 * Math.PI * 120 * t) + 0.5 * Math.sin(2 * Math.PI * 840 * t));
         }
-        core._frames(core._handle.push(n));
+        core.pushInput(n);
       }
-      core._frames(core._handle.finish());
+      core.finish();
     } finally {
       core.dispose();
     }
@@ -210,13 +230,13 @@ class Engine {
    */
   inputBuffer(n, sampleRate) {
     this._ensure(sampleRate);
-    return this.core._inputView(n);
+    return this.core.inputBuffer(n);
   }
 
   pushInput(n, sampleRate) {
     this._ensure(sampleRate);
     const start = performance.now();
-    const frames = this.core._frames(this.core._handle.push(n));
+    const frames = this.core.pushInput(n);
     this._account(start, n);
     return frames.length ? this._emit(frames) : frames;
   }
@@ -246,7 +266,7 @@ class Engine {
 
   /** Batch inversion of a whole signal (better accuracy, not live): frames like push gives (with blendshapes, visemes). */
   invertOffline(samples, sampleRate, options = {}) {
-    return this.avhmm.invertBatch(this.model, samples, sampleRate, options);
+    return this.avhmm.invertBatch(this.wasmModel, samples, sampleRate, options);
   }
 
   dispose() {

@@ -420,13 +420,9 @@ async function loadModelFiles(files) {
   const bin = [...files].find((f) => f.name.endsWith('.bin'));
   try {
     if (!json || !bin) throw new Error('choose both files of a model: NAME.json and NAME.bin');
-    const model = { url: json.name, json: await json.text(), blob: new Uint8Array(await bin.arrayBuffer()) };
+    const pair = { url: json.name, json: await json.text(), blob: new Uint8Array(await bin.arrayBuffer()) };
+    const model = await loadModel(pair, { avhmm: app.avhmm });  // parsed once, here; throws naming the file
     app.liveModel = null;  // a model the user chose runs in every mode
-    try {
-      model.info = app.avhmm.engineModelInfo(model);
-    } catch (error) {
-      throw new Error(`${json.name}: ${error.message}`);
-    }
     await useModel(model);
     showMessage('');
   } catch (error) {

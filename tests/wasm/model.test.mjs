@@ -1,6 +1,6 @@
 // The model file in wasm: avhmm.loadModel(json, blob) runs the core's loader, so a model
-// written here from models/FORMAT.md alone loads, its info equals `avhmm info --json` on the
-// same files, and damaged files throw the loader's message naming the field.
+// written here from models/FORMAT.md alone loads, its info is `avhmm info --json` on the same
+// files in camelCase, and damaged files throw the loader's message naming the field.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -63,28 +63,57 @@ test('a model written from the spec loads, with its info', () => {
   const { doc, blob } = specModel();
   const model = avhmm.loadModel(JSON.stringify(doc), blob.buffer);
   const info = model.info;
-  assert.equal(info.states, 2);
-  assert.equal(info.mixtures, 1);
+  assert.equal(info.numStates, 2);
+  assert.equal(info.numMixtures, 1);
   assert.equal(info.covariance, 'diagonal');
   assert.equal(info.context, 0);
-  assert.equal(info.audio_dim, 2);
-  assert.equal(info.visual_dim, 1);
+  assert.equal(info.audioDim, 2);
+  assert.equal(info.visualDim, 1);
+  assert.equal(info.frameRateHz, 30);
+  assert.equal(info.mfcc.highFreqHz, 5512.5);
+  assert.equal(info.mfcc.windowLengthS, 0);
+  assert.equal(info.mfcc.includeC0, false);
   assert.equal(info.normalization, 'none');
-  assert.deepEqual(info.basis, { marks: 1, mark_dim: 2, components: 1, head_motion: 'none', mark_names: ['chin'] });
-  assert.equal(info.fap_mapping, null);
-  assert.deepEqual(info.provenance, doc.provenance);
+  assert.deepEqual(info.basis, { marks: 1, markDim: 2, components: 1, headMotion: 'none', markNames: ['chin'] });
+  assert.equal(info.fapMapping, null);
+  assert.equal(info.hasFaps, false);
+  const p = doc.provenance;
+  assert.deepEqual(info.provenance, { corpus: p.corpus, seed: p.seed, iterations: p.iterations,
+    finalLogLikelihood: p.final_log_likelihood, toolVersion: p.tool_version, date: p.date });
+  assert.equal(info.corpus, p.corpus);
+  assert.equal(info.toolVersion, p.tool_version);
+  assert.equal(info.date, p.date);
   model.dispose();
 });
 
-test('info equals avhmm info --json on the same files', { skip: existsSync(cliPath) ? false : 'native CLI not built' }, () => {
+/** A JSON value with every object key in camelCase ("audio_dim" → "audioDim"). */
+function camelCased(value) {
+  if (Array.isArray(value)) return value.map(camelCased);
+  if (value === null || typeof value !== 'object') return value;
+  return Object.fromEntries(Object.entries(value).map(([k, v]) => [k.replace(/_(.)/g, (_, c) => c.toUpperCase()), camelCased(v)]));
+}
+
+test('info is avhmm info --json in camelCase, with the engine\'s figures beside it', { skip: existsSync(cliPath) ? false : 'native CLI not built' }, () => {
   const { doc, blob } = specModel();
   const dir = mkdtempSync(path.join(tmpdir(), 'avhmm-model-'));
   try {
     writeFileSync(path.join(dir, 'm.json'), JSON.stringify(doc));
     writeFileSync(path.join(dir, 'm.bin'), blob);
     const native = JSON.parse(execFileSync(cliPath, ['info', '--json', path.join(dir, 'm.json')], { encoding: 'utf8' }));
+    const text = execFileSync(cliPath, ['info', path.join(dir, 'm.json')], { encoding: 'utf8' });
     const model = avhmm.loadModel(JSON.stringify(doc), blob);
-    assert.deepEqual(model.info, native);
+    const { numStates, numMixtures, visualDim, latencyMs, frameRateHz, hasFaps, corpus, toolVersion, date, ...rest } = model.info;
+    const { states, mixtures, visual_dim: hmmVisualDim, ...shared } = native;
+    assert.deepEqual(rest, camelCased(shared));
+    assert.equal(numStates, states);
+    assert.equal(numMixtures, mixtures);
+    assert.equal(visualDim * (1 + native.visual_deltas), hmmVisualDim);
+    assert.equal(frameRateHz, native.mfcc.frame_rate_hz);
+    assert.equal(hasFaps, native.fap_mapping !== null);
+    assert.deepEqual([corpus, toolVersion, date], [native.provenance.corpus, native.provenance.tool_version, native.provenance.date]);
+    // The CLI's text prints the engine's latency at the model's lag in whole ms.
+    const printed = Number(text.match(/latency (\d+) ms/)[1]);
+    assert.equal(Math.round(latencyMs), printed);
     model.dispose();
   } finally {
     rmSync(dir, { recursive: true, force: true });

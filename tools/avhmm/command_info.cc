@@ -1,6 +1,6 @@
 // `avhmm info MODEL.json`: what a model file holds — N, M, covariance, dimensions, tc, the
 // visual basis, the FAP mapping and provenance — after full validation (an invalid file
-// fails with the loader's message). --json prints the same summary as the wasm handle.
+// fails with the loader's message). --json prints the summary the wasm model's info is in camelCase.
 #include <cstdio>
 #include <iostream>
 

@@ -21,7 +21,13 @@ self.onmessage = async ({ data }) => {
     });
     const seconds = (performance.now() - start) / 1000;
     if (cancelled) return self.postMessage({ type: 'cancelled' });
-    const score = avhmm.lipOpeningScore({ json: model.json, blob: model.blob }, heldOut);
+    const trained = avhmm.loadModel(model.json, model.blob);
+    let score;
+    try {
+      score = avhmm.lipOpeningScore(trained, heldOut);
+    } finally {
+      trained.dispose();
+    }
     self.postMessage({ type: 'done', json: model.json, blob: model.blob, summary: model.summary, score, seconds }, [model.blob.buffer]);
   } catch (error) {
     // A cancel the core noticed comes back as its error; report it as the cancel it is.

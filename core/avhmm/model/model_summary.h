@@ -1,6 +1,6 @@
-// What `avhmm info` prints and the wasm handle's info(): a model's sizes, options, basis,
-// FAP mapping and provenance as one JSON object, built in one place so that the CLI and
-// the browser report the same thing. Arrays are not included (see FORMAT.md for those).
+// What `avhmm info` prints and, in camelCase, the wasm model's info (wasm/bindings_model.cc):
+// a model's sizes, options, basis, FAP mapping and provenance as one JSON object, built in
+// one place so that the CLI and the browser report the same thing. Arrays are not included (see FORMAT.md for those).
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -40,11 +40,61 @@ export interface Frame {
   visemes: Visemes | null;
 }
 
-/** What a model file is (the core's loader summary). */
+/**
+ * The audio front end's options (core MfccOptions, core/avhmm/frontend/mfcc_options.h, whose
+ * field table, MfccOptions::Fields, is the one definition; tests/wasm/option_fields.test.mjs
+ * holds this list to it): the model file's frontend.mfcc fields in camelCase, units in the name. ModelInfo.mfcc has them all; Avhmm.createFrontEnd takes any
+ * of them (the core's defaults for the rest) and `context` (±tc).
+ */
+export interface MfccOptions {
+  /** Rate of the input samples, Hz (8000..96000). */
+  sampleRateHz: number;
+  /** Frames per second = the video frame rate. */
+  frameRateHz: number;
+  /** Analysis window, s; 0 = two hops. */
+  windowLengthS: number;
+  windowType: 'hamming' | 'hann';
+  /** FFT size, a power of two >= the window; 0 = the smallest. */
+  fftLength: number;
+  /** Pre-emphasis coefficient at referenceSampleRateHz; 0 = off. */
+  preemphasis: number;
+  /** Triangular mel filters. */
+  numMelBins: number;
+  /** Lower band edge, Hz. */
+  lowFreqHz: number;
+  /** Upper band edge, Hz. */
+  highFreqHz: number;
+  /** Cepstra c1..cN. */
+  numCeps: number;
+  /** Also c0, first. */
+  includeC0: boolean;
+  /** Cepstral lifter L; 0 = off. */
+  lifter: number;
+  /** Filterbank on |X|² instead of |X|. */
+  usePower: boolean;
+  /** Floor of the filterbank energies before the log (int16 scale). */
+  energyFloor: number;
+  /** Samples are multiplied by this first (32768: ±1 floats to the int16 scale). */
+  inputScale: number;
+  /** Rate-independent mode's reference rate, Hz; 0 = plain HTK at the input rate. */
+  referenceSampleRateHz: number;
+  /** Gaussian dither std (int16 units); 0 = off. */
+  dither: number;
+  ditherSeed: number;
+}
+
+/**
+ * What a model file is: `avhmm info --json` with its keys in camelCase (states and mixtures as
+ * numStates and numMixtures, visualDim the K the engine emits), and the engine's figures beside
+ * it. The one model description of the JS API (docs/js-api.md, "The wasm calls beneath").
+ */
 export interface ModelInfo {
+  formatVersion: number;
   numStates: number;
   numMixtures: number;
   covariance: 'full' | 'diagonal';
+  /** The HMM's dimension: audioDim + (1 + visualDeltas) · visualDim. */
+  dim: number;
   /** Context frames: tc when symmetric, else {past, future}. */
   context: number | { past: number; future: number };
   contextPast: number;
@@ -55,12 +105,34 @@ export interface ModelInfo {
   latencyMs: number;
   smoothingSigmaFrames: number;
   audioDim: number;
+  /** K, the visual track the engine emits. */
   visualDim: number;
+  /** 0, or 1 / 2 when the HMM also models Δo_v (and ΔΔo_v). */
+  visualDeltas: number;
+  /** MFCC coefficients per frame (numCeps, + 1 with includeC0). */
+  cepstra: number;
+  /** The front end's options as the model file stores them (FORMAT.md's frontend.mfcc), in camelCase. */
+  mfcc: MfccOptions;
+  normalization: 'none' | 'mfcc' | 'stacked';
+  /** Present when the normalisation follows the input. */
+  normalizationAdapt?: { priorS: number; timeConstantS: number; variance: boolean };
+  projectionDim: number | null;
+  basis: { marks: number; markDim: number; components: number; headMotion: string; markNames: string[] };
+  fapMapping: { featurePoints: number; faps: number[]; mns0: number | null; mw0: number | null } | null;
+  provenance: { corpus: string; seed: number; iterations: number; finalLogLikelihood: number; toolVersion: string;
+    date: string; notice?: string };
   frameRateHz: number;
   hasFaps: boolean;
   corpus: string;
   toolVersion: string;
   date: string;
+}
+
+/** A model parsed in the wasm module (Avhmm.loadModel). */
+export interface AvhmmModel {
+  readonly info: ModelInfo;
+  /** Frees it; engines made from it keep working. */
+  dispose(): void;
 }
 
 /** A loaded, checked model file pair. */
@@ -116,7 +188,20 @@ export interface Avhmm {
   trainModel(corpus: TrainingCorpus, options?: Record<string, unknown>,
     onProgress?: (progress: { stage: 'features' | 'basis' | 'baum-welch'; done: number; total: number }) => boolean | void):
     { json: string; blob: Uint8Array; summary: Record<string, unknown> };
-  /** The lower-level calls (createLipSyncEngine, invertBatch, computeMfcc, …): docs/js-api.md. */
+  /** A model file parsed once (the core's loader); the engine, invertBatch and lipOpeningScore take it. Throws naming the field. */
+  loadModel(json: string, blob: Uint8Array | ArrayBuffer): AvhmmModel;
+  /** A live engine of a loaded model at an input rate (the lower level of createEngine); options: the model's own when absent. */
+  createLipSyncEngine(model: AvhmmModel | { json: string; blob: Uint8Array }, sampleRateHz: number,
+    options?: { lag?: number; history?: number; iterations?: number }): {
+      readonly info: ModelInfo; readonly latencySeconds: number; readonly latencyFrames: number; readonly frameRateHz: number;
+      push(samples: Float32Array | ArrayLike<number>): Frame[]; inputBuffer(n: number): Float32Array; pushInput(n: number): Frame[];
+      finish(): Frame[]; samplesUntilNextFrame(): number; reset(): unknown; dispose(): void };
+  /** Batch inversion of a whole signal (`avhmm invert`). */
+  invertBatch(model: AvhmmModel | { json: string; blob: Uint8Array }, samples: Float32Array | ArrayLike<number>,
+    sampleRateHz: number, options?: { iterations?: number; tolerance?: number }): Frame[];
+  /** A streaming MFCC front end (options: MfccOptions fields and context ±tc); throws on a bad option. */
+  createFrontEnd(options?: Partial<MfccOptions> & { context?: number }): unknown;
+  /** The other lower-level calls (computeMfcc, lipOpeningScore, takeToCorpus, …): docs/js-api.md. */
   [call: string]: unknown;
 }
 
