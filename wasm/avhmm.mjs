@@ -303,6 +303,12 @@ export async function loadAvhmm(options = {}) {
       }
       return new FrontEnd(handle);
     },
+    /**
+     * The front end's field table (core MfccOptions::Fields): [{name (snake_case, as the model
+     * file), js (camelCase, as createFrontEnd), type, choices?, unit, help, min?, max?, flag
+     * (`avhmm mfcc`'s, or null), inModelFile, inJs, default}].
+     */
+    mfccFields: () => raw.mfccFields(),
     /** Offline MFCC of a whole signal → {count, dim, data: Float64Array [count·dim], row-major}. */
     computeMfcc: (samples, options = {}) =>
       unwrap(raw.computeMfcc(samples instanceof Float32Array ? samples : Float32Array.from(samples), options)),
@@ -327,8 +333,8 @@ export async function loadAvhmm(options = {}) {
      *   mixtures 2, covariance 'full'|'diagonal', context 5 or 'P:F', components 2, seed 1,
      *   iterations 20, tolerance 1e-4, ridge 1e-3, varianceFloor 1e-3, kernel 'auto'|'portable'
      *   (in wasm auto is portable too; native --kernel portable and wasm then agree to ~1e-14,
-     *   not bit for bit, as their libm differ), c0 false, numCeps 11, window 0, highFreq 5512.5,
-     *   frameRate 0 (the layout's), adaptSeconds 0, adaptPriorSeconds,
+     *   not bit for bit, as their libm differ), includeC0 false, numCeps 11, windowLengthS 0, lowFreqHz 0,
+     *   highFreqHz 5512.5 (the front end's, named as createFrontEnd's), frameRateHz 0 (the layout's), adaptSeconds 0, adaptPriorSeconds,
      *   adaptMeanOnly, audioDims 0, visualDeltas 0, augmentWarp [], streamingLag, streamingHistory,
      *   streamingIterations, smoothing 0, notice ''; and date (provenance, default: now).
      *   An unknown option throws.

@@ -17,6 +17,7 @@
 #include "avhmm/training/frame_resampling.h"
 #include "avhmm/training/ibug68_layout.h"
 #include "avhmm/training/take_corpus.h"
+#include "js_fields.h"
 #include "result_to_js.h"
 
 namespace avhmm::wasm {
@@ -136,43 +137,27 @@ val face_mesh_neutral_frames_js(const val& faces_js, int frames, int count) {
   return value_to_js(out);
 }
 
-// {key: number} fields of `js` into `*out` (absent keys keep their value).
-Status read_number(const val& js, const char* key, const std::string& where, double* out) {
-  const val v = js[key];
-  if (v.isUndefined() || v.isNull()) return Status::Ok();
-  if (!v.isNumber() || !std::isfinite(v.as<double>())) return Status::Error(where + key + " must be a finite number");
-  *out = v.as<double>();
-  return Status::Ok();
-}
-
+// The take options, the defaults of TakeOptions where absent; an unknown key is an error.
+// neutralFrames and minUtterances are integers, the rest finite numbers (validate() checks
+// their ranges).
 Result<TakeOptions> parse_take_options(const val& js) {
   TakeOptions o;
-  if (js.isUndefined() || js.isNull()) return o;
-  if (js.typeOf().as<std::string>() != "object") return Status::Error("takeToCorpus: options must be an object");
-  const std::string where = "takeToCorpus: option ";
-  double neutral = o.neutral_frames, min_utterances = o.min_utterances;
-  for (const std::string& key : emscripten::vecFromJSArray<std::string>(val::global("Object").call<val>("keys", js))) {
-    const char* k = key.c_str();
-    Status s = Status::Ok();
-    if (key == "frameRateHz") s = read_number(js, k, where, &o.frame_rate_hz);
-    else if (key == "maxGapS") s = read_number(js, k, where, &o.max_gap_s);
-    else if (key == "minFaceFraction") s = read_number(js, k, where, &o.min_face_fraction);
-    else if (key == "neutralFrames") s = read_number(js, k, where, &neutral);
-    else if (key == "heldOutFraction") s = read_number(js, k, where, &o.held_out_fraction);
-    else if (key == "minSeconds") s = read_number(js, k, where, &o.min_seconds);
-    else if (key == "minUtterances") s = read_number(js, k, where, &min_utterances);
-    else if (key == "maxClockDrift") s = read_number(js, k, where, &o.max_clock_drift);
-    else if (key == "minDriftSpanS") s = read_number(js, k, where, &o.min_drift_span_s);
-    else if (key == "driftToleranceS") s = read_number(js, k, where, &o.drift_tolerance_s);
-    else if (key == "maxSentenceS") s = read_number(js, k, where, &o.max_sentence_s);
-    else s = Status::Error(where + "'" + key + "' is unknown");
-    if (!s.ok()) return s;
-  }
-  if (neutral != std::floor(neutral) || min_utterances != std::floor(min_utterances) || std::abs(neutral) > 1e6 ||
-      std::abs(min_utterances) > 1e6)
-    return Status::Error(where + "neutralFrames and minUtterances must be integers");
-  o.neutral_frames = static_cast<int>(neutral);
-  o.min_utterances = static_cast<int>(min_utterances);
+  AVHMM_RETURN_IF_ERROR(JsFields::expect_object(js, "takeToCorpus: options"));
+  const JsFields f(js, "takeToCorpus: option ");
+  AVHMM_RETURN_IF_ERROR(f.only({"frameRateHz", "maxGapS", "minFaceFraction", "neutralFrames", "heldOutFraction",
+                                "minSeconds", "minUtterances", "maxClockDrift", "minDriftSpanS", "driftToleranceS",
+                                "maxSentenceS"}));
+  AVHMM_RETURN_IF_ERROR(f.number("frameRateHz", &o.frame_rate_hz));
+  AVHMM_RETURN_IF_ERROR(f.number("maxGapS", &o.max_gap_s));
+  AVHMM_RETURN_IF_ERROR(f.number("minFaceFraction", &o.min_face_fraction));
+  AVHMM_RETURN_IF_ERROR(f.integer("neutralFrames", &o.neutral_frames, -1e6, 1e6));
+  AVHMM_RETURN_IF_ERROR(f.number("heldOutFraction", &o.held_out_fraction));
+  AVHMM_RETURN_IF_ERROR(f.number("minSeconds", &o.min_seconds));
+  AVHMM_RETURN_IF_ERROR(f.integer("minUtterances", &o.min_utterances, -1e6, 1e6));
+  AVHMM_RETURN_IF_ERROR(f.number("maxClockDrift", &o.max_clock_drift));
+  AVHMM_RETURN_IF_ERROR(f.number("minDriftSpanS", &o.min_drift_span_s));
+  AVHMM_RETURN_IF_ERROR(f.number("driftToleranceS", &o.drift_tolerance_s));
+  AVHMM_RETURN_IF_ERROR(f.number("maxSentenceS", &o.max_sentence_s));
   return o;
 }
 
@@ -204,9 +189,10 @@ Result<Take> parse_take(const val& js) {
     return Status::Error("takeToCorpus: take must be an object {sampleRateHz, audioStartFrame, samples, frameTimes, vertices, sentences}");
   Take take;
   const std::string where = "takeToCorpus: take.";
-  AVHMM_RETURN_IF_ERROR(read_number(js, "sampleRateHz", where, &take.sample_rate_hz));
+  const JsFields f(js, where);
+  AVHMM_RETURN_IF_ERROR(f.number("sampleRateHz", &take.sample_rate_hz));
   double start = 0;
-  AVHMM_RETURN_IF_ERROR(read_number(js, "audioStartFrame", where, &start));
+  AVHMM_RETURN_IF_ERROR(f.number("audioStartFrame", &start));
   if (start != std::floor(start) || std::abs(start) > 9007199254740992.0)
     return Status::Error(where + "audioStartFrame must be an integer (the clock's sample frame of samples[0])");
   take.audio_start_frame = static_cast<std::int64_t>(start);

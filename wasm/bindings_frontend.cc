@@ -1,8 +1,9 @@
 // Bindings of the audio front end (core/avhmm/frontend): a streaming front end (MFCC, then
 // optional ±tc context stacking) for microphone blocks, and the offline MFCC of a signal.
-// Options cross as a plain JS object with the MfccOptions fields in camelCase plus
-// `context`. Samples enter through a heap buffer the JS side writes into (inputView), so a
-// push allocates nothing in the wasm heap once the buffer has reached the block size.
+// Options cross as a plain JS object with the MfccOptions fields in camelCase (read by
+// their field table, MfccOptions::Fields) plus `context`. Samples enter through a heap
+// buffer the JS side writes into (inputView), so a push allocates nothing in the wasm heap
+// once the buffer has reached the block size.
 #include <emscripten/bind.h>
 
 #include <cmath>
@@ -12,6 +13,7 @@
 
 #include "avhmm/frontend/context.h"
 #include "avhmm/frontend/mfcc.h"
+#include "js_fields.h"
 #include "result_to_js.h"
 
 namespace avhmm::wasm {
@@ -24,69 +26,19 @@ struct ParsedOptions {
   int context = 0;
 };
 
+// The MfccOptions fields JS reads (their table, MfccOptions::Fields, in camelCase) and
+// `context`; an unknown key is an error, so a misspelt option does not silently keep its
+// default. validate() then checks the values, naming the field.
 Result<ParsedOptions> parse_options(const val& js) {
   ParsedOptions out;
-  if (js.isUndefined() || js.isNull()) return out;
-  if (js.typeOf().as<std::string>() != "object") return Status::Error("front end: options must be an object");
-  MfccOptions& o = out.mfcc;
-  const std::vector<std::string> keys =
-      emscripten::vecFromJSArray<std::string>(val::global("Object").call<val>("keys", js));
-  for (const std::string& key : keys) {
-    const val v = js[key];
-    auto number = [&](double& field) -> Status {
-      if (v.typeOf().as<std::string>() != "number")
-        return Status::Error("front end: option " + key + " must be a number");
-      field = v.as<double>();
-      return Status::Ok();
-    };
-    auto integer = [&](int& field) -> Status {
-      double d = 0;
-      AVHMM_RETURN_IF_ERROR(number(d));
-      if (d != std::floor(d) || std::abs(d) > 1e9) return Status::Error("front end: option " + key + " must be an integer");
-      field = static_cast<int>(d);
-      return Status::Ok();
-    };
-    auto boolean = [&](bool& field) -> Status {
-      if (v.typeOf().as<std::string>() != "boolean")
-        return Status::Error("front end: option " + key + " must be true or false");
-      field = v.as<bool>();
-      return Status::Ok();
-    };
-    Status s = Status::Ok();
-    if (key == "sampleRateHz") s = number(o.sample_rate_hz);
-    else if (key == "frameRateHz") s = number(o.frame_rate_hz);
-    else if (key == "windowLengthS") s = number(o.window_length_s);
-    else if (key == "fftLength") s = integer(o.fft_length);
-    else if (key == "preemphasis") s = number(o.preemphasis);
-    else if (key == "numMelBins") s = integer(o.num_mel_bins);
-    else if (key == "lowFreqHz") s = number(o.low_freq_hz);
-    else if (key == "highFreqHz") s = number(o.high_freq_hz);
-    else if (key == "numCeps") s = integer(o.num_ceps);
-    else if (key == "includeC0") s = boolean(o.include_c0);
-    else if (key == "lifter") s = number(o.lifter);
-    else if (key == "usePower") s = boolean(o.use_power);
-    else if (key == "energyFloor") s = number(o.energy_floor);
-    else if (key == "inputScale") s = number(o.input_scale);
-    else if (key == "referenceSampleRateHz") s = number(o.reference_sample_rate_hz);
-    else if (key == "dither") s = number(o.dither);
-    else if (key == "context") s = integer(out.context);
-    else if (key == "ditherSeed") {
-      double d = 0;
-      s = number(d);
-      if (s.ok() && (d < 0 || d != std::floor(d) || d > 9007199254740992.0))
-        s = Status::Error("front end: option ditherSeed must be a non-negative integer");
-      o.dither_seed = static_cast<uint64_t>(d);
-    } else if (key == "windowType") {
-      const std::string name = v.typeOf().as<std::string>() == "string" ? v.as<std::string>() : "";
-      if (name == "hamming") o.window_type = WindowType::kHamming;
-      else if (name == "hann") o.window_type = WindowType::kHann;
-      else s = Status::Error("front end: option windowType must be 'hamming' or 'hann'");
-    } else {
-      s = Status::Error("front end: unknown option '" + key + "'");
-    }
-    if (!s.ok()) return s;
-  }
-  AVHMM_RETURN_IF_ERROR(validate(o));
+  AVHMM_RETURN_IF_ERROR(JsFields::expect_object(js, "front end: options"));
+  const JsFields f(js, "front end: option ");
+  std::vector<std::string> known = js_option_keys<MfccOptions>();
+  known.push_back("context");
+  AVHMM_RETURN_IF_ERROR(f.only(known));
+  AVHMM_RETURN_IF_ERROR(read_option_fields(f, out.mfcc));
+  AVHMM_RETURN_IF_ERROR(f.integer("context", &out.context));
+  AVHMM_RETURN_IF_ERROR(validate(out.mfcc));
   return out;
 }
 
@@ -246,4 +198,7 @@ EMSCRIPTEN_BINDINGS(avhmm_frontend) {
       .function("framesReady", &FrontEnd::frames_ready)
       .function("info", &FrontEnd::info);
   emscripten::function("computeMfcc", &avhmm::wasm::compute_mfcc_js);
+  // The front end's field table (MfccOptions::Fields): what createFrontEnd reads, the model
+  // file stores and `avhmm mfcc` has flags for.
+  emscripten::function("mfccFields", &avhmm::wasm::option_fields_to_js<avhmm::MfccOptions>);
 }

@@ -20,6 +20,7 @@
 #include "avhmm/model/model.h"
 #include "avhmm/training/train_corpus.h"
 #include "avhmm/training/training_data.h"
+#include "js_fields.h"
 #include "model_handle.h"
 #include "result_to_js.h"
 
@@ -27,71 +28,6 @@ namespace avhmm::wasm {
 namespace {
 
 using emscripten::val;
-
-std::string type_of(const val& v) { return v.typeOf().as<std::string>(); }
-
-std::vector<std::string> keys_of(const val& object) {
-  return emscripten::vecFromJSArray<std::string>(val::global("Object").call<val>("keys", object));
-}
-
-// Reads field `key` of `object` for the message prefix `where` ("utterance s1: samples").
-struct Fields {
-  const val& object;
-  std::string where;
-
-  bool has(const char* key) const { return !object[key].isUndefined() && !object[key].isNull(); }
-  std::string at(const std::string& key) const { return where + key; }
-
-  Status number(const char* key, double* out) const {
-    if (!has(key)) return Status::Ok();
-    const val v = object[key];
-    if (!v.isNumber() || !std::isfinite(v.as<double>())) return Status::Error(at(key) + " must be a finite number");
-    *out = v.as<double>();
-    return Status::Ok();
-  }
-  Status integer(const char* key, int* out) const {
-    double d = *out;
-    AVHMM_RETURN_IF_ERROR(number(key, &d));
-    if (d != std::floor(d) || std::abs(d) > 1e9) return Status::Error(at(key) + " must be an integer");
-    *out = static_cast<int>(d);
-    return Status::Ok();
-  }
-  Status boolean(const char* key, bool* out) const {
-    if (!has(key)) return Status::Ok();
-    if (type_of(object[key]) != "boolean") return Status::Error(at(key) + " must be true or false");
-    *out = object[key].as<bool>();
-    return Status::Ok();
-  }
-  Status string(const char* key, std::string* out) const {
-    if (!has(key)) return Status::Ok();
-    if (!object[key].isString()) return Status::Error(at(key) + " must be a string");
-    *out = object[key].as<std::string>();
-    return Status::Ok();
-  }
-  Status strings(const char* key, std::vector<std::string>* out) const {
-    if (!has(key)) return Status::Ok();
-    if (!object[key].isArray()) return Status::Error(at(key) + " must be an array of strings");
-    out->clear();
-    for (const val& v : emscripten::vecFromJSArray<val>(object[key])) {
-      if (!v.isString()) return Status::Error(at(key) + " must be an array of strings");
-      out->push_back(v.as<std::string>());
-    }
-    return Status::Ok();
-  }
-  Status numbers(const char* key, std::vector<double>* out) const {
-    if (!has(key)) return Status::Ok();
-    const val v = object[key];
-    if (!v.isArray() && !v.instanceof(val::global("Float64Array")))
-      return Status::Error(at(key) + " must be an array of numbers");
-    out->assign(v["length"].as<size_t>(), 0.0);
-    for (size_t i = 0; i < out->size(); ++i) {
-      const val x = v[i];
-      if (!x.isNumber()) return Status::Error(at(key) + "[" + std::to_string(i) + "] must be a number");
-      (*out)[i] = x.as<double>();
-    }
-    return Status::Ok();
-  }
-};
 
 // One copy of a typed array into wasm memory (TypedArray.set), not a JS call per element.
 template <class T>
@@ -113,8 +49,8 @@ Result<HeadMotion> parse_head_motion(const std::string& name, const std::string&
 Result<NeutralSpec> parse_neutral(const val& js) {
   NeutralSpec spec;
   if (js.isUndefined() || js.isNull()) return spec;
-  if (type_of(js) != "object") return Status::Error("corpus.layout.neutral must be an object");
-  const Fields f{js, "corpus.layout.neutral."};
+  if (js_type_of(js) != "object") return Status::Error("corpus.layout.neutral must be an object");
+  const JsFields f(js, "corpus.layout.neutral.");
   std::string method = "first_last";
   AVHMM_RETURN_IF_ERROR(f.string("method", &method));
   if (method == "first_last") {
@@ -134,9 +70,9 @@ Result<NeutralSpec> parse_neutral(const val& js) {
 }
 
 Result<CorpusLayout> parse_layout(const val& js) {
-  if (type_of(js) != "object" || js.isNull()) return Status::Error("corpus.layout must be an object");
+  if (js_type_of(js) != "object" || js.isNull()) return Status::Error("corpus.layout must be an object");
   CorpusLayout layout;
-  const Fields f{js, "corpus.layout."};
+  const JsFields f(js, "corpus.layout.");
   AVHMM_RETURN_IF_ERROR(f.number("frameRateHz", &layout.frame_rate_hz));
   AVHMM_RETURN_IF_ERROR(f.strings("markNames", &layout.marks.names));
   AVHMM_RETURN_IF_ERROR(f.integer("markDim", &layout.marks.dim));
@@ -152,8 +88,8 @@ Result<CorpusLayout> parse_layout(const val& js) {
   layout.neutral = *neutral;
   if (f.has("featurePoints")) {
     const val points = js["featurePoints"];
-    if (type_of(points) != "object") return Status::Error("corpus.layout.featurePoints must be an object {mark: \"8.3\"}");
-    for (const std::string& mark : keys_of(points)) {
+    if (js_type_of(points) != "object") return Status::Error("corpus.layout.featurePoints must be an object {mark: \"8.3\"}");
+    for (const std::string& mark : js_keys_of(points)) {
       if (!points[mark].isString())
         return Status::Error("corpus.layout.featurePoints." + mark + " must be a string such as \"8.3\"");
       layout.feature_points[mark] = points[mark].as<std::string>();
@@ -164,12 +100,12 @@ Result<CorpusLayout> parse_layout(const val& js) {
 
 Result<TrainingUtterance> parse_utterance(const val& js, size_t index, const CorpusLayout& layout) {
   const std::string at = "corpus.utterances[" + std::to_string(index) + "]";
-  if (type_of(js) != "object" || js.isNull()) return Status::Error(at + " must be an object");
+  if (js_type_of(js) != "object" || js.isNull()) return Status::Error(at + " must be an object");
   TrainingUtterance u;
-  AVHMM_RETURN_IF_ERROR((Fields{js, at + "."}.string("id", &u.id)));
+  AVHMM_RETURN_IF_ERROR(JsFields(js, at + ".").string("id", &u.id));
   if (u.id.empty()) return Status::Error(at + ".id must be a non-empty string");
   const std::string where = "utterance " + u.id + ": ";
-  const Fields f{js, where};
+  const JsFields f(js, where);
   AVHMM_RETURN_IF_ERROR(f.number("sampleRateHz", &u.sample_rate_hz));
   if (!f.has("samples")) return Status::Error(where + "samples is missing (a Float32Array)");
   AVHMM_RETURN_IF_ERROR(copy_typed_array(js["samples"], "Float32Array", where + "samples", &u.samples));
@@ -202,10 +138,10 @@ Result<TrainingUtterance> parse_utterance(const val& js, size_t index, const Cor
 }
 
 Result<TrainingCorpus> parse_corpus(const val& js) {
-  if (type_of(js) != "object" || js.isNull()) return Status::Error("corpus must be an object {name, layout, utterances}");
+  if (js_type_of(js) != "object" || js.isNull()) return Status::Error("corpus must be an object {name, layout, utterances}");
   TrainingCorpus corpus;
   corpus.name = "corpus";
-  AVHMM_RETURN_IF_ERROR((Fields{js, "corpus."}.string("name", &corpus.name)));
+  AVHMM_RETURN_IF_ERROR(JsFields(js, "corpus.").string("name", &corpus.name));
   auto layout = parse_layout(js["layout"]);
   if (!layout.ok()) return layout.status();
   corpus.layout = *layout;
@@ -220,14 +156,23 @@ Result<TrainingCorpus> parse_corpus(const val& js) {
   return corpus;
 }
 
-// The CLI's train flags in camelCase (docs/cli.md); an unknown key is an error, so that a
-// misspelt option does not silently train with the default.
+// The front end's fields training takes (the CLI's train flags --num-ceps, --c0, --window,
+// --low-freq, --high-freq), by their JS names in MfccOptions' table (as createFrontEnd's).
+bool is_training_mfcc_key(const std::string& key) {
+  for (const char* name : {"num_ceps", "include_c0", "window_length_s", "low_freq_hz", "high_freq_hz"})
+    if (key == camel_case_field(name)) return true;
+  return false;
+}
+
+// The CLI's train flags in camelCase with the core's units in the names (docs/cli.md,
+// docs/js-api.md); an unknown key is an error, so that a misspelt option does not silently
+// train with the default.
 Result<TrainingOptions> parse_options(const val& js) {
   TrainingOptions o;
   if (js.isUndefined() || js.isNull()) return o;
-  if (type_of(js) != "object") return Status::Error("trainModel: options must be an object");
-  const Fields f{js, "trainModel: option "};
-  for (const std::string& key : keys_of(js)) {
+  if (js_type_of(js) != "object") return Status::Error("trainModel: options must be an object");
+  const JsFields f(js, "trainModel: option ");
+  for (const std::string& key : js_keys_of(js)) {
     const char* k = key.c_str();
     Status s = Status::Ok();
     if (key == "states") s = f.integer(k, &o.hmm.states);
@@ -235,11 +180,10 @@ Result<TrainingOptions> parse_options(const val& js) {
     else if (key == "components") s = f.integer(k, &o.components);
     else if (key == "audioDims") s = f.integer(k, &o.hmm.audio_dims);
     else if (key == "visualDeltas") s = f.integer(k, &o.hmm.visual_deltas);
-    else if (key == "numCeps") s = f.integer(k, &o.mfcc.num_ceps);
-    else if (key == "c0") s = f.boolean(k, &o.mfcc.include_c0);
-    else if (key == "window") s = f.number(k, &o.mfcc.window_length_s);
-    else if (key == "highFreq") s = f.number(k, &o.mfcc.high_freq_hz);
-    else if (key == "frameRate") s = f.number(k, &o.frame_rate_hz);
+    else if (is_training_mfcc_key(key)) {
+      bool found = false;
+      s = read_option_field(f, key, o.mfcc, &found);
+    } else if (key == "frameRateHz") s = f.number(k, &o.frame_rate_hz);
     else if (key == "adaptSeconds") s = f.number(k, &o.adapt_seconds);
     else if (key == "adaptPriorSeconds") s = f.number(k, &o.adapt_prior_seconds);
     else if (key == "adaptMeanOnly") s = f.boolean(k, &o.adapt_mean_only);
@@ -254,13 +198,8 @@ Result<TrainingOptions> parse_options(const val& js) {
     else if (key == "tolerance") s = f.number(k, &o.baum_welch.tolerance);
     else if (key == "ridge") s = f.number(k, &o.baum_welch.ridge);
     else if (key == "varianceFloor") s = f.number(k, &o.baum_welch.variance_floor);
-    else if (key == "seed") {
-      double d = 1;
-      s = f.number(k, &d);
-      if (s.ok() && (d < 0 || d != std::floor(d) || d > 9007199254740992.0))
-        s = Status::Error("trainModel: option seed must be a non-negative integer");
-      o.hmm.seed = static_cast<std::uint64_t>(d);
-    } else if (key == "covariance") {
+    else if (key == "seed") s = f.unsigned_integer(k, &o.hmm.seed);
+    else if (key == "covariance") {
       std::string name;
       s = f.string(k, &name);
       if (s.ok()) {
@@ -328,7 +267,7 @@ val train_model_js(const val& corpus_js, const val& options_js, const val& progr
   auto options = parse_options(options_js);
   if (!options.ok()) return error_to_js(options.status());
   TrainingProgressFn progress;
-  if (type_of(progress_js) == "function") {
+  if (js_type_of(progress_js) == "function") {
     progress = [&progress_js](const TrainingProgress& p) {
       val event = val::object();
       event.set("stage", std::string(training_stage_name(p.stage)));

@@ -110,8 +110,9 @@ test('front end reports its framing', () => {
 
 test('bad options and bad samples throw Errors with the core message', () => {
   assert.throws(() => avhmm.createFrontEnd({ sampleRateHz: 8000 }), { message: /below twice high_freq_hz 5512.5/ });
-  assert.throws(() => avhmm.createFrontEnd({ sampleRate: 8000 }), { message: /unknown option 'sampleRate'/ });
-  assert.throws(() => avhmm.createFrontEnd({ numCeps: 'x' }), { message: /numCeps must be a number/ });
+  assert.throws(() => avhmm.createFrontEnd({ sampleRate: 8000 }), { message: "front end: option 'sampleRate' is unknown" });
+  assert.throws(() => avhmm.createFrontEnd({ numCeps: 'x' }), { message: 'front end: option numCeps must be an integer' });
+  assert.throws(() => avhmm.createFrontEnd({ windowType: 'blackman' }), { message: "front end: option windowType must be 'hamming' or 'hann'" });
   const fe = avhmm.createFrontEnd({});
   assert.throws(() => fe.push(new Float32Array([0, 0, NaN])), { message: /sample 2 is NaN/ });
   assert.throws(() => fe.finish(), { message: /empty signal/ });

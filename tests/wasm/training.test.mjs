@@ -103,7 +103,7 @@ test('diagonal with context 3:1, c0, adaptation, warped copies, lag and smoothin
     '--iterations', '4', '--notice', 'test notice'];
   const cli = cliTrain('diagonal', flags);
   const wasm = avhmm.trainModel(gridCorpus, {
-    covariance: 'diagonal', states: 5, mixtures: 2, context: '3:1', c0: true, adaptSeconds: 2,
+    covariance: 'diagonal', states: 5, mixtures: 2, context: '3:1', includeC0: true, adaptSeconds: 2,
     augmentWarp: [0.9, 1.1], streamingLag: 0, smoothing: 1, seed: 3, iterations: 4, notice: 'test notice',
     kernel: 'portable', date: DATE,
   });

@@ -26,7 +26,7 @@ import { buildCorpus } from './take.js';
 // 0.778; 8 states 0.810; 6 states 0.799; 1 mixture 0.807; σ = 2 0.817; context ±5 without
 // C0 or smoothing 0.734; diagonal 0.688 (the 10 clips are also the browser test's, so
 // the figure is optimistic for other speakers).
-export const TRAINING_RECIPE = Object.freeze({ states: 4, mixtures: 2, covariance: 'full', context: '3:1', c0: true, smoothing: 1 });
+export const TRAINING_RECIPE = Object.freeze({ states: 4, mixtures: 2, covariance: 'full', context: '3:1', includeC0: true, smoothing: 1 });
 
 const TEMPLATE = `
   <div class="train-head"><h2>Train on my voice</h2><button type="button" data-id="close" title="Close the panel">Close</button></div>
