@@ -306,7 +306,7 @@ export async function loadAvhmm(options = {}) {
     /**
      * The front end's field table (core MfccOptions::Fields): [{name (snake_case, as the model
      * file), js (camelCase, as createFrontEnd), type, choices?, unit, help, min?, max?, flag
-     * (`avhmm mfcc`'s, or null), inModelFile, inJs, default}].
+     * (`avhmm mfcc`'s, or null), inFile, inJs, default}].
      */
     mfccFields: () => raw.mfccFields(),
     /** Offline MFCC of a whole signal → {count, dim, data: Float64Array [count·dim], row-major}. */

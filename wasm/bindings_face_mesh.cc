@@ -137,51 +137,22 @@ val face_mesh_neutral_frames_js(const val& faces_js, int frames, int count) {
   return value_to_js(out);
 }
 
-// The take options, the defaults of TakeOptions where absent; an unknown key is an error.
-// neutralFrames and minUtterances are integers, the rest finite numbers (validate() checks
-// their ranges).
+// The take options (TakeOptions' field table, in camelCase), the defaults of TakeOptions
+// where absent; an unknown key is an error. validate() checks the ranges.
 Result<TakeOptions> parse_take_options(const val& js) {
   TakeOptions o;
   AVHMM_RETURN_IF_ERROR(JsFields::expect_object(js, "takeToCorpus: options"));
   const JsFields f(js, "takeToCorpus: option ");
-  AVHMM_RETURN_IF_ERROR(f.only({"frameRateHz", "maxGapS", "minFaceFraction", "neutralFrames", "heldOutFraction",
-                                "minSeconds", "minUtterances", "maxClockDrift", "minDriftSpanS", "driftToleranceS",
-                                "maxSentenceS"}));
-  AVHMM_RETURN_IF_ERROR(f.number("frameRateHz", &o.frame_rate_hz));
-  AVHMM_RETURN_IF_ERROR(f.number("maxGapS", &o.max_gap_s));
-  AVHMM_RETURN_IF_ERROR(f.number("minFaceFraction", &o.min_face_fraction));
-  AVHMM_RETURN_IF_ERROR(f.integer("neutralFrames", &o.neutral_frames, -1e6, 1e6));
-  AVHMM_RETURN_IF_ERROR(f.number("heldOutFraction", &o.held_out_fraction));
-  AVHMM_RETURN_IF_ERROR(f.number("minSeconds", &o.min_seconds));
-  AVHMM_RETURN_IF_ERROR(f.integer("minUtterances", &o.min_utterances, -1e6, 1e6));
-  AVHMM_RETURN_IF_ERROR(f.number("maxClockDrift", &o.max_clock_drift));
-  AVHMM_RETURN_IF_ERROR(f.number("minDriftSpanS", &o.min_drift_span_s));
-  AVHMM_RETURN_IF_ERROR(f.number("driftToleranceS", &o.drift_tolerance_s));
-  AVHMM_RETURN_IF_ERROR(f.number("maxSentenceS", &o.max_sentence_s));
+  AVHMM_RETURN_IF_ERROR(f.only(js_option_keys<TakeOptions>()));
+  AVHMM_RETURN_IF_ERROR(read_option_fields(f, o));
   return o;
-}
-
-val take_options_to_js(const TakeOptions& o) {
-  val out = val::object();
-  out.set("frameRateHz", o.frame_rate_hz);
-  out.set("maxGapS", o.max_gap_s);
-  out.set("minFaceFraction", o.min_face_fraction);
-  out.set("neutralFrames", o.neutral_frames);
-  out.set("heldOutFraction", o.held_out_fraction);
-  out.set("minSeconds", o.min_seconds);
-  out.set("minUtterances", o.min_utterances);
-  out.set("maxClockDrift", o.max_clock_drift);
-  out.set("minDriftSpanS", o.min_drift_span_s);
-  out.set("driftToleranceS", o.drift_tolerance_s);
-  out.set("maxSentenceS", o.max_sentence_s);
-  return out;
 }
 
 val take_options_js(const val& options_js) {
   auto options = parse_take_options(options_js);
   if (!options.ok()) return error_to_js(options.status());
   if (Status s = validate(*options); !s.ok()) return error_to_js(s);
-  return value_to_js(take_options_to_js(*options));
+  return value_to_js(option_values_to_js(*options));
 }
 
 Result<Take> parse_take(const val& js) {
@@ -281,7 +252,7 @@ val take_to_corpus_js(const val& take_js, const val& options_js) {
   out.set("clockCorrected", corpus->clock_corrected);
   out.set("clockPieces", corpus->clock_pieces);
   out.set("clockShiftS", corpus->clock_shift_s);
-  out.set("options", take_options_to_js(*options));
+  out.set("options", option_values_to_js(*options));
   return value_to_js(out);
 }
 

@@ -230,8 +230,23 @@ Status read_option_field(const JsFields& f, const std::string& key, Options& opt
   return status;
 }
 
+// {camelCase name: value} of every JS field of `options`, in the table's order (enumerations
+// by name).
+template <class Options>
+emscripten::val option_values_to_js(const Options& options) {
+  emscripten::val out = emscripten::val::object();
+  Options::Fields(options, [&](const FieldInfo& info, const auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    if (!info.in_js()) return;
+    if constexpr (std::is_enum_v<T>) out.set(camel_case_field(info.name), std::string(choice_name(value)));
+    else if constexpr (std::is_same_v<T, bool>) out.set(camel_case_field(info.name), value);
+    else out.set(camel_case_field(info.name), static_cast<double>(value));
+  });
+  return out;
+}
+
 // The field table of Options as JS: [{name, js, type ('number' | 'integer' | 'boolean' |
-// 'unsigned' | 'choice'), choices?, unit, help, min?, max?, flag (the CLI's; null: none), inModelFile,
+// 'unsigned' | 'choice'), choices?, unit, help, min?, max?, flag (the CLI's; null: none), inFile,
 // inJs, default}], defaults those of a default-constructed Options.
 template <class Options>
 emscripten::val option_fields_to_js() {
@@ -262,7 +277,7 @@ emscripten::val option_fields_to_js() {
     if (std::isfinite(info.min)) e.set("min", info.min);
     if (std::isfinite(info.max)) e.set("max", info.max);
     e.set("flag", info.has_flag() ? emscripten::val(info.cli_flag()) : emscripten::val::null());
-    e.set("inModelFile", info.in_model_file());
+    e.set("inFile", info.in_file());
     e.set("inJs", info.in_js());
     out.call<void>("push", e);
   });

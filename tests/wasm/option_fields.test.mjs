@@ -75,7 +75,7 @@ test('createFrontEnd takes every JS field of the table, by its type, and no othe
 
 test('the model file stores the fields the table says it does, and the model info shows them in camelCase', () => {
   const json = readFileSync(path.join(root, 'models/default.json'), 'utf8');
-  const inFile = fields.filter((f) => f.inModelFile);
+  const inFile = fields.filter((f) => f.inFile);
   assert.deepEqual(Object.keys(JSON.parse(json).frontend.mfcc).sort(), inFile.map((f) => f.name).sort());
   const model = avhmm.loadModel(json, readFileSync(path.join(root, 'models/default.bin')));
   assert.deepEqual(Object.keys(model.info.mfcc).sort(), inFile.map((f) => f.js).sort());

@@ -3,7 +3,8 @@
 //   visitor(FieldInfo{name, unit, help, …}, self.field)
 // per field, in order. Every front end walks that list instead of spelling the fields again:
 // the CLI's flags (tools/avhmm/option_flags.h), the wasm reader of JS options
-// (wasm/js_fields.h, names in camelCase), the model file's section (model/frontend_section.cc),
+// (wasm/js_fields.h, names in camelCase), the file section that stores the struct (the model
+// file's frontend.mfcc: model/frontend_section.cc; a saved take's options: import_session.cc),
 // and the tests that hold the TypeScript types to it. A field's default is its value in a
 // default-constructed struct. `self` is the struct, const for visitors that only read it.
 //
@@ -22,9 +23,9 @@ namespace avhmm {
 // Where a field appears besides the struct (the CLI flag is FieldInfo::flag). A new field is
 // everywhere unless its FieldInfo says otherwise.
 enum FieldUse : unsigned {
-  kInModelFile = 1u << 0,  // stored in the model file's section
+  kInFile = 1u << 0,  // stored where the struct is stored (the model file's section, a session's options)
   kInJs = 1u << 1,         // read from JS options (camelCase of the name)
-  kEverywhere = kInModelFile | kInJs,
+  kEverywhere = kInFile | kInJs,
 };
 
 struct FieldInfo {
@@ -40,7 +41,7 @@ struct FieldInfo {
   const char* flag = nullptr;
   unsigned use = kEverywhere;
 
-  bool in_model_file() const { return (use & kInModelFile) != 0; }
+  bool in_file() const { return (use & kInFile) != 0; }
   bool in_js() const { return (use & kInJs) != 0; }
   bool has_flag() const { return !flag || *flag != '\0'; }
   std::string cli_flag() const {

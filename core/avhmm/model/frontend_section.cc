@@ -23,12 +23,12 @@ constexpr char kMfcc[] = "frontend.mfcc";
 constexpr char kNormalization[] = "frontend.normalization";
 
 // frontend.mfcc holds one key per field of MfccOptions' table that the file stores
-// (MfccOptions::Fields, FieldInfo::in_model_file), of the field's type: numbers, integers
+// (MfccOptions::Fields, FieldInfo::in_file), of the field's type: numbers, integers
 // (0 .. 2^24), booleans, the dither seed as an unsigned integer, the window by name.
 Json write_mfcc(const MfccOptions& o) {
   Json s = Json::object();
   MfccOptions::Fields(o, [&](const FieldInfo& f, const auto& value) {
-    if (!f.in_model_file()) return;
+    if (!f.in_file()) return;
     if constexpr (std::is_enum_v<std::decay_t<decltype(value)>>) s[f.name] = choice_name(value);
     else s[f.name] = value;
   });
@@ -78,7 +78,7 @@ Result<MfccOptions> read_mfcc(const Json& s) {
   MfccOptions o;
   Status status = Status::Ok();
   MfccOptions::Fields(o, [&](const FieldInfo& f, auto& value) {
-    if (status.ok() && f.in_model_file()) status = read_field(s, f.name, value);
+    if (status.ok() && f.in_file()) status = read_field(s, f.name, value);
   });
   if (!status.ok()) return status;
   return o;

@@ -65,6 +65,7 @@
 
 #include <Eigen/Core>
 
+#include "avhmm/common/option_fields.h"
 #include "avhmm/common/result.h"
 #include "avhmm/training/training_corpus.h"
 
@@ -102,6 +103,38 @@ struct TakeOptions {
   double min_drift_span_s = 10;      // the drift is judged (and corrected) over a take of at least this wall time
   double drift_tolerance_s = 0.02;   // the clock map's pieces stay this close to every press (a press is read to ~10 ms)
   double max_sentence_s = 60;        // a longer sentence is left out (Next or Stop not pressed; the page's are ~3 s)
+
+  // The one definition of the fields above (common/option_fields.h): the wasm takeToCorpus /
+  // takeOptions options (camelCase) and a saved session's "options" (session-format.md).
+  // No CLI flags: `corpus import session` takes the options the session recorded.
+  template <class Self, class Visitor>
+  static void Fields(Self& o, Visitor&& v) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    v(FieldInfo{"frame_rate_hz", "Hz", "Frame rate of the corpus the take becomes, in (0, 1000]", 0, 1000, kNoFlag},
+      o.frame_rate_hz);
+    v(FieldInfo{"max_gap_s", "s", "A tracker gap up to this is bridged linearly (> 0)", 0, kInf, kNoFlag}, o.max_gap_s);
+    v(FieldInfo{"min_face_fraction", "", "A sentence with a face in fewer of its frames is left out", 0, 1, kNoFlag},
+      o.min_face_fraction);
+    v(FieldInfo{"neutral_frames", "", "Quietest frames per sentence that make its neutral face", 1, 100000, kNoFlag},
+      o.neutral_frames);
+    v(FieldInfo{"held_out_fraction", "", "The last this fraction of the kept sentences score the model, in [0, 1)", 0, 1,
+                kNoFlag},
+      o.held_out_fraction);
+    v(FieldInfo{"min_seconds", "s", "The page refuses to train on less speech with a face", 0, kInf, kNoFlag},
+      o.min_seconds);
+    v(FieldInfo{"min_utterances", "", "… or on fewer sentences", 0, 100000, kNoFlag}, o.min_utterances);
+    v(FieldInfo{"max_clock_drift", "", "… or on a take whose audio clock drifted more (less is corrected)", 0, kInf,
+                kNoFlag},
+      o.max_clock_drift);
+    v(FieldInfo{"min_drift_span_s", "s", "The drift is judged over a take of at least this wall time (> 0)", 0, kInf,
+                kNoFlag},
+      o.min_drift_span_s);
+    v(FieldInfo{"drift_tolerance_s", "s", "The clock map's pieces stay this close to every press (> 0)", 0, kInf,
+                kNoFlag},
+      o.drift_tolerance_s);
+    v(FieldInfo{"max_sentence_s", "s", "A longer sentence is left out, in (0, 3600]", 0, 3600, kNoFlag},
+      o.max_sentence_s);
+  }
 };
 
 // Fails naming the bad value (frame rate not in (0, 1000] Hz, gap not positive, fraction

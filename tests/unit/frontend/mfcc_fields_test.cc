@@ -25,7 +25,7 @@ std::vector<std::string> stored_field_names() {
   std::vector<std::string> names;
   const MfccOptions defaults;
   MfccOptions::Fields(defaults, [&](const FieldInfo& f, const auto&) {
-    if (f.in_model_file()) names.push_back(f.name);
+    if (f.in_file()) names.push_back(f.name);
   });
   return names;
 }
@@ -91,7 +91,7 @@ TEST(MfccFields, EveryStoredFieldRoundTripsThroughAModelFile) {
     const void* b = back[i];
     const void* d = defaults[i];
     ++i;
-    if (!f.in_model_file()) return;
+    if (!f.in_file()) return;
     EXPECT_EQ(std::memcmp(&value, b, sizeof(T)), 0) << f.name;
     if (std::memcmp(&value, d, sizeof(T)) == 0) same_as_default.push_back(f.name);
   });

@@ -10,6 +10,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
@@ -168,31 +169,30 @@ Result<std::string> file_field(const Json& j, const std::string& p, const char* 
   return file;
 }
 
+// session.json's "options" (optional; each key too): TakeOptions' fields by their table's
+// names, numbers as numbers and the integers within the table's bounds, then validate().
 Status read_options(const Json& j, const std::string& p, TakeOptions* o) {
   if (!j.contains("options")) return Status::Ok();
   const Json& opts = j["options"];
   const std::string op = mj::join_path(p, "options");
   AVHMM_RETURN_IF_ERROR(mj::expect_object(opts, op));
-  const std::pair<const char*, double*> numbers[] = {{"frame_rate_hz", &o->frame_rate_hz},
-                                                     {"max_gap_s", &o->max_gap_s},
-                                                     {"min_face_fraction", &o->min_face_fraction},
-                                                     {"held_out_fraction", &o->held_out_fraction},
-                                                     {"min_seconds", &o->min_seconds},
-                                                     {"max_clock_drift", &o->max_clock_drift},
-                                                     {"min_drift_span_s", &o->min_drift_span_s},
-                                                     {"drift_tolerance_s", &o->drift_tolerance_s},
-                                                     {"max_sentence_s", &o->max_sentence_s}};
-  for (const auto& [key, field] : numbers)
-    if (opts.contains(key)) AVHMM_ASSIGN(*field, mj::read_number(opts, op, key));
-  std::int64_t n = 0;
-  if (opts.contains("neutral_frames")) {
-    AVHMM_ASSIGN(n, mj::read_int(opts, op, "neutral_frames", 1, 100000));
-    o->neutral_frames = static_cast<int>(n);
-  }
-  if (opts.contains("min_utterances")) {
-    AVHMM_ASSIGN(n, mj::read_int(opts, op, "min_utterances", 0, 100000));
-    o->min_utterances = static_cast<int>(n);
-  }
+  Status status = Status::Ok();
+  TakeOptions::Fields(*o, [&](const FieldInfo& f, auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    if (!status.ok() || !f.in_file() || !opts.contains(f.name)) return;
+    if constexpr (std::is_same_v<T, int>) {
+      Result<std::int64_t> v = mj::read_int(opts, op, f.name, static_cast<std::int64_t>(f.min),
+                                            static_cast<std::int64_t>(f.max));
+      if (v.ok()) value = static_cast<int>(*v);
+      status = v.status();
+    } else {
+      static_assert(std::is_same_v<T, double>, "TakeOptions has numbers and integers");
+      Result<double> v = mj::read_number(opts, op, f.name);
+      if (v.ok()) value = *v;
+      status = v.status();
+    }
+  });
+  AVHMM_RETURN_IF_ERROR(status);
   if (Status s = validate(*o); !s.ok()) return Status::Error(op + ": " + s.message());
   return Status::Ok();
 }
