@@ -38,7 +38,8 @@ std::string streaming_text(const Model& model) {
   return out;
 }
 
-// ", adaptive (2 s, prior 2 s, mean + variance), PCA to 24 dimensions" or "".
+// ", adaptive (2 s, prior 2 s, mean + variance), PCA to 24 dimensions, feature mapping of 256
+// components" or "".
 std::string normalization_detail(const nlohmann::json& s) {
   std::string out;
   if (s.contains("normalization_adapt")) {
@@ -51,6 +52,8 @@ std::string normalization_detail(const nlohmann::json& s) {
   }
   if (s.contains("projection_dim") && !s["projection_dim"].is_null())
     out += ", PCA to " + std::to_string(s["projection_dim"].get<int>()) + " dimensions";
+  if (s.contains("feature_mapping_components") && !s["feature_mapping_components"].is_null())
+    out += ", feature mapping of " + std::to_string(s["feature_mapping_components"].get<int>()) + " components";
   return out;
 }
 

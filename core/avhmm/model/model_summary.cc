@@ -39,6 +39,7 @@ nlohmann::json model_summary(const Model& model) {
                                 {"variance", n.adapt_variance}};
   }
   s["projection_dim"] = model.projection ? Json(model.projection->output_dim()) : Json(nullptr);
+  s["feature_mapping_components"] = model.mapping ? Json(model.mapping->components()) : Json(nullptr);
   const Json visual = model_sections::write_visual(model.basis, scratch);
   s["basis"] = {{"marks", model.basis.marks.num_marks()},
                 {"mark_dim", model.basis.marks.dim},

@@ -37,6 +37,7 @@ TEST(DefaultModel, LoadsAndDescribesItself) {
   EXPECT_NE(info.output.find("N=8 states, M=2 mixtures, full covariance"), std::string::npos) << info.output;
   EXPECT_NE(info.output.find("context tc=3"), std::string::npos) << info.output;
   EXPECT_NE(info.output.find("adaptive (time constant 2 s"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find(", feature mapping of 256 components"), std::string::npos) << info.output;
   EXPECT_NE(info.output.find("FAPs:"), std::string::npos) << info.output;
   // The attribution the GRID licence (CC BY 4.0) asks for travels with the model.
   EXPECT_NE(info.output.find("notice:     Trained on the GRID audio-visual corpus"), std::string::npos) << info.output;

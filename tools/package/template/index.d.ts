@@ -117,6 +117,8 @@ export interface ModelInfo {
   /** Present when the normalisation follows the input. */
   normalizationAdapt?: { priorS: number; timeConstantS: number; variance: boolean };
   projectionDim: number | null;
+  /** K of the noisy → clean feature mapping (FORMAT.md's feature_mapping), null without one. */
+  featureMappingComponents: number | null;
   basis: { marks: number; markDim: number; components: number; headMotion: string; markNames: string[] };
   fapMapping: { featurePoints: number; faps: number[]; mns0: number | null; mw0: number | null } | null;
   provenance: { corpus: string; seed: number; iterations: number; finalLogLikelihood: number; toolVersion: string;
