@@ -11,14 +11,6 @@ namespace {
 
 constexpr double kLog2Pi = 1.8378770664093453;
 
-// Per-component constants of log w_k N(y; μ_k, σ²_k): log w_k − ½ Σ_d log(2π σ²_kd).
-Eigen::VectorXd log_norms(const FeatureMapping& m) {
-  Eigen::VectorXd c(m.components());
-  for (int k = 0; k < m.components(); ++k)
-    c[k] = std::log(m.weights[k]) - 0.5 * (m.variances.row(k).array().log() + kLog2Pi).sum();
-  return c;
-}
-
 // Posteriors p(k | y) into post [K]; returns log p(y).
 double posteriors(const FeatureMapping& m, const Eigen::VectorXd& norms, const Eigen::Ref<const Eigen::VectorXd>& y,
                   Eigen::VectorXd& post) {
@@ -57,6 +49,13 @@ Status check_pairs(const std::vector<Eigen::MatrixXd>& noisy, const std::vector<
 }
 
 }  // namespace
+
+Eigen::VectorXd mapping_log_norms(const FeatureMapping& m) {
+  Eigen::VectorXd c(m.components());
+  for (int k = 0; k < m.components(); ++k)
+    c[k] = std::log(m.weights[k]) - 0.5 * (m.variances.row(k).array().log() + kLog2Pi).sum();
+  return c;
+}
 
 Status validate(const FeatureMapping& m) {
   const int K = m.components(), D = m.dim();
@@ -118,7 +117,7 @@ Result<FeatureMapping> fit_feature_mapping(const std::vector<Eigen::MatrixXd>& n
 
   Eigen::VectorXd post(K);
   for (int iteration = 0; iteration < options.iterations; ++iteration) {
-    const Eigen::VectorXd norms = log_norms(m);
+    const Eigen::VectorXd norms = mapping_log_norms(m);
     Eigen::VectorXd n = Eigen::VectorXd::Zero(K);
     Eigen::MatrixXd s1 = Eigen::MatrixXd::Zero(K, D), s2 = Eigen::MatrixXd::Zero(K, D);
     for (const auto& y : noisy)
@@ -142,7 +141,7 @@ Result<FeatureMapping> fit_feature_mapping(const std::vector<Eigen::MatrixXd>& n
     m.weights = n / n.sum();
   }
 
-  const Eigen::VectorXd norms = log_norms(m);
+  const Eigen::VectorXd norms = mapping_log_norms(m);
   Eigen::VectorXd n = Eigen::VectorXd::Zero(K);
   Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(K, D);
   for (size_t i = 0; i < noisy.size(); ++i)
@@ -156,9 +155,10 @@ Result<FeatureMapping> fit_feature_mapping(const std::vector<Eigen::MatrixXd>& n
   return m;
 }
 
-void map_frame(const FeatureMapping& mapping, Eigen::Ref<Eigen::VectorXd> frame, Eigen::VectorXd& scratch) {
+void map_frame(const FeatureMapping& mapping, const Eigen::VectorXd& log_norms, Eigen::Ref<Eigen::VectorXd> frame,
+               Eigen::VectorXd& scratch) {
   scratch.resize(mapping.components());
-  posteriors(mapping, log_norms(mapping), frame, scratch);
+  posteriors(mapping, log_norms, frame, scratch);
   frame.noalias() += mapping.offsets.transpose() * scratch;
 }
 
@@ -168,12 +168,11 @@ Status apply_feature_mapping(const FeatureMapping& mapping, Eigen::Ref<Eigen::Ma
     return Status::Error("feature mapping: frames have " + std::to_string(x.cols()) + " dimensions, the mapping " +
                          std::to_string(mapping.dim()));
   if (!x.allFinite()) return Status::Error("feature mapping: non-finite input frames");
-  const Eigen::VectorXd norms = log_norms(mapping);
+  const Eigen::VectorXd norms = mapping_log_norms(mapping);
   Eigen::VectorXd frame(mapping.dim()), post(mapping.components());
-  for (Eigen::Index t = 0; t < x.rows(); ++t) {
+  for (Eigen::Index t = 0; t < x.rows(); ++t) {  // map_frame per row, so batch = streaming bit for bit
     frame = x.row(t).transpose();
-    posteriors(mapping, norms, frame, post);
-    frame.noalias() += mapping.offsets.transpose() * post;  // as map_frame, so batch = streaming bit for bit
+    map_frame(mapping, norms, frame, post);
     x.row(t) = frame.transpose();
   }
   return Status::Ok();

@@ -55,8 +55,12 @@ Status validate(const FeatureMapping& mapping);
 // Every row of x [T, D] in place: x̂_t above.
 Status apply_feature_mapping(const FeatureMapping& mapping, Eigen::Ref<Eigen::MatrixXd> x);
 
-// One frame [D] in place, the same numbers as a row of apply_feature_mapping; `scratch`
-// [K] is the caller's (no allocation per frame).
-void map_frame(const FeatureMapping& mapping, Eigen::Ref<Eigen::VectorXd> frame, Eigen::VectorXd& scratch);
+// The per-component constants log w_k − ½ Σ_d log(2π σ²_kd) [K], computed once per mapping.
+Eigen::VectorXd mapping_log_norms(const FeatureMapping& mapping);
+
+// One frame [D] in place, the same numbers as a row of apply_feature_mapping; `log_norms` is
+// mapping_log_norms(mapping), `scratch` [K] the caller's (no allocation or log per frame).
+void map_frame(const FeatureMapping& mapping, const Eigen::VectorXd& log_norms, Eigen::Ref<Eigen::VectorXd> frame,
+               Eigen::VectorXd& scratch);
 
 }  // namespace avhmm

@@ -65,7 +65,7 @@ Result<AudioObservationStream> AudioObservationStream::Create(MfccOptions option
 Status AudioObservationStream::drain_mfcc() {
   while (mfcc_.pop_frame(frame_)) {
     if (normalizer_) AVHMM_RETURN_IF_ERROR(normalizer_->apply(frame_));
-    if (mapping_) map_frame(*mapping_, frame_, mapping_scratch_);
+    if (mapping_) map_frame(*mapping_, mapping_log_norms_, frame_, mapping_scratch_);
     AVHMM_RETURN_IF_ERROR(context_.push(frame_));
   }
   return Status::Ok();

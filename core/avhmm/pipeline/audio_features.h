@@ -58,7 +58,9 @@ class AudioObservationStream {
   AudioObservationStream(MfccStream mfcc, ContextStream context, std::optional<RunningNormalizer> normalizer,
                          std::optional<FeatureProjection> projection, std::optional<FeatureMapping> mapping)
       : mfcc_(std::move(mfcc)), context_(std::move(context)), normalizer_(std::move(normalizer)),
-        projection_(std::move(projection)), mapping_(std::move(mapping)), frame_(mfcc_.num_coefficients()), stacked_(context_.output_dim()), centred_(context_.output_dim()) {}
+        projection_(std::move(projection)), mapping_(std::move(mapping)),
+        mapping_log_norms_(mapping_ ? mapping_log_norms(*mapping_) : Eigen::VectorXd()),
+        frame_(mfcc_.num_coefficients()), stacked_(context_.output_dim()), centred_(context_.output_dim()) {}
   Status drain_mfcc();
 
   MfccStream mfcc_;
@@ -66,7 +68,8 @@ class AudioObservationStream {
   std::optional<RunningNormalizer> normalizer_;  // the same recursion as batch (normalization.h)
   std::optional<FeatureProjection> projection_;
   std::optional<FeatureMapping> mapping_;
-  Eigen::VectorXd mapping_scratch_;  // [K]
+  Eigen::VectorXd mapping_log_norms_;  // [K], mapping_log_norms(*mapping_)
+  Eigen::VectorXd mapping_scratch_;    // [K]
   Eigen::VectorXd frame_;    // scratch [C]
   Eigen::VectorXd stacked_;  // scratch [C·(P+F+1)]
   Eigen::VectorXd centred_;  // scratch [C·(P+F+1)]

@@ -89,9 +89,10 @@ TEST(FeatureMapping, OneFrameIsOneRowAndTheSeedFixesTheFit) {
   Eigen::MatrixXd rows = noisy[2];
   ASSERT_TRUE(apply_feature_mapping(*m1, rows).ok());
   Eigen::VectorXd scratch;
+  const Eigen::VectorXd norms = mapping_log_norms(*m1);
   for (int t = 0; t < 300; t += 37) {
     Eigen::VectorXd frame = noisy[2].row(t).transpose();
-    map_frame(*m1, frame, scratch);
+    map_frame(*m1, norms, frame, scratch);
     EXPECT_LT((frame.transpose() - rows.row(t)).cwiseAbs().maxCoeff(), 1e-12) << "frame " << t;
   }
 }
