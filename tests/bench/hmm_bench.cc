@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hmm/hmm_peer_support.h"
+#include "hmm/hmm_test_data.h"
 #include "avhmm/hmm/baum_welch.h"
 
 namespace {
@@ -74,14 +75,7 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
 
   // hmm_numpy.py's M-step (no ridge or floors beyond 1e-10), so the LL trajectories compare.
-  avhmm::BaumWelchOptions options;
-  options.max_iterations = iterations;
-  options.tolerance = 0;
-  options.variance_floor = 0;
-  options.min_variance = 1e-10;
-  options.ridge = 0;
-  options.weight_floor = 0;
-  options.min_mixture_occupancy = 0;
+  avhmm::BaumWelchOptions options = avhmm::test::exact_em_options(iterations);
   for (avhmm::ProjectionKernel k : avhmm::supported_projection_kernels())
     if (kernel_name == avhmm::projection_kernel_name(k)) options.kernel = k;
   if (kernel_name != "auto" && kernel_name != avhmm::projection_kernel_name(options.kernel))
